@@ -28,6 +28,10 @@ enum Command {
         /// Print how the FMUs are stepped and where loops are broken, then run.
         #[arg(long)]
         explain: bool,
+        /// Report the wall time each FMU takes in the step loop (adds two clock
+        /// reads per doStep).
+        #[arg(long)]
+        timing: bool,
     },
     /// Validate a description file only (nothing is loaded or run).
     Check {
@@ -106,6 +110,7 @@ fn main() -> ExitCode {
             description,
             quiet,
             explain,
+            timing,
         } => {
             let mut system = match System::from_file(&description) {
                 Ok(s) => s,
@@ -118,6 +123,7 @@ fn main() -> ExitCode {
                 println!("{}", cosim::EXPLANATION);
                 println!("{}", system.explain());
             }
+            system.set_timing(timing);
             let e = system.plan().experiment.clone();
             let mut next = 0.1;
             let started = std::time::Instant::now();
@@ -149,6 +155,28 @@ fn main() -> ExitCode {
                             s.do_steps,
                             s.do_steps_per_second,
                             s.real_time_factor
+                        );
+                    }
+                    if let Some(times) = &s.fmu_times {
+                        let total = s.wall_time.as_secs_f64();
+                        let per_step = 1e9 / s.steps.max(1) as f64;
+                        let mut in_fmus = 0.0;
+                        println!("FMU                    wall [ms]  share   per doStep [ns]  (set + doStep + get)");
+                        for (name, d) in times {
+                            let d = d.as_secs_f64();
+                            in_fmus += d;
+                            println!(
+                                "{name:<20} {:>11.1} {:>6.1} % {:>12.0}",
+                                d * 1e3,
+                                100.0 * d / total,
+                                d * per_step
+                            );
+                        }
+                        println!(
+                            "{:<20} {:>11.1} {:>6.1} %  (initialization, links, recording, clock reads)",
+                            "master and rest",
+                            (total - in_fmus) * 1e3,
+                            100.0 * (total - in_fmus) / total
                         );
                     }
                     ExitCode::SUCCESS

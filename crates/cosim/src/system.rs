@@ -160,6 +160,9 @@ pub struct RunSummary {
     /// The CSV written, if an output was given.
     pub output: Option<PathBuf>,
     pub table: Table,
+    /// With [`System::set_timing`]: wall time per FMU in the step loop (its
+    /// fmi2SetXXX, fmi2DoStep and fmi2GetXXX calls), in declaration order.
+    pub fmu_times: Option<Vec<(String, Duration)>>,
 }
 
 impl fmt::Display for RunSummary {
@@ -234,6 +237,7 @@ pub struct System {
     links: Vec<Vec<Link>>,
     record: Vec<(usize, Slot)>,
     used: bool,
+    timing: bool,
 }
 
 fn fmi_err<'a>(fmu: &'a str, call: &'static str, time: f64) -> impl Fn(Fmi2Error) -> Error + 'a {
@@ -358,6 +362,7 @@ impl System {
             links,
             record,
             used: false,
+            timing: false,
         })
     }
 
@@ -567,16 +572,21 @@ impl System {
         self.push_row(e.start, &mut data);
 
         let report_every = (n_steps / 100).max(1);
+        let mut fmu_times = vec![Duration::ZERO; if self.timing { n } else { 0 }];
         for k in 0..n_steps {
             let t = e.start + k as f64 * e.step;
             for i in 0..n {
                 Self::propagate(&mut self.io, &self.links[i], i);
+                let started = self.timing.then(Instant::now);
                 let f = &mut self.fmus[i];
                 Self::set_inputs(f, &self.io[i], t)?;
                 f.instance
                     .do_step(t, e.step, true)
                     .map_err(fmi_err(&f.name, "fmi2DoStep", t))?;
                 Self::get_outputs(f, &mut self.io[i], t + e.step)?;
+                if let Some(started) = started {
+                    fmu_times[i] += started.elapsed();
+                }
             }
             self.push_row(e.start + (k + 1) as f64 * e.step, &mut data);
             if (k + 1) % report_every == 0 {
@@ -604,7 +614,21 @@ impl System {
             simulated_time: stop - e.start,
             output: e.output.clone(),
             table,
+            fmu_times: self.timing.then(|| {
+                self.fmus
+                    .iter()
+                    .map(|f| f.name.clone())
+                    .zip(fmu_times)
+                    .collect()
+            }),
         })
+    }
+
+    /// Measure the wall time each FMU takes in the step loop (two clock reads
+    /// per doStep, tens of nanoseconds each, so only on request); reported in
+    /// [`RunSummary::fmu_times`].
+    pub fn set_timing(&mut self, on: bool) {
+        self.timing = on;
     }
 }
 

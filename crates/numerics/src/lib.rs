@@ -3,6 +3,7 @@
 //! Everything here works on fixed-size arrays so that an FMU's `fmi2DoStep`
 //! never touches the heap.
 
+pub mod dopri;
 pub mod linalg;
 pub mod ode;
 

@@ -43,6 +43,25 @@ pub trait OdeSystem<const N: usize> {
         false
     }
 
+    /// How many of the last states are quadratures, `q_k' = g_k(t, y)`, on which
+    /// no component of `f` depends (their columns of the Jacobian are zero). The
+    /// iteration matrix is then block lower triangular and only its leading
+    /// `N - quadratures()` block is factorised; the quadratures take the same
+    /// stages as the other states (the result is that of the full system).
+    #[inline]
+    fn quadratures(&self) -> usize {
+        0
+    }
+
+    /// A cheap estimate of the spectral radius of the Jacobian at `(t, y)`
+    /// [1/s], for [`integrate`]'s choice of method only, when the system knows
+    /// its time scales better than a Jacobian costs. `None` (the default): the
+    /// Jacobian's, by power iteration.
+    #[inline]
+    fn spectral_radius_hint(&self, _t: f64, _y: &[f64; N]) -> Option<f64> {
+        None
+    }
+
     /// Writes the Jacobian `df/dy` (row i = d f_i / d y_j). The default uses
     /// forward differences; override with the analytic one where it is cheap.
     fn jacobian(&self, t: f64, y: &[f64; N], f0: &[f64; N], jac: &mut [[f64; N]; N]) {
@@ -117,10 +136,17 @@ impl std::fmt::Display for IntegrationError {
 /// The integration scheme of [`integrate_with`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Method {
-    /// RODAS (Hairer & Wanner): 6 stages, order 4 with an embedded order-3
-    /// solution, L-stable and stiffly accurate. The default of [`integrate`].
+    /// Per call: [`Method::Dopri5`] where the span lies well inside its
+    /// stability region, [`Method::Rodas4`] otherwise. The default of
+    /// [`integrate`].
     #[default]
+    Auto,
+    /// RODAS (Hairer & Wanner): 6 stages, order 4 with an embedded order-3
+    /// solution, L-stable and stiffly accurate.
     Rodas4,
+    /// Explicit Dormand–Prince 5(4) ([`crate::dopri`]): no Jacobian, no
+    /// linear solve, for non-stiff spans only.
+    Dopri5,
     /// RODAS3 (Sandu et al. 1997): 4 stages, order 3 with an embedded order-2
     /// solution, L-stable and stiffly accurate; 2 new right-hand sides per step.
     Rodas3,
@@ -129,12 +155,22 @@ pub enum Method {
     Ode23s,
 }
 
-const MAX_STEPS: u32 = 1_000_000;
+pub(crate) const MAX_STEPS: u32 = 1_000_000;
 
-/// Integrates `sys` from `t0` to `t1` with [`Method::Rodas4`], starting from
-/// `y` and writing the result back into it only on success. `h_guess` carries
-/// the internal step size from one call to the next (pass `0.0` the first
-/// time).
+/// Integrates `sys` from `t0` to `t1`, starting from `y` and writing the
+/// result back into it only on success. `h_guess` carries the internal step
+/// size from one call to the next (pass `0.0` the first time).
+///
+/// The method is chosen per call ([`Method::Auto`]) from the Jacobian `J` at
+/// `(t0, y)` (or the system's [`OdeSystem::spectral_radius_hint`]): if its
+/// spectral radius ρ (estimated by power iteration) times
+/// the span is at most [`crate::dopri::EXPLICIT_STIFFNESS_LIMIT`] (1, against
+/// DOPRI5's real stability boundary of about 3.3), no internal step is
+/// stability-limited and the explicit Dormand–Prince 5(4) pair integrates the
+/// span; otherwise RODAS4, reusing that Jacobian for its first step. Both use
+/// the same error norm, tolerances and step-size control, so the choice moves
+/// the cost, not the accuracy: a system that turns stiff within the span (or
+/// whose ρ was underestimated) still meets the tolerance, with smaller steps.
 pub fn integrate<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     t0: f64,
@@ -143,7 +179,113 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
     tol: &Tolerances<N>,
     h_guess: &mut f64,
 ) -> Result<OdeStats, IntegrationError> {
-    drive(&RODAS4, sys, t0, t1, y, tol, h_guess)
+    drive_auto(sys, t0, t1, y, tol, h_guess, None)
+}
+
+/// Estimate of the spectral radius of the leading `m x m` block of `jac`
+/// (with `m = N - quadratures` the other eigenvalues are zero) by power
+/// iteration in the max norm: the largest growth ratio over iterations 3 to
+/// 8. A row-sum (Gershgorin) bound would be useless here: the FMUs' states
+/// have mixed units and one-way couplings (a wind estimate in m/s driving a
+/// torque in N.m) that are huge off the diagonal but leave the eigenvalues
+/// alone. The estimate only picks the cheaper method; accuracy is always the
+/// error control's, whichever method runs.
+fn spectral_radius_estimate<const N: usize>(jac: &[[f64; N]; N], m: usize) -> f64 {
+    if m == 1 {
+        let r = jac[0][0].abs();
+        return if r.is_nan() { f64::INFINITY } else { r };
+    }
+    let mut v = [0.0; N];
+    for (i, vi) in v.iter_mut().enumerate().take(m) {
+        // An irregular start, unlikely to be orthogonal to the dominant eigenvector;
+        // its max norm is 1, as after every normalisation below.
+        *vi = 1.0 - 0.1 * i as f64;
+    }
+    let mut rho = 0.0f64;
+    for k in 0..8 {
+        let mut w = [0.0; N];
+        let mut norm_w = 0.0f64;
+        for i in 0..m {
+            let mut s = 0.0;
+            for j in 0..m {
+                s += jac[i][j] * v[j];
+            }
+            w[i] = s;
+            norm_w = norm_w.max(s.abs());
+        }
+        if !norm_w.is_finite() || w.iter().any(|x| x.is_nan()) {
+            return f64::INFINITY;
+        }
+        if norm_w == 0.0 {
+            break;
+        }
+        if k >= 2 {
+            rho = rho.max(norm_w);
+        }
+        let r = 1.0 / norm_w;
+        for (vi, wi) in v.iter_mut().zip(&w) {
+            *vi = wi * r;
+        }
+    }
+    rho
+}
+
+/// [`Method::Auto`]; `force` pins one of the two methods (tests).
+fn drive_auto<const N: usize, S: OdeSystem<N>>(
+    sys: &S,
+    t0: f64,
+    t1: f64,
+    y: &mut [f64; N],
+    tol: &Tolerances<N>,
+    h_guess: &mut f64,
+    force: Option<Method>,
+) -> Result<OdeStats, IntegrationError> {
+    let span = t1 - t0;
+    if span <= 0.0 {
+        return Ok(OdeStats::default());
+    }
+    let mut stats = OdeStats::default();
+    let mut f0 = [0.0; N];
+    sys.rhs(t0, y, &mut f0);
+    stats.rhs_evaluations += 1;
+    if !all_finite(&f0) {
+        return Err(IntegrationError::NonFinite { t: t0 });
+    }
+    let explicit = match force {
+        Some(Method::Dopri5) => true,
+        Some(_) => false,
+        None => match sys.spectral_radius_hint(t0, y) {
+            Some(rho) => rho * span <= crate::dopri::EXPLICIT_STIFFNESS_LIMIT,
+            None => {
+                let mut jac = [[0.0; N]; N];
+                sys.jacobian(t0, y, &f0, &mut jac);
+                stats.rhs_evaluations += N as u32;
+                let rho = spectral_radius_estimate(&jac, N - sys.quadratures().min(N));
+                if rho * span <= crate::dopri::EXPLICIT_STIFFNESS_LIMIT {
+                    true
+                } else {
+                    let start = Some((f0, jac));
+                    return drive(&RODAS4, sys, t0, t1, y, tol, h_guess, start, stats);
+                }
+            }
+        },
+    };
+    if !explicit {
+        return drive(&RODAS4, sys, t0, t1, y, tol, h_guess, None, stats);
+    }
+    let h = if *h_guess > 0.0 {
+        *h_guess
+    } else {
+        initial_step(y, &f0, tol, span)
+    };
+    let mut yc = *y;
+    let h = crate::dopri::drive_explicit(sys, t0, t1, &mut yc, f0, tol, h, &mut stats)?;
+    if !all_finite(&yc) {
+        return Err(IntegrationError::NonFinite { t: t1 });
+    }
+    *y = yc;
+    *h_guess = h;
+    Ok(stats)
 }
 
 /// [`integrate`] with the former method, the Rosenbrock 2(3) pair `ode23s`
@@ -156,7 +298,17 @@ pub fn integrate_ode23s<const N: usize, S: OdeSystem<N>>(
     tol: &Tolerances<N>,
     h_guess: &mut f64,
 ) -> Result<OdeStats, IntegrationError> {
-    drive(&Ode23s, sys, t0, t1, y, tol, h_guess)
+    drive(
+        &Ode23s,
+        sys,
+        t0,
+        t1,
+        y,
+        tol,
+        h_guess,
+        None,
+        OdeStats::default(),
+    )
 }
 
 /// [`integrate`] with a chosen [`Method`]. The step-size control, the
@@ -170,10 +322,13 @@ pub fn integrate_with<const N: usize, S: OdeSystem<N>>(
     tol: &Tolerances<N>,
     h_guess: &mut f64,
 ) -> Result<OdeStats, IntegrationError> {
+    let fresh = OdeStats::default();
     match method {
-        Method::Rodas4 => drive(&RODAS4, sys, t0, t1, y, tol, h_guess),
-        Method::Rodas3 => drive(&RODAS3, sys, t0, t1, y, tol, h_guess),
-        Method::Ode23s => drive(&Ode23s, sys, t0, t1, y, tol, h_guess),
+        Method::Auto => drive_auto(sys, t0, t1, y, tol, h_guess, None),
+        Method::Dopri5 => drive_auto(sys, t0, t1, y, tol, h_guess, Some(Method::Dopri5)),
+        Method::Rodas4 => drive(&RODAS4, sys, t0, t1, y, tol, h_guess, None, fresh),
+        Method::Rodas3 => drive(&RODAS3, sys, t0, t1, y, tol, h_guess, None, fresh),
+        Method::Ode23s => drive(&Ode23s, sys, t0, t1, y, tol, h_guess, None, fresh),
     }
 }
 
@@ -187,8 +342,9 @@ trait Scheme<const N: usize> {
     /// One step of size `h` from `(t, y)` with `f0 = f(t, y)`, `tdot = df/dt`
     /// (`None`: zero, the system is autonomous) and `lu` the factors of
     /// `I - h γ J`. Writes the new state, the error
-    /// estimate (in units of y) and `f(t + h, y_new)`; returns the number of
-    /// right-hand side evaluations.
+    /// estimate (in units of y) and, if `need_f` (or the scheme needs it for its
+    /// estimate), `f(t + h, y_new)`; returns the number of right-hand side
+    /// evaluations.
     #[allow(clippy::too_many_arguments)]
     fn step<S: OdeSystem<N>>(
         &self,
@@ -199,6 +355,7 @@ trait Scheme<const N: usize> {
         tdot: Option<&[f64; N]>,
         lu: &Lu<N>,
         h: f64,
+        need_f: bool,
         out: &mut StepOut<N>,
     ) -> u32;
 }
@@ -361,6 +518,7 @@ impl<const N: usize, const ST: usize> Scheme<N> for Tableau<ST> {
         tdot: Option<&[f64; N]>,
         lu: &Lu<N>,
         h: f64,
+        need_f: bool,
         out: &mut StepOut<N>,
     ) -> u32 {
         let hg = h * self.gamma;
@@ -415,6 +573,9 @@ impl<const N: usize, const ST: usize> Scheme<N> for Tableau<ST> {
                 out.err[k] += e * ui[k];
             }
         }
+        if !need_f {
+            return evals;
+        }
         sys.rhs(t + h, &out.y, &mut out.f);
         evals + 1
     }
@@ -447,8 +608,10 @@ impl<const N: usize> Scheme<N> for Ode23s {
         tdot: Option<&[f64; N]>,
         lu: &Lu<N>,
         h: f64,
+        _need_f: bool,
         out: &mut StepOut<N>,
     ) -> u32 {
+        // The error estimate uses f(t + h, y_new): always evaluated.
         let zero = [0.0; N];
         let tdot = tdot.unwrap_or(&zero);
         let mut rhs1 = [0.0; N];
@@ -515,6 +678,9 @@ fn iteration_matrix<const N: usize>(g: f64, jac: &[[f64; N]; N]) -> [[f64; N]; N
 }
 
 /// The adaptive driver shared by all methods.
+/// `start`: `f(t0, y)` and the Jacobian there, when the caller has them (their
+/// cost is then already in `stats`).
+#[allow(clippy::too_many_arguments)]
 fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
     method: &M,
     sys: &S,
@@ -523,8 +689,9 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
     y: &mut [f64; N],
     tol: &Tolerances<N>,
     h_guess: &mut f64,
+    start: Option<([f64; N], [[f64; N]; N])>,
+    mut stats: OdeStats,
 ) -> Result<OdeStats, IntegrationError> {
-    let mut stats = OdeStats::default();
     let span = t1 - t0;
     if span <= 0.0 {
         return Ok(stats);
@@ -532,10 +699,16 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
     let mut t = t0;
     let mut yc = *y;
     let mut f0 = [0.0; N];
-    sys.rhs(t, &yc, &mut f0);
-    stats.rhs_evaluations += 1;
-    if !all_finite(&f0) {
-        return Err(IntegrationError::NonFinite { t });
+    let mut jac = [[0.0; N]; N];
+    let mut jac_fresh = false;
+    if let Some((f, j)) = start {
+        (f0, jac, jac_fresh) = (f, j, true);
+    } else {
+        sys.rhs(t, &yc, &mut f0);
+        stats.rhs_evaluations += 1;
+        if !all_finite(&f0) {
+            return Err(IntegrationError::NonFinite { t });
+        }
     }
     let mut h = if *h_guess > 0.0 {
         *h_guess
@@ -543,9 +716,12 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
         initial_step(&yc, &f0, tol, span)
     };
     let autonomous = sys.is_autonomous();
-    let mut jac = [[0.0; N]; N];
+    let quadratures = sys.quadratures().min(N);
     let mut tdot = [0.0; N];
-    let mut jac_fresh = false;
+    if jac_fresh && !autonomous {
+        tdot = time_derivative(sys, t, &yc, &f0);
+        stats.rhs_evaluations += 1;
+    }
     let mut out = StepOut::new();
     while t < t1 {
         if stats.accepted + stats.rejected >= MAX_STEPS {
@@ -572,7 +748,8 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
             }
             jac_fresh = true;
         }
-        let Some(lu) = Lu::factor(iteration_matrix(h_step * method.gamma(), &jac)) else {
+        let w = iteration_matrix(h_step * method.gamma(), &jac);
+        let Some(lu) = Lu::factor_leading(w, N - quadratures) else {
             h *= 0.25;
             stats.rejected += 1;
             if !all_finite(jac.as_flattened()) {
@@ -581,16 +758,13 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
             continue;
         };
         let td = if autonomous { None } else { Some(&tdot) };
-        stats.rhs_evaluations += method.step(sys, t, &yc, &f0, td, &lu, h_step, &mut out);
-        let mut err2 = 0.0;
-        let mut finite = all_finite(&out.y) && all_finite(&out.f);
-        for i in 0..N {
-            let sc = tol.atol[i] + tol.rtol * yc[i].abs().max(out.y[i].abs());
-            let r = out.err[i] / sc;
-            finite &= r.is_finite();
-            err2 += r * r;
-        }
-        let err = (err2 / N as f64).sqrt();
+        // The last step of the call needs no f at its end: the next call starts with
+        // new inputs and evaluates its own. (A state at which f is not finite then
+        // shows at the start of the next call, which returns NonFinite unchanged.)
+        let need_f = !last;
+        stats.rhs_evaluations += method.step(sys, t, &yc, &f0, td, &lu, h_step, need_f, &mut out);
+        let err = error_norm(&out.err, &yc, &out.y, tol);
+        let finite = all_finite(&out.y) && (!need_f || all_finite(&out.f)) && err.is_finite();
         if finite && err <= 1.0 {
             t = if last { t1 } else { t + h_step };
             yc = out.y;
@@ -598,9 +772,9 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
             jac_fresh = false;
             stats.accepted += 1;
             let fac = if err == 0.0 {
-                5.0
+                MAX_GROWTH
             } else {
-                (0.8 * method.step_factor(err)).clamp(0.2, 5.0)
+                (SAFETY * method.step_factor(err)).clamp(MIN_GROWTH, MAX_GROWTH)
             };
             // A final step cut short to land on t1 says nothing against the step the
             // controller had proposed: keep that proposal for the next call.
@@ -613,7 +787,7 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
         } else {
             stats.rejected += 1;
             let fac = if finite {
-                (0.8 * method.step_factor(err)).clamp(0.1, 0.5)
+                (SAFETY * method.step_factor(err)).clamp(0.1, 0.5)
             } else {
                 0.1
             };
@@ -629,7 +803,45 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
     Ok(stats)
 }
 
-fn all_finite(a: &[f64]) -> bool {
+/// Safety factor and growth limits of the step-size controller.
+const SAFETY: f64 = 0.8;
+const MIN_GROWTH: f64 = 0.2;
+const MAX_GROWTH: f64 = 5.0;
+
+/// RMS over components of `err_i / (atol_i + rtol max(|y_i|, |y_new_i|))`.
+#[inline]
+pub(crate) fn error_norm<const N: usize>(
+    err: &[f64; N],
+    y: &[f64; N],
+    y_new: &[f64; N],
+    tol: &Tolerances<N>,
+) -> f64 {
+    let mut err2 = 0.0;
+    for i in 0..N {
+        let sc = tol.atol[i] + tol.rtol * y[i].abs().max(y_new[i].abs());
+        let r = err[i] / sc;
+        err2 += r * r;
+    }
+    (err2 / N as f64).sqrt()
+}
+
+/// Step growth after an accepted step with error norm `err` of order `q`.
+#[inline]
+pub(crate) fn accept_factor(err: f64, q: i32) -> f64 {
+    if err == 0.0 {
+        MAX_GROWTH
+    } else {
+        (SAFETY * err.powf(-1.0 / q as f64)).clamp(MIN_GROWTH, MAX_GROWTH)
+    }
+}
+
+/// Step reduction after a rejected step (finite `err > 1`).
+#[inline]
+pub(crate) fn reject_factor(err: f64, q: i32) -> f64 {
+    (SAFETY * err.powf(-1.0 / q as f64)).clamp(0.1, 0.5)
+}
+
+pub(crate) fn all_finite(a: &[f64]) -> bool {
     a.iter().all(|v| v.is_finite())
 }
 
@@ -653,6 +865,26 @@ fn initial_step<const N: usize>(y: &[f64; N], f: &[f64; N], tol: &Tolerances<N>,
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn spectral_radius_estimate_sees_eigenvalues_not_couplings() {
+        // Triangular with a huge one-way coupling: eigenvalues -0.25 and -20.
+        let j = [[-0.25, 0.0], [1.8e6, -20.0]];
+        let rho = spectral_radius_estimate(&j, 2);
+        assert!((rho - 20.0).abs() < 0.5, "{rho}");
+        // Oscillator: eigenvalues ±5i.
+        let j = [[0.0, 1.0], [-25.0, 0.0]];
+        let rho = spectral_radius_estimate(&j, 2);
+        assert!(rho > 4.0 && rho < 26.0, "{rho}");
+        // A 3x3 with a dominant real eigenvalue -880 (the OMIB's fast pole).
+        let j = [[0.0, 1.0, 0.0], [-1000.0, -880.0, -50.0], [1.0, 0.0, 0.0]];
+        let rho = spectral_radius_estimate(&j, 3);
+        assert!((rho - 879.0).abs() < 10.0, "{rho}");
+        // A quadrature row and column are left out: eig of [[-3]] only.
+        let j = [[-3.0, 0.0], [1e9, 0.0]];
+        assert!((spectral_radius_estimate(&j, 1) - 3.0).abs() < 1e-12);
+        assert!(spectral_radius_estimate(&[[f64::NAN]], 1).is_infinite());
+    }
 
     struct Decay(f64);
     impl OdeSystem<1> for Decay {
@@ -749,7 +981,7 @@ mod tests {
             sys.jacobian(t, &y, &f0, &mut jac);
             let tdot = time_derivative(sys, t, &y, &f0);
             let lu = Lu::factor(iteration_matrix(h * m.gamma(), &jac)).unwrap();
-            m.step(sys, t, &y, &f0, Some(&tdot), &lu, h, &mut out);
+            m.step(sys, t, &y, &f0, Some(&tdot), &lu, h, true, &mut out);
             y = out.y;
             f0 = out.f;
         }
@@ -843,7 +1075,7 @@ mod tests {
             let tdot = time_derivative(&sys, 0.0, &y, &f0);
             let lu = Lu::factor(iteration_matrix(h * m.gamma(), &jac)).unwrap();
             let mut out = StepOut::new();
-            m.step(&sys, 0.0, &y, &f0, Some(&tdot), &lu, h, &mut out);
+            m.step(&sys, 0.0, &y, &f0, Some(&tdot), &lu, h, true, &mut out);
             out.err[0].hypot(out.err[1])
         }
         let hs = [0.02, 0.01, 0.005, 0.0025];

@@ -200,6 +200,8 @@ impl Model for OmibUpfc {
                 p_max,
                 p_mref,
                 delta_s,
+                sin_delta_s: delta_s.sin_cos().0,
+                cos_delta_s: delta_s.sin_cos().1,
                 delta_u,
                 k_pe,
                 k_de,
@@ -216,5 +218,7 @@ impl Model for OmibUpfc {
 
 fmu_export::export_fmi2!(OmibUpfc);
 
+#[cfg(test)]
+mod probe_tests;
 #[cfg(test)]
 mod tests;

@@ -54,6 +54,9 @@ pub struct OmibParams {
     pub p_mref: f64,
     /// δ_s = asin(P_mref/P_max) [rad]
     pub delta_s: f64,
+    /// sin δ_s and cos δ_s, kept so the right-hand side needs one `sin_cos` [-]
+    pub sin_delta_s: f64,
+    pub cos_delta_s: f64,
     /// Closed-loop unstable equilibrium above δ_s [rad]
     pub delta_u: f64,
     pub k_pe: f64,
@@ -108,6 +111,8 @@ impl OmibParams {
             p_max,
             p_mref: i.p_mref,
             delta_s: (i.p_mref / p_max).asin(),
+            sin_delta_s: 0.0,
+            cos_delta_s: 0.0,
             delta_u: 0.0,
             k_pe: 0.0,
             k_de: 0.0,
@@ -115,6 +120,7 @@ impl OmibParams {
             feedback: i.feedback,
             feedforward: i.feedforward,
         };
+        (p.sin_delta_s, p.cos_delta_s) = p.delta_s.sin_cos();
         p.set_gains(i.k_pe, i.k_de, i.k_ie)?;
         Ok(p)
     }
@@ -190,11 +196,14 @@ pub fn upfc_controls(p: &OmibParams, delta: f64, ddelta: f64, z: f64, p_m: f64) 
     (u1, u2)
 }
 
-/// Power the UPFC storage absorbs, P_ec (u_e1 sin δ − u_e2 cos δ), in the closed form.
-fn p_absorbed(p: &OmibParams, delta: f64, ddelta: f64, z: f64, p_m: f64) -> f64 {
+/// Power the UPFC storage absorbs, P_ec (u_e1 sin δ − u_e2 cos δ), in the closed form,
+/// given `(sin δ, cos δ)` (sin(δ − δ_s) is expanded so one `sin_cos` serves a whole
+/// right-hand side).
+fn p_absorbed(p: &OmibParams, (s, c): (f64, f64), ddelta: f64, z: f64, p_m: f64) -> f64 {
     let mut a = 0.0;
     if p.feedback {
-        a += p.k_pe * (delta - p.delta_s).sin() + p.k_de * ddelta + p.k_ie * z;
+        let sin_d = s * p.cos_delta_s - c * p.sin_delta_s;
+        a += p.k_pe * sin_d + p.k_de * ddelta + p.k_ie * z;
     }
     if p.feedforward {
         a -= (p.p_mref - p_m) / p.p_max;
@@ -257,11 +266,17 @@ impl OdeSystem<N_STATES> for SwingSystem {
         true
     }
 
+    /// E_upfc, W_diss and W_int are integrals that nothing depends on.
+    fn quadratures(&self) -> usize {
+        3
+    }
+
     fn rhs(&self, _t: f64, y: &[f64; N_STATES], dy: &mut [f64; N_STATES]) {
         let p = &self.p;
         let [delta, ddelta, z, ..] = *y;
-        let absorbed = p_absorbed(p, delta, ddelta, z, self.p_m);
-        let p_gen = p.p_max * delta.sin() + absorbed;
+        let sc = delta.sin_cos();
+        let absorbed = p_absorbed(p, sc, ddelta, z, self.p_m);
+        let p_gen = p.p_max * sc.0 + absorbed;
         dy[0] = ddelta;
         dy[1] = (-p.b * ddelta + self.p_m - p_gen) / p.j;
         dy[2] = delta - p.delta_s;
@@ -280,12 +295,14 @@ impl OdeSystem<N_STATES> for SwingSystem {
         let p = &self.p;
         let [delta, ddelta, z, ..] = *y;
         let fb = p.fb();
-        let d_abs_d_delta = fb * p.p_max * p.k_pe * (delta - p.delta_s).cos();
+        let (s, c) = delta.sin_cos();
+        // cos(δ − δ_s) expanded, as in `p_absorbed`.
+        let d_abs_d_delta = fb * p.p_max * p.k_pe * (c * p.cos_delta_s + s * p.sin_delta_s);
         let d_abs_d_ddelta = fb * p.p_max * p.k_de;
         let d_abs_dz = fb * p.p_max * p.k_ie;
         *jac = [[0.0; N_STATES]; N_STATES];
         jac[0][1] = 1.0;
-        jac[1][0] = -(p.p_max * delta.cos() + d_abs_d_delta) / p.j;
+        jac[1][0] = -(p.p_max * c + d_abs_d_delta) / p.j;
         jac[1][1] = -(p.b + d_abs_d_ddelta) / p.j;
         jac[1][2] = -d_abs_dz / p.j;
         jac[2][0] = 1.0;

@@ -7,9 +7,11 @@
 //! the communication step and T_g has no direct feedthrough from ω).
 //!
 //! Over one communication step the inputs ω and v_meas are held constant
-//! (zero-order hold) and all states are integrated with the workspace's
-//! Rosenbrock RODAS4 method ([`numerics::integrate`]), so the result depends on
-//! the communication step only through that hold.
+//! (zero-order hold) and all states are integrated with error control by
+//! [`numerics::integrate`] (explicit Dormand–Prince 5(4) where the step is far
+//! inside its stability region, as at the 10 ms of the study, the Rosenbrock
+//! RODAS4 method otherwise), so the result depends on the communication step
+//! only through that hold.
 //!
 //! # Signal chain (paper Sec. II-III)
 //! ```text
@@ -847,6 +849,16 @@ impl OdeSystem<N_STATES> for Controller {
     /// The inputs are held over the step and `rhs` ignores `t`.
     fn is_autonomous(&self) -> bool {
         true
+    }
+
+    /// The controller's own time scales, for the integrator's choice between
+    /// the explicit and the Rosenbrock method (a Jacobian costs more than the
+    /// rest of a step): the filters 1/τ_v, 1/τ_d and the actuator 1/τ_g,
+    /// doubled for the adaptation's coupling to T_g (a few 1/s at the
+    /// defaults). A wrong guess costs time, never accuracy.
+    fn spectral_radius_hint(&self, _t: f64, _y: &ControllerState) -> Option<f64> {
+        let p = &self.params;
+        Some(2.0 * (1.0 / p.tau_v).max(1.0 / p.tau_d).max(1.0 / p.tau_g))
     }
 
     /// The controller's dynamics with the held inputs stored in `self`.
