@@ -119,8 +119,14 @@ fn exp_term_slope(lambda_m: f64, beta_deg: f64) -> f64 {
 
 /// The fit with the `lambda = 0` residual removed, before the braking compression.
 fn raw_cp(lambda_m: f64, beta_deg: f64) -> f64 {
-    exp_term(lambda_m, beta_deg) + C6 * lambda_m
-        - exp_term(0.0, beta_deg) * (-lambda_m / LAMBDA_DECAY).exp()
+    let residual = exp_term(0.0, beta_deg);
+    let cp = exp_term(lambda_m, beta_deg) + C6 * lambda_m;
+    if residual == 0.0 {
+        // Fine pitch: nothing to remove (and no exponential to evaluate).
+        cp
+    } else {
+        cp - residual * (-lambda_m / LAMBDA_DECAY).exp()
+    }
 }
 
 /// Smooth compression of negative values into `(-CP_BRAKING_LIMIT, 0]`; identity for `c >= 0`.
@@ -165,6 +171,21 @@ pub fn cq(lambda: f64, beta_rad: f64) -> f64 {
     LAMBDA_SCALE * slope_m
 }
 
+/// `(C_P, C_Q)` of [`cp`] and [`cq`] from one evaluation of the surface.
+pub fn cp_cq(lambda: f64, beta_rad: f64) -> (f64, f64) {
+    let lambda = if lambda.is_nan() {
+        0.0
+    } else {
+        lambda.max(0.0)
+    };
+    let c_p = cp(lambda, beta_rad);
+    if lambda >= LAMBDA_CQ_LIMIT {
+        (c_p, c_p / lambda)
+    } else {
+        (c_p, cq(lambda, beta_rad))
+    }
+}
+
 /// Peak power coefficient at fine pitch, `C_P(LAMBDA_OPT, 0) = 0.480011903`.
 pub fn cp_max() -> f64 {
     cp(LAMBDA_OPT, 0.0)
@@ -185,6 +206,31 @@ mod tests {
     /// Central-difference dC_P/dlambda.
     fn dcp(lambda: f64, beta: f64, h: f64) -> f64 {
         (cp(lambda + h, beta) - cp(lambda - h, beta)) / (2.0 * h)
+    }
+
+    #[test]
+    fn cp_cq_is_cp_and_cq_from_one_evaluation() {
+        for beta in [0.0, 0.01, 0.1, 0.5] {
+            for lambda in [
+                0.0,
+                1e-9,
+                1e-6,
+                0.3,
+                2.0,
+                7.7,
+                12.0,
+                40.0,
+                150.0,
+                -1.0,
+                f64::NAN,
+            ] {
+                assert_eq!(
+                    cp_cq(lambda, beta),
+                    (cp(lambda, beta), cq(lambda, beta)),
+                    "lambda {lambda}, beta {beta}"
+                );
+            }
+        }
     }
 
     #[test]

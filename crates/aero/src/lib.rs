@@ -25,4 +25,4 @@
 
 pub mod cp_surface;
 
-pub use cp_surface::{cp, cp_max, cq, k_opt, CP_BRAKING_LIMIT, LAMBDA_OPT, LAMBDA_SCALE};
+pub use cp_surface::{cp, cp_cq, cp_max, cq, k_opt, CP_BRAKING_LIMIT, LAMBDA_OPT, LAMBDA_SCALE};

@@ -44,7 +44,8 @@ impl OmibUpfc {
     }
 
     fn system(&self) -> Option<SwingSystem> {
-        self.params.map(|p| SwingSystem { p, p_m: self.v.P_m })
+        self.params
+            .map(|p| SwingSystem::new(p, self.v.P_m, self.y[0]))
     }
 
     fn write_outputs(&mut self) {
@@ -149,8 +150,7 @@ impl Model for OmibUpfc {
         }
         self.refresh_tunables()?;
         let sys = self.system().ok_or("the model is not initialized")?;
-        // Absolute tolerances on the states' natural scales (1 rad, 1 rad/s, 1 rad.s, 1 pu.s).
-        let tol = Tolerances::new(self.rtol, [self.rtol; N_STATES]);
+        let tol = Tolerances::new(self.rtol, sys.p.state_scales().map(|s| s * self.rtol));
         let mut y = self.y;
         let mut h_int = self.h_internal;
         integrate(&sys, t, t + h, &mut y, &tol, &mut h_int).map_err(|e| e.to_string())?;

@@ -69,7 +69,7 @@ fn run(p_m: &[f64], tolerance: f64) -> (Vec<f64>, f64) {
     (delta, start.elapsed().as_secs_f64() * 1e9 / n as f64)
 }
 
-fn internal_steps(p_m: &[f64], tolerance: f64) -> (f64, f64) {
+fn internal_steps(p_m: &[f64], tolerance: f64) -> (f64, f64, f64) {
     let mut v = Vars::default();
     v.feedforward = false;
     v.tolerance = tolerance;
@@ -77,18 +77,20 @@ fn internal_steps(p_m: &[f64], tolerance: f64) -> (f64, f64) {
     m.initialize(&Environment::default(), &mut SilentReport::default())
         .unwrap();
     let p = m.params.unwrap();
-    let tol = numerics::Tolerances::new(tolerance, [tolerance; N_STATES]);
+    let tol = numerics::Tolerances::new(tolerance, p.state_scales().map(|s| s * tolerance));
     let (mut y, mut h_int) = (m.y, 0.0);
-    let (mut acc, mut rej) = (0u64, 0u64);
+    let (mut acc, mut rej, mut rhs) = (0u64, 0u64, 0u64);
     let n = N.min(p_m.len() - 1);
     for (k, &pm) in p_m.iter().take(n).enumerate() {
-        let sys = SwingSystem { p, p_m: pm };
+        let sys = SwingSystem::new(p, pm, y[0]);
         let t = k as f64 * H;
         let s = integrate(&sys, t, t + H, &mut y, &tol, &mut h_int).unwrap();
         acc += s.accepted as u64;
         rej += s.rejected as u64;
+        rhs += s.rhs_evaluations as u64;
     }
-    (acc as f64 / n as f64, rej as f64 / n as f64)
+    let n = n as f64;
+    (acc as f64 / n, rej as f64 / n, rhs as f64 / n)
 }
 
 #[test]
@@ -109,10 +111,10 @@ fn probe_cost_per_step_under_fluctuating_power() {
             .zip(&reference)
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
-        let (acc, rej) = internal_steps(&p_m, tol);
+        let (acc, rej, rhs) = internal_steps(&p_m, tol);
         println!(
             "tolerance {tol:e}: {acc:.3} accepted + {rej:.3} rejected internal steps / doStep, \
-             {best:.0} ns / doStep, max |delta - reference| {err:.2e} rad"
+             {rhs:.2} f / doStep, {best:.0} ns / doStep, max |delta - reference| {err:.2e} rad"
         );
     }
 }

@@ -174,6 +174,21 @@ impl OmibParams {
         self.p_max * (self.delta_s.cos() + self.fb() * self.k_pe)
     }
 
+    /// Small-signal natural frequency ω_n = sqrt(K_s/J) of the closed loop [rad/s].
+    pub fn natural_frequency(&self) -> f64 {
+        (self.synchronizing_coefficient() / self.j).sqrt()
+    }
+
+    /// The scales the integrator's absolute tolerances are taken on (times its
+    /// relative tolerance): 1 rad for δ; for δ' the speed deviation of a 1 rad
+    /// swing at the natural frequency, ω_n rad/s; for z = ∫Δδ dt 1/ω_n rad.s;
+    /// 1 pu.s for the energies. On these scales an error weighs the same in
+    /// every state (ω_n is 36 rad/s at the Appendix values).
+    pub fn state_scales(&self) -> [f64; N_STATES] {
+        let w = self.natural_frequency();
+        [1.0, w, 1.0 / w, 1.0, 1.0, 1.0]
+    }
+
     /// Total damping B + P_ec K_De [pu.s/rad].
     pub fn total_damping(&self) -> f64 {
         self.b + self.fb() * self.p_max * self.k_de
@@ -230,6 +245,68 @@ pub struct SwingOutputs {
 pub struct SwingSystem {
     pub p: OmibParams,
     pub p_m: f64,
+    /// The angle at the start of the step with its sine and cosine: the
+    /// right-hand side evaluates sin δ and cos δ by the angle-addition
+    /// expansion around it ([`sin_cos_near`]).
+    reference: AngleReference,
+    /// 1/J, so the right-hand side multiplies [rad/(pu.s²)].
+    inv_j: f64,
+}
+
+/// An angle [rad] with its sine and cosine.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AngleReference {
+    pub angle: f64,
+    pub sin: f64,
+    pub cos: f64,
+}
+
+impl AngleReference {
+    pub fn new(angle: f64) -> Self {
+        let (sin, cos) = angle.sin_cos();
+        Self { angle, sin, cos }
+    }
+}
+
+/// Below this distance from the reference [rad] the Taylor series of
+/// [`sin_cos_near`] are exact to within a unit in the last place (the first
+/// omitted terms, ε¹⁰/10! and ε¹¹/11!, are below 3e-17 there).
+const NEAR: f64 = 0.1;
+
+/// `(sin x, cos x)` from a nearby reference: sin(a + ε) = sin a cos ε + cos a sin ε,
+/// cos(a + ε) = cos a cos ε − sin a sin ε with the series of sin ε, cos ε to
+/// ε⁹, ε⁸. Within a communication step δ moves by far less than [`NEAR`], so
+/// the 13 evaluations of a step's two RODAS4 stages cost a few multiplications
+/// each instead of two libm calls; farther away it falls back to `sin_cos`.
+#[inline]
+pub fn sin_cos_near(x: f64, r: &AngleReference) -> (f64, f64) {
+    let e = x - r.angle;
+    if !(e.abs() <= NEAR) {
+        return x.sin_cos();
+    }
+    // Horner form with the reciprocals as constants (a division would not fold).
+    let e2 = e * e;
+    let sin_e = e
+        * (1.0
+            - e2 * (1.0 / 6.0)
+                * (1.0
+                    - e2 * (1.0 / 20.0) * (1.0 - e2 * (1.0 / 42.0) * (1.0 - e2 * (1.0 / 72.0)))));
+    let cos_e = 1.0
+        - e2 * 0.5
+            * (1.0 - e2 * (1.0 / 12.0) * (1.0 - e2 * (1.0 / 30.0) * (1.0 - e2 * (1.0 / 56.0))));
+    (r.sin * cos_e + r.cos * sin_e, r.cos * cos_e - r.sin * sin_e)
+}
+
+impl SwingSystem {
+    /// The system over a step that starts at the angle `delta` [rad].
+    pub fn new(p: OmibParams, p_m: f64, delta: f64) -> Self {
+        Self {
+            p,
+            p_m,
+            reference: AngleReference::new(delta),
+            inv_j: 1.0 / p.j,
+        }
+    }
 }
 
 impl SwingSystem {
@@ -274,11 +351,11 @@ impl OdeSystem<N_STATES> for SwingSystem {
     fn rhs(&self, _t: f64, y: &[f64; N_STATES], dy: &mut [f64; N_STATES]) {
         let p = &self.p;
         let [delta, ddelta, z, ..] = *y;
-        let sc = delta.sin_cos();
+        let sc = sin_cos_near(delta, &self.reference);
         let absorbed = p_absorbed(p, sc, ddelta, z, self.p_m);
         let p_gen = p.p_max * sc.0 + absorbed;
         dy[0] = ddelta;
-        dy[1] = (-p.b * ddelta + self.p_m - p_gen) / p.j;
+        dy[1] = (-p.b * ddelta + self.p_m - p_gen) * self.inv_j;
         dy[2] = delta - p.delta_s;
         dy[3] = -absorbed;
         dy[4] = p.total_damping() * ddelta * ddelta;
@@ -295,7 +372,7 @@ impl OdeSystem<N_STATES> for SwingSystem {
         let p = &self.p;
         let [delta, ddelta, z, ..] = *y;
         let fb = p.fb();
-        let (s, c) = delta.sin_cos();
+        let (s, c) = sin_cos_near(delta, &self.reference);
         // cos(δ − δ_s) expanded, as in `p_absorbed`.
         let d_abs_d_delta = fb * p.p_max * p.k_pe * (c * p.cos_delta_s + s * p.sin_delta_s);
         let d_abs_d_ddelta = fb * p.p_max * p.k_de;

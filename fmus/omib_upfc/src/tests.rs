@@ -467,3 +467,24 @@ fn a_state_taken_after_an_invalid_parameter_in_initialization_mode_restores() {
         "the invalid inertia is refused"
     );
 }
+
+#[test]
+fn sin_cos_near_a_reference_matches_libm_to_rounding() {
+    use swing::{sin_cos_near, AngleReference};
+    let mut worst = 0.0f64;
+    for a in [-3.0, -1.2, 0.0, 0.4, 1.05468, 1.8, 3.1] {
+        let r = AngleReference::new(a);
+        for k in -100..=100 {
+            let x = a + 0.1 * k as f64 / 100.0;
+            let (s, c) = sin_cos_near(x, &r);
+            worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
+        }
+        // Beyond the near range it is libm's own value.
+        let x = a + 0.3;
+        assert_eq!(sin_cos_near(x, &r), x.sin_cos());
+    }
+    assert!(worst < 5e-16, "worst deviation {worst:e}");
+    let r = AngleReference::new(1.0);
+    let (s, c) = sin_cos_near(f64::NAN, &r);
+    assert!(s.is_nan() && c.is_nan());
+}

@@ -54,11 +54,7 @@ impl CpSource {
             lambda.max(0.0)
         };
         match self {
-            Self::Analytic => {
-                let c_q = aero::cq(lambda, beta_rad);
-                let c_p = aero::cp(lambda, beta_rad);
-                (c_p, c_q)
-            }
+            Self::Analytic => aero::cp_cq(lambda, beta_rad),
             Self::Table(table) => {
                 let lambda_floor = table.tsr()[0].max(TABLE_LAMBDA_FLOOR);
                 if lambda >= lambda_floor {
