@@ -175,7 +175,7 @@ impl<M: Model> Instance<M> {
     }
 
     fn calls(&self, f: impl FnOnce() -> String) {
-        if self.logger.enabled("logCalls") {
+        if self.logger.calls_enabled() {
             self.logger.log(Status::Ok, "logCalls", &f());
         }
     }

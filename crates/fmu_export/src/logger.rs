@@ -9,6 +9,8 @@ pub struct Logger {
     instance_name: CString,
     categories: &'static [&'static str],
     enabled: Vec<bool>,
+    /// Index of `logCalls` in `categories`: asked on every call, so found once.
+    calls_index: Option<usize>,
 }
 
 impl Logger {
@@ -29,6 +31,7 @@ impl Logger {
             instance_name: CString::new(instance_name.replace('\0', " ")).unwrap_or_default(),
             categories,
             enabled,
+            calls_index: categories.iter().position(|c| *c == "logCalls"),
         }
     }
 
@@ -38,6 +41,12 @@ impl Logger {
             .position(|c| *c == category)
             .map(|i| self.enabled[i])
             .unwrap_or(false)
+    }
+
+    /// Whether `logCalls` is enabled (without comparing category names).
+    #[inline]
+    pub fn calls_enabled(&self) -> bool {
+        self.calls_index.is_some_and(|i| self.enabled[i])
     }
 
     /// fmi2SetDebugLogging: no categories means all of them.

@@ -828,7 +828,8 @@ pub(crate) fn error_norm<const N: usize>(
 /// Step growth after an accepted step with error norm `err` of order `q`.
 #[inline]
 pub(crate) fn accept_factor(err: f64, q: i32) -> f64 {
-    if err == 0.0 {
+    // Below this the growth is capped anyway: no powf.
+    if err <= (SAFETY / MAX_GROWTH).powi(q) {
         MAX_GROWTH
     } else {
         (SAFETY * err.powf(-1.0 / q as f64)).clamp(MIN_GROWTH, MAX_GROWTH)

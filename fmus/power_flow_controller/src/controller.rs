@@ -486,12 +486,34 @@ struct Evaluation {
 #[derive(Clone, Copy, Debug)]
 pub struct Controller {
     params: ControllerParams,
+    /// 1/τ_v, 1/τ_d, 1/τ_g [1/s] and λ_opt/R [1/m]: the right-hand side
+    /// multiplies (it runs seven times per step; a division would not fold).
+    rates: Rates,
     k_opt: f64,
     state: ControllerState,
     omega: f64,
     v_meas: f64,
     time: f64,
     h_guess: f64,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Rates {
+    inv_tau_v: f64,
+    inv_tau_d: f64,
+    inv_tau_g: f64,
+    lambda_over_radius: f64,
+}
+
+impl Rates {
+    fn of(p: &ControllerParams) -> Self {
+        Self {
+            inv_tau_v: 1.0 / p.tau_v,
+            inv_tau_d: 1.0 / p.tau_d,
+            inv_tau_g: 1.0 / p.tau_g,
+            lambda_over_radius: p.lambda_opt / p.radius,
+        }
+    }
 }
 
 impl Controller {
@@ -502,6 +524,7 @@ impl Controller {
         params.validate()?;
         let mut controller = Self {
             params,
+            rates: Rates::of(&params),
             k_opt: params.effective_k_opt(),
             state: [0.0; N_STATES],
             omega: 0.0,
@@ -611,6 +634,7 @@ impl Controller {
         }
         Ok(Self {
             params,
+            rates: Rates::of(&params),
             k_opt: params.effective_k_opt(),
             state,
             omega,
@@ -761,16 +785,18 @@ impl Controller {
         let (j_hat, k_hat, t_g) = (y[idx::J_T_HAT], y[idx::K_T_HAT], y[idx::T_G]);
 
         // First-order estimator and derivative filter s/(τ_d s + 1) on v̂.
-        let dv_hat_dt = (v_meas - v_hat) / p.tau_v;
-        let dv_hat_dt_filtered = (v_hat - v_lowpass) / p.tau_d;
+        let r = &self.rates;
+        let dv_hat_dt = (v_meas - v_hat) * r.inv_tau_v;
+        let dv_hat_dt_filtered = (v_hat - v_lowpass) * r.inv_tau_d;
         let (v_ref, dv_ref_dt_exact) = if p.consistent_reference {
             (v_lowpass, dv_hat_dt_filtered)
         } else {
             (v_hat, dv_hat_dt)
         };
-        let omega_ref = omega_reference(p.lambda_opt, p.radius, v_ref);
-        let domega_ref_dt = omega_reference(p.lambda_opt, p.radius, dv_hat_dt_filtered);
-        let domega_ref_dt_exact = omega_reference(p.lambda_opt, p.radius, dv_ref_dt_exact);
+        // ω_ref = λ_opt v_ref / R ([`omega_reference`]) and its derivatives.
+        let omega_ref = r.lambda_over_radius * v_ref;
+        let domega_ref_dt = r.lambda_over_radius * dv_hat_dt_filtered;
+        let domega_ref_dt_exact = r.lambda_over_radius * dv_ref_dt_exact;
 
         let aero_torque_estimate = self.aero_torque_estimate(omega, v_hat);
         let u = match p.law {
@@ -787,7 +813,7 @@ impl Controller {
         };
         // Torque limits, then the actuator with its rate limit.
         let u_sat = u.clamp(0.0, p.t_g_max);
-        let demanded_rate = (u_sat - t_g) / p.tau_g;
+        let demanded_rate = (u_sat - t_g) * r.inv_tau_g;
         let rate_limited = demanded_rate.abs() > p.t_g_rate_max;
         let saturated = !(0.0..=p.t_g_max).contains(&u) || rate_limited;
 
