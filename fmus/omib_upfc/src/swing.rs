@@ -189,6 +189,37 @@ impl OmibParams {
         [1.0, w, 1.0 / w, 1.0, 1.0, 1.0]
     }
 
+    /// Bound on the eigenvalues of the (δ, δ', z) Jacobian at any δ [1/s]: its
+    /// characteristic polynomial is λ³ + (D/J) λ² + (K(δ)/J) λ + fb P_ec K_Ie/J
+    /// with |K(δ)| ≤ P_ec (1 + fb K_Pe), and by Cauchy's bound every root lies
+    /// within the positive root R of x³ − |a2| x² − |a1| x − |a0| (found by
+    /// Newton's method from Fujiwara's bound, which is above it). 68 1/s at the
+    /// Appendix values against |λ| ≈ 36 1/s.
+    pub fn spectral_radius_bound(&self) -> f64 {
+        let a2 = self.total_damping() / self.j;
+        let a1 = self.p_max * (1.0 + self.fb() * self.k_pe) / self.j;
+        let a0 = self.fb() * self.p_max * self.k_ie / self.j;
+        let mut x = 2.0 * a2.max(a1.sqrt()).max((0.5 * a0).cbrt());
+        if !(x > 0.0 && x.is_finite()) {
+            return x.abs();
+        }
+        // The Cauchy polynomial is convex above its positive root: Newton from above
+        // decreases monotonically onto it.
+        for _ in 0..8 {
+            let f = ((x - a2) * x - a1) * x - a0;
+            let df = (3.0 * x - 2.0 * a2) * x - a1;
+            if !(df > 0.0) {
+                break;
+            }
+            let next = x - f / df;
+            if !(next < x) {
+                break;
+            }
+            x = next;
+        }
+        x
+    }
+
     /// Total damping B + P_ec K_De [pu.s/rad].
     pub fn total_damping(&self) -> f64 {
         self.b + self.fb() * self.p_max * self.k_de
@@ -197,7 +228,17 @@ impl OmibParams {
 
 /// Eq. (13) plus, when enabled, the feedforward (16): (u_e1, u_e2).
 pub fn upfc_controls(p: &OmibParams, delta: f64, ddelta: f64, z: f64, p_m: f64) -> (f64, f64) {
-    let (s, c) = delta.sin_cos();
+    upfc_controls_at(p, delta.sin_cos(), ddelta, z, p_m)
+}
+
+/// [`upfc_controls`] given `(sin δ, cos δ)`.
+fn upfc_controls_at(
+    p: &OmibParams,
+    (s, c): (f64, f64),
+    ddelta: f64,
+    z: f64,
+    p_m: f64,
+) -> (f64, f64) {
     let (mut u1, mut u2) = (0.0, 0.0);
     if p.feedback {
         u1 = p.k_pe * p.delta_s.cos() + p.k_de * s * ddelta + p.k_ie * s * z;
@@ -251,6 +292,8 @@ pub struct SwingSystem {
     reference: AngleReference,
     /// 1/J, so the right-hand side multiplies [rad/(pu.s²)].
     inv_j: f64,
+    /// [`OmibParams::spectral_radius_bound`] [1/s].
+    spectral_radius_bound: f64,
 }
 
 /// An angle [rad] with its sine and cosine.
@@ -305,6 +348,7 @@ impl SwingSystem {
             p_m,
             reference: AngleReference::new(delta),
             inv_j: 1.0 / p.j,
+            spectral_radius_bound: p.spectral_radius_bound(),
         }
     }
 }
@@ -313,11 +357,12 @@ impl SwingSystem {
     pub fn outputs(&self, y: &[f64; N_STATES]) -> SwingOutputs {
         let p = &self.p;
         let [delta, ddelta, z, ..] = *y;
-        let (u_e1, u_e2) = upfc_controls(p, delta, ddelta, z, self.p_m);
         let (s, c) = delta.sin_cos();
+        let (u_e1, u_e2) = upfc_controls_at(p, (s, c), ddelta, z, self.p_m);
         let p_gen = p.p_max * ((1.0 + u_e1) * s - u_e2 * c);
         let p_upfc = -p.p_max * (u_e1 * s - u_e2 * c);
         let d = delta - p.delta_s;
+        let cos_d = d.cos();
         let kpe = p.fb() * p.k_pe;
         SwingOutputs {
             u_e1,
@@ -326,10 +371,9 @@ impl SwingSystem {
             p_upfc,
             p_bus: p.p_max * s,
             // Eq. (14)
-            h_static: 0.5 * p.j * ddelta * ddelta + p.p_max * (1.0 + p.k_pe) * (1.0 - d.cos()),
-            h_total: 0.5 * p.j * ddelta * ddelta + p.p_max * (p.delta_s.cos() - delta.cos())
-                - p.p_mref * d
-                + p.p_max * kpe * (1.0 - d.cos()),
+            h_static: 0.5 * p.j * ddelta * ddelta + p.p_max * (1.0 + p.k_pe) * (1.0 - cos_d),
+            h_total: 0.5 * p.j * ddelta * ddelta + p.p_max * (p.cos_delta_s - c) - p.p_mref * d
+                + p.p_max * kpe * (1.0 - cos_d),
             // Eq. (15), both sides as rates
             p_diss: p.total_damping() * ddelta * ddelta,
             p_int: p.fb() * p.p_max * p.k_ie * z * ddelta,
@@ -346,6 +390,11 @@ impl OdeSystem<N_STATES> for SwingSystem {
     /// E_upfc, W_diss and W_int are integrals that nothing depends on.
     fn quadratures(&self) -> usize {
         3
+    }
+
+    /// A bound valid at every δ, so no Jacobian is needed to choose the method.
+    fn spectral_radius_hint(&self, _t: f64, _y: &[f64; N_STATES]) -> Option<f64> {
+        Some(self.spectral_radius_bound)
     }
 
     fn rhs(&self, _t: f64, y: &[f64; N_STATES], dy: &mut [f64; N_STATES]) {

@@ -488,3 +488,64 @@ fn sin_cos_near_a_reference_matches_libm_to_rounding() {
     let (s, c) = sin_cos_near(f64::NAN, &r);
     assert!(s.is_nan() && c.is_nan());
 }
+
+#[test]
+fn spectral_radius_bound_holds_and_is_not_loose() {
+    // Eigenvalues of the (delta, delta', z) Jacobian at several angles, by the
+    // companion matrix's characteristic polynomial solved numerically (bisection
+    // on the modulus is not needed: compare against the largest |root| found by
+    // Durand-Kerner).
+    for (k_de, k_ie) in [(0.05, 5.0), (1.0, 5.0), (0.0, 0.0), (0.5, 50.0)] {
+        let m = model(|v| {
+            v.K_De = k_de;
+            v.K_Ie = k_ie;
+        });
+        let p = m.params.unwrap();
+        let bound = p.spectral_radius_bound();
+        let mut worst: f64 = 0.0;
+        for delta in [0.0, 0.5, p.delta_s, 2.0, 3.0] {
+            let k = p.p_max * (delta.cos() + p.k_pe * (delta - p.delta_s).cos());
+            let (a2, a1, a0) = (p.total_damping() / p.j, k / p.j, p.p_max * p.k_ie / p.j);
+            // Durand-Kerner on x^3 + a2 x^2 + a1 x + a0.
+            use std::f64::consts::PI;
+            let mut r: Vec<(f64, f64)> = (0..3)
+                .map(|i| {
+                    let a = 0.4 + 2.0 * PI * i as f64 / 3.0;
+                    (bound * a.cos(), bound * a.sin())
+                })
+                .collect();
+            let mul = |a: (f64, f64), b: (f64, f64)| (a.0 * b.0 - a.1 * b.1, a.0 * b.1 + a.1 * b.0);
+            for _ in 0..500 {
+                for i in 0..3 {
+                    let x = r[i];
+                    let x2 = mul(x, x);
+                    let x3 = mul(x2, x);
+                    let f = (
+                        x3.0 + a2 * x2.0 + a1 * x.0 + a0,
+                        x3.1 + a2 * x2.1 + a1 * x.1,
+                    );
+                    let mut d = (1.0, 0.0);
+                    for (j, &y) in r.iter().enumerate() {
+                        if j != i {
+                            d = mul(d, (x.0 - y.0, x.1 - y.1));
+                        }
+                    }
+                    let n = d.0 * d.0 + d.1 * d.1;
+                    let q = ((f.0 * d.0 + f.1 * d.1) / n, (f.1 * d.0 - f.0 * d.1) / n);
+                    r[i] = (x.0 - q.0, x.1 - q.1);
+                }
+            }
+            for z in &r {
+                worst = worst.max((z.0 * z.0 + z.1 * z.1).sqrt());
+            }
+        }
+        assert!(
+            worst <= bound * (1.0 + 1e-9),
+            "|lambda| {worst} above the bound {bound}"
+        );
+        assert!(
+            bound < 3.0 * worst.max(1e-3) + 1e-9,
+            "bound {bound} loose against {worst}"
+        );
+    }
+}
