@@ -186,6 +186,16 @@ pub fn cp_cq(lambda: f64, beta_rad: f64) -> (f64, f64) {
     }
 }
 
+/// Bounds on |dC_Q/dlambda| \[-\] over all `lambda >= 0`: for pitch up to
+/// [`LOW_PITCH_RAD`] (the largest slope, 0.022, is at lambda = 3.7 at fine
+/// pitch) and for any pitch (the residual removal dominates near standstill at
+/// high pitch, slope 2.0 at 90 deg); checked by a scan in the tests. They bound
+/// dT_a/domega = 1/2 rho pi R^4 v C_Q' for a stiffness estimate.
+pub const CQ_SLOPE_BOUND_LOW_PITCH: f64 = 0.03;
+pub const CQ_SLOPE_BOUND: f64 = 2.5;
+/// Pitch \[rad\] up to which [`CQ_SLOPE_BOUND_LOW_PITCH`] holds (5 deg).
+pub const LOW_PITCH_RAD: f64 = 5.0 * PI / 180.0;
+
 /// Peak power coefficient at fine pitch, `C_P(LAMBDA_OPT, 0) = 0.480011903`.
 pub fn cp_max() -> f64 {
     cp(LAMBDA_OPT, 0.0)
@@ -206,6 +216,28 @@ mod tests {
     /// Central-difference dC_P/dlambda.
     fn dcp(lambda: f64, beta: f64, h: f64) -> f64 {
         (cp(lambda + h, beta) - cp(lambda - h, beta)) / (2.0 * h)
+    }
+
+    #[test]
+    fn torque_coefficient_slope_bounds_hold() {
+        let slope = |l: f64, b: f64| ((cq(l + 1e-6, b) - cq(l, b)) / 1e-6).abs();
+        let mut low: f64 = 0.0;
+        for ib in 0..=100 {
+            let b = LOW_PITCH_RAD * ib as f64 / 100.0;
+            for i in 0..30_000 {
+                low = low.max(slope(i as f64 * 0.002, b));
+            }
+        }
+        assert!(low < CQ_SLOPE_BOUND_LOW_PITCH, "{low}");
+        assert!(low > 0.5 * CQ_SLOPE_BOUND_LOW_PITCH, "bound loose: {low}");
+        let mut any: f64 = 0.0;
+        for ib in 0..=90 {
+            let b = (ib as f64).to_radians();
+            for i in 0..6_000 {
+                any = any.max(slope(i as f64 * 0.01, b));
+            }
+        }
+        assert!(any < CQ_SLOPE_BOUND && any > 1.5, "{any}");
     }
 
     #[test]

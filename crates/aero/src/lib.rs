@@ -25,4 +25,7 @@
 
 pub mod cp_surface;
 
-pub use cp_surface::{cp, cp_cq, cp_max, cq, k_opt, CP_BRAKING_LIMIT, LAMBDA_OPT, LAMBDA_SCALE};
+pub use cp_surface::{
+    cp, cp_cq, cp_max, cq, k_opt, CP_BRAKING_LIMIT, CQ_SLOPE_BOUND, CQ_SLOPE_BOUND_LOW_PITCH,
+    LAMBDA_OPT, LAMBDA_SCALE, LOW_PITCH_RAD,
+};

@@ -180,6 +180,18 @@ impl OdeSystem<1> for OneMass<'_> {
         dy[0] = self.acceleration(y[0]);
     }
 
+    /// (K_T + max |dT_a/dω|)/J_T from the surface's slope bound, away from the
+    /// standstill ramp (there, and for tables, the Jacobian's).
+    fn spectral_radius_hint(&self, _t: f64, y: &[f64; 1]) -> Option<f64> {
+        if !(y[0] > STANDSTILL_SPEED) {
+            return None;
+        }
+        let slope = self
+            .rotor
+            .torque_slope_bound(self.inputs.v, self.inputs.beta)?;
+        Some((self.params.k_t + slope) / self.params.j_t)
+    }
+
     fn jacobian(&self, _t: f64, y: &[f64; 1], _f0: &[f64; 1], jac: &mut [[f64; 1]; 1]) {
         let net = self.net_torque(y[0]);
         let (s, ds) = standstill_factor(y[0], net, STANDSTILL_SPEED);

@@ -133,6 +133,24 @@ impl Rotor {
         self.aero(omega_r, v, beta_rad).t_aero
     }
 
+    /// Bound on |dT_a/domega_r| \[N.m.s/rad\] at wind speed `v` and pitch
+    /// `beta_rad`, from the built-in surface's bound on |dC_Q/dlambda|:
+    /// `1/2 rho pi R^4 v |C_Q'|` (the `v^2 / max(v, V_MIN)` of the torque is at
+    /// most `v`). `None` for a table.
+    pub fn torque_slope_bound(&self, v: f64, beta_rad: f64) -> Option<f64> {
+        match self.cp_source {
+            CpSource::Analytic => {
+                let slope = if beta_rad.abs() <= aero::LOW_PITCH_RAD {
+                    aero::CQ_SLOPE_BOUND_LOW_PITCH
+                } else {
+                    aero::CQ_SLOPE_BOUND
+                };
+                Some(0.5 * self.rho * PI * self.radius.powi(4) * v.max(0.0) * slope)
+            }
+            CpSource::Table(_) => None,
+        }
+    }
+
     /// dT_a/domega_r \[N.m.s/rad\] by a central difference (one-sided at zero speed).
     pub fn dtorque_domega(&self, omega_r: f64, v: f64, beta_rad: f64) -> f64 {
         let h = 1e-6 * omega_r.abs().max(1.0);
