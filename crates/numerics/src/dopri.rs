@@ -78,8 +78,9 @@ fn step<const N: usize, S: OdeSystem<N>>(
         for j in 0..i {
             let a = A[i][j];
             if a != 0.0 {
+                let ha = h * a;
                 for n in 0..N {
-                    yi[n] += h * a * k[j][n];
+                    yi[n] += ha * k[j][n];
                 }
             }
         }
@@ -89,8 +90,9 @@ fn step<const N: usize, S: OdeSystem<N>>(
     for (i, ki) in k.iter().enumerate() {
         let e = E[i];
         if e != 0.0 {
+            let he = h * e;
             for n in 0..N {
-                err[n] += h * e * ki[n];
+                err[n] += he * ki[n];
             }
         }
     }

@@ -503,6 +503,9 @@ struct Rates {
     inv_tau_d: f64,
     inv_tau_g: f64,
     lambda_over_radius: f64,
+    /// 1 over the widths of the adaptation freeze ramps [1/N.m], [s/N.m].
+    inv_torque_margin: f64,
+    inv_rate_margin: f64,
 }
 
 impl Rates {
@@ -512,6 +515,8 @@ impl Rates {
             inv_tau_d: 1.0 / p.tau_d,
             inv_tau_g: 1.0 / p.tau_g,
             lambda_over_radius: p.lambda_opt / p.radius,
+            inv_torque_margin: 1.0 / (FREEZE_TORQUE_MARGIN * p.t_g_max),
+            inv_rate_margin: 1.0 / (FREEZE_RATE_MARGIN * p.t_g_rate_max),
         }
     }
 }
@@ -826,12 +831,10 @@ impl Controller {
         let adaptation_weight = match p.law {
             ControlLaw::IndirectSpeedControl => 0.0,
             ControlLaw::AdaptiveHsspfc => {
-                let torque_margin = FREEZE_TORQUE_MARGIN * p.t_g_max;
-                let rate_margin = FREEZE_RATE_MARGIN * p.t_g_rate_max;
-                let below_upper = ((p.t_g_max - u) / torque_margin).clamp(0.0, 1.0);
-                let above_lower = (u / torque_margin).clamp(0.0, 1.0);
+                let below_upper = ((p.t_g_max - u) * r.inv_torque_margin).clamp(0.0, 1.0);
+                let above_lower = (u * r.inv_torque_margin).clamp(0.0, 1.0);
                 let below_rate =
-                    ((p.t_g_rate_max - demanded_rate.abs()) / rate_margin).clamp(0.0, 1.0);
+                    ((p.t_g_rate_max - demanded_rate.abs()) * r.inv_rate_margin).clamp(0.0, 1.0);
                 below_upper * above_lower * below_rate
             }
         };
