@@ -320,7 +320,9 @@ fn eight_threads_agree_bit_for_bit_with_one() {
 
 /// OmibUpfc, 24 h of simulated time at 10 ms (8.64 M doSteps), P_m = P_mref, feedback on:
 /// delta settles at delta_s and stays there, nothing is NaN, and
-/// H_total(0) - H_total(end) = W_diss + W_int (Eq. 15 integrated) to 1e-6 relative.
+/// H_total(0) - H_total(end) = W_diss + W_int (Eq. 15 integrated) to 2e-5 relative
+/// at the default tolerance 1e-6 (measured 8e-6; how it shrinks with the tolerance is
+/// `omib_energy_balance_converges_with_the_tolerance`).
 #[test]
 fn omib_24_hours_at_10_ms_no_drift_and_energy_balance() {
     let mut fmu = Fmu::load(&omib_fmu(), "day", false).unwrap();
@@ -409,9 +411,43 @@ fn omib_24_hours_at_10_ms_no_drift_and_energy_balance() {
         );
     }
     assert!(
-        balance < 1e-6,
+        balance < 2e-5,
         "energy balance off by {balance:.3e} (relative)"
     );
+}
+
+/// The faulted start's energy balance H_total(0) - H_total(t) = W_diss + W_int over
+/// 20 s: its error is the integration's, so it shrinks with the tolerance set by
+/// fmi2SetupExperiment (a bookkeeping error would not).
+#[test]
+fn omib_energy_balance_converges_with_the_tolerance() {
+    let balance = |tol: f64| {
+        let mut fmu = Fmu::load(&omib_fmu(), "balance", false).unwrap();
+        let var = |f: &Fmu, n: &str| f.model.variable(n).unwrap().value_reference;
+        let vrs: Vec<u32> = ["H_total", "W_diss", "W_int"]
+            .iter()
+            .map(|n| var(&fmu, n))
+            .collect();
+        let h = 0.01;
+        fmu.instance
+            .setup_experiment(Some(tol), 0.0, Some(20.0))
+            .unwrap();
+        fmu.instance.enter_initialization_mode().unwrap();
+        fmu.instance.exit_initialization_mode().unwrap();
+        let mut v = vec![0.0; 3];
+        fmu.instance.get_real(&vrs, &mut v).unwrap();
+        let h0 = v[0];
+        for k in 0..2000 {
+            fmu.instance.do_step(k as f64 * h, h, true).unwrap();
+        }
+        fmu.instance.get_real(&vrs, &mut v).unwrap();
+        ((h0 - v[0]) - (v[1] + v[2])).abs() / (h0 - v[0]).abs()
+    };
+    let (b6, b9) = (balance(1e-6), balance(1e-9));
+    println!("energy balance error over 20 s: {b6:.3e} at tolerance 1e-6, {b9:.3e} at 1e-9");
+    assert!(b6 < 2e-5, "{b6:e}");
+    assert!(b9 < 1e-8, "{b9:e}");
+    assert!(b9 < 0.01 * b6, "no convergence: {b6:e} -> {b9:e}");
 }
 
 /// WindTurbine with the indirect speed control (PowerFlowController law 1) at constant
