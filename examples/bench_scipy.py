@@ -72,8 +72,8 @@ def main():
           f"{r['coupled_dosteps'] / coupled:.0f} doSteps/s, real-time factor {600 / coupled:.0f}")
     if "coupled_20ms_wall_s" in r:
         w20 = r["coupled_20ms_wall_s"]
-        print(f"Rust master, the same scenario at a 20 ms step: {w20 * 1e3:.1f} ms (under 100 ms: "
-              f"{'met' if w20 < 0.1 else 'NOT met'}), {scipy_wall / w20:.0f}x faster than SciPy")
+        print(f"Rust master, the same scenario at a 20 ms step: {w20 * 1e3:.1f} ms, "
+              f"{scipy_wall / w20:.0f}x faster than SciPy")
     print(f"ratio: the Rust coupled run is {scipy_wall / coupled:.0f}x faster than SciPy on the OMIB alone "
           f"(target >= 100x: {'met' if scipy_wall / coupled >= 100 else 'NOT met'}); "
           f"coupled run under 100 ms: {'met' if coupled < 0.1 else 'NOT met'}")

@@ -157,8 +157,8 @@ fn main() {
         n as f64 / w,
         STOP / w
     );
-    // The same scenario at a 20 ms communication step, for the target's sake: the
-    // cost per doStep is what it is, fewer doSteps make the run shorter.
+    // The same scenario at a 20 ms communication step: how the cost scales with the step
+    // (at 20 ms the OMIB's eigenvalue bound times the step exceeds the explicit pair's limit).
     let mut sys20 = system(&coupled(2.0 * STEP));
     let (wall20, n20) = best(&mut sys20, reps);
     let w20 = wall20.as_secs_f64();
