@@ -93,7 +93,13 @@ fn inverse_lambda_i(lambda_m: f64, beta_deg: f64) -> Option<f64> {
     if denom <= 0.0 {
         return None;
     }
-    let x = 1.0 / denom - 0.035 / (beta_deg.powi(3) + 1.0);
+    // At fine pitch 0.035 / (0^3 + 1) is 0.035 exactly: no division on the hot path.
+    let pitch_term = if beta_deg == 0.0 {
+        0.035
+    } else {
+        0.035 / (beta_deg.powi(3) + 1.0)
+    };
+    let x = 1.0 / denom - pitch_term;
     (x <= X_UNDERFLOW).then_some(x)
 }
 

@@ -194,7 +194,7 @@ impl Model for OmibUpfc {
         self.params = if r.bool()? {
             let [j, b, p_max, p_mref, delta_s, delta_u, k_pe, k_de, k_ie] = r.f64s::<9>()?;
             let (feedback, feedforward) = (r.bool()?, r.bool()?);
-            Some(OmibParams {
+            let mut p = OmibParams {
                 j,
                 b,
                 p_max,
@@ -203,12 +203,15 @@ impl Model for OmibUpfc {
                 sin_delta_s: delta_s.sin_cos().0,
                 cos_delta_s: delta_s.sin_cos().1,
                 delta_u,
+                eigenvalue_bound: 0.0,
                 k_pe,
                 k_de,
                 k_ie,
                 feedback,
                 feedforward,
-            })
+            };
+            p.eigenvalue_bound = p.spectral_radius_bound();
+            Some(p)
         } else {
             None
         };

@@ -59,6 +59,8 @@ pub struct OmibParams {
     pub cos_delta_s: f64,
     /// Closed-loop unstable equilibrium above δ_s [rad]
     pub delta_u: f64,
+    /// [`OmibParams::spectral_radius_bound`] for these gains [1/s]
+    pub eigenvalue_bound: f64,
     pub k_pe: f64,
     pub k_de: f64,
     pub k_ie: f64,
@@ -114,6 +116,7 @@ impl OmibParams {
             sin_delta_s: 0.0,
             cos_delta_s: 0.0,
             delta_u: 0.0,
+            eigenvalue_bound: 0.0,
             k_pe: 0.0,
             k_de: 0.0,
             k_ie: 0.0,
@@ -134,6 +137,7 @@ impl OmibParams {
         self.k_de = non_negative("K_De", k_de)?;
         self.k_ie = non_negative("K_Ie", k_ie)?;
         self.delta_u = self.unstable_equilibrium();
+        self.eigenvalue_bound = self.spectral_radius_bound();
         Ok(())
     }
 
@@ -348,7 +352,7 @@ impl SwingSystem {
             p_m,
             reference: AngleReference::new(delta),
             inv_j: 1.0 / p.j,
-            spectral_radius_bound: p.spectral_radius_bound(),
+            spectral_radius_bound: p.eigenvalue_bound,
         }
     }
 }
