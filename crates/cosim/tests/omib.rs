@@ -116,6 +116,27 @@ fn b_reset_and_rerun_is_identical() {
     assert_eq!(first, third);
 }
 
+#[test]
+fn b2_timing_reports_each_fmu_and_changes_no_result() {
+    let dir = tempfile::tempdir().unwrap();
+    let desc = single(dir.path(), 2.0, 0.01, false);
+    let mut system = System::from_file(&desc).unwrap_or_else(|p| panic!("{p:#?}"));
+    let plain = system.run(&mut |_| {}).unwrap();
+    assert!(plain.fmu_times.is_none(), "timing is off by default");
+    system.set_timing(true);
+    let timed = system.run(&mut |_| {}).unwrap();
+    assert_eq!(plain.table, timed.table, "timing must not change the run");
+    let times = timed.fmu_times.expect("per-FMU times");
+    assert_eq!(times.len(), 1);
+    assert_eq!(times[0].0, "grid");
+    assert!(times[0].1 > std::time::Duration::ZERO);
+    assert!(
+        times[0].1 <= timed.wall_time,
+        "{times:?} vs {:?}",
+        timed.wall_time
+    );
+}
+
 /// Step `n` times from time `t0`, recording delta/ddelta bit patterns.
 fn trajectory(fmu: &mut Fmu, t0: f64, h: f64, n: usize) -> Vec<u64> {
     let vrs = [

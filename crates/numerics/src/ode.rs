@@ -1,12 +1,18 @@
-//! Adaptive, L-stable, linearly implicit (Rosenbrock) integration.
+//! Adaptive integration over one communication step: L-stable, linearly
+//! implicit (Rosenbrock) where the step is stiff, explicit where it is not.
 //!
-//! Chosen because the FMUs have stiff closed loops (the OMIB with K_De = 1 has
-//! a real pole near -880 1/s) while masters may pick any communication step:
-//! an L-stable linearly implicit method with error control is accurate for
-//! small steps and stable for large ones, and its cost per stage is one small
-//! LU solve (one Jacobian and one LU factorisation of `I - h γ J` per step).
+//! The FMUs have closed loops that are stiff at some communication steps (the
+//! OMIB with K_De = 1 has a real pole near -880 1/s) while masters may pick any
+//! step: an L-stable linearly implicit method with error control is accurate
+//! for small steps and stable for large ones, at one Jacobian and one small LU
+//! factorisation of `I - h γ J` per step. Where the step lies well inside the
+//! stability region of an explicit pair (the study's 10 ms for all our FMUs at
+//! their defaults) that work buys nothing, and [`integrate`] takes the explicit
+//! Dormand–Prince 5(4) pair ([`crate::dopri`]) instead; see [`integrate`] for
+//! the choice, made per call from the Jacobian's spectral radius or a bound
+//! the system supplies ([`OdeSystem::spectral_radius_hint`]).
 //!
-//! [`integrate`] uses [`Method::Rodas4`]: the 6-stage, order 4(3), L-stable and
+//! The Rosenbrock method is [`Method::Rodas4`]: the 6-stage, order 4(3), L-stable and
 //! stiffly accurate RODAS method of Hairer & Wanner. [`Method::Rodas3`]
 //! (Sandu et al., 4 stages, order 3(2)) and the former default
 //! [`Method::Ode23s`] (Shampine & Reichelt's order 2(3) pair) stay available
