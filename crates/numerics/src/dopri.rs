@@ -9,8 +9,8 @@
 //! step. [`crate::integrate`] picks it only there (see its docs).
 
 use crate::ode::{
-    accept_factor, all_finite, error_norm, reject_factor, IntegrationError, OdeStats, OdeSystem,
-    Tolerances, MAX_STEPS,
+    accept_factor, all_finite, error_norm, next_step, proposal_after_accept, reject_factor,
+    IntegrationError, OdeStats, OdeSystem, Tolerances,
 };
 
 const C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
@@ -114,43 +114,20 @@ pub(crate) fn drive_explicit<const N: usize, S: OdeSystem<N>>(
 ) -> Result<f64, IntegrationError> {
     let span = t1 - t0;
     let (mut t, mut yc, mut f0, mut h) = (t0, *y, f0, h);
-    while t < t1 {
-        if stats.accepted + stats.rejected >= MAX_STEPS {
-            return Err(IntegrationError::TooManySteps { t });
-        }
-        let remaining = t1 - t;
-        if remaining <= 4.0 * f64::EPSILON * t.abs().max(t1.abs()) {
-            break;
-        }
-        let last = h >= remaining * 0.999;
-        let h_step = if last { remaining } else { h.min(remaining) };
-        if h_step <= 16.0 * f64::EPSILON * t.abs().max(span) {
-            return Err(IntegrationError::StepTooSmall { t });
-        }
+    while let Some((h_step, last)) = next_step(t, t1, span, h, stats)? {
         let (y_new, f_new, err) = step(sys, t, &yc, &f0, h_step);
         stats.rhs_evaluations += 6;
-        let finite = all_finite(&y_new) && all_finite(&f_new);
         let e = error_norm(&err, &yc, &y_new, tol);
-        if finite && e.is_finite() && e <= 1.0 {
+        let finite = all_finite(&y_new) && all_finite(&f_new) && e.is_finite();
+        if finite && e <= 1.0 {
             t = if last { t1 } else { t + h_step };
             yc = y_new;
             f0 = f_new;
             stats.accepted += 1;
-            let fac = accept_factor(e, 5);
-            let truncated = h_step < h;
-            h = if truncated && fac >= 1.0 {
-                h.max(h_step * fac)
-            } else {
-                h_step * fac
-            };
+            h = proposal_after_accept(h, h_step, accept_factor(e, 5));
         } else {
             stats.rejected += 1;
-            h = h_step
-                * if finite && e.is_finite() {
-                    reject_factor(e, 5)
-                } else {
-                    0.1
-                };
+            h = h_step * if finite { reject_factor(e, 5) } else { 0.1 };
         }
     }
     *y = yc;

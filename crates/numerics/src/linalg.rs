@@ -49,53 +49,22 @@ impl<const N: usize> Lu<N> {
         if m == N {
             return Self::factor(a);
         }
-        let mut perm = [0usize; N];
-        for (i, p) in perm.iter_mut().enumerate() {
-            *p = i;
-        }
-        let mut inv_diag = [0.0; N];
-        let mut lu = a;
         let mut scale = f64::MIN_POSITIVE;
-        for row in lu.iter().take(m) {
+        for row in a.iter().take(m) {
             for v in row.iter().take(m) {
                 if v.abs() > scale {
                     scale = v.abs();
                 }
             }
         }
-        for k in 0..m {
-            let (mut piv, mut best) = (k, lu[k][k].abs());
-            for i in k + 1..m {
-                if lu[i][k].abs() > best {
-                    piv = i;
-                    best = lu[i][k].abs();
-                }
-            }
-            if !(best > 1e-300 * scale) || !best.is_finite() {
-                return None;
-            }
-            if piv != k {
-                lu.swap(k, piv);
-                perm.swap(k, piv);
-            }
-            let r = 1.0 / lu[k][k];
-            inv_diag[k] = r;
-            let pivot_row = lu[k];
-            for i in k + 1..m {
-                let f = lu[i][k] * r;
-                lu[i][k] = f;
-                for j in k + 1..m {
-                    lu[i][j] -= f * pivot_row[j];
-                }
-            }
-        }
-        for row in lu.iter().skip(m) {
+        let (a, inv_diag, perm) = Self::eliminate(a, m, scale)?;
+        for row in a.iter().skip(m) {
             if !row.iter().take(m).all(|v| v.is_finite()) {
                 return None;
             }
         }
         Some(Self {
-            a: lu,
+            a,
             inv_diag,
             perm,
             m,
@@ -104,12 +73,7 @@ impl<const N: usize> Lu<N> {
 
     /// Partial-pivoting LU of the whole matrix.
     #[inline]
-    fn factor_full(mut a: [[f64; N]; N]) -> Option<Factors<N>> {
-        let mut perm = [0usize; N];
-        for (i, p) in perm.iter_mut().enumerate() {
-            *p = i;
-        }
-        let mut inv_diag = [0.0; N];
+    fn factor_full(a: [[f64; N]; N]) -> Option<Factors<N>> {
         // Largest |a_ij| (NaN ignored, as by f64::max), one accumulator per
         // column so that the comparisons are not one serial chain.
         let mut col_max = [f64::MIN_POSITIVE; N];
@@ -127,9 +91,22 @@ impl<const N: usize> Lu<N> {
                 scale = m;
             }
         }
-        for k in 0..N {
+        Self::eliminate(a, N, scale)
+    }
+
+    /// Gaussian elimination with partial pivoting on the leading `m x m` block
+    /// (inlined, so with `m = N` the loops have constant bounds); `None` when a
+    /// pivot is below `1e-300 scale` or not finite.
+    #[inline(always)]
+    fn eliminate(mut a: [[f64; N]; N], m: usize, scale: f64) -> Option<Factors<N>> {
+        let mut perm = [0usize; N];
+        for (i, p) in perm.iter_mut().enumerate() {
+            *p = i;
+        }
+        let mut inv_diag = [0.0; N];
+        for k in 0..m {
             let (mut piv, mut best) = (k, a[k][k].abs());
-            for i in k + 1..N {
+            for i in k + 1..m {
                 if a[i][k].abs() > best {
                     piv = i;
                     best = a[i][k].abs();
@@ -149,10 +126,10 @@ impl<const N: usize> Lu<N> {
             // One copy of the pivot row: the updates below then read it from
             // registers instead of reloading it through a possible alias.
             let pivot_row = a[k];
-            for i in k + 1..N {
+            for i in k + 1..m {
                 let f = a[i][k] * r;
                 a[i][k] = f;
-                for j in k + 1..N {
+                for j in k + 1..m {
                     a[i][j] -= f * pivot_row[j];
                 }
             }
@@ -166,27 +143,14 @@ impl<const N: usize> Lu<N> {
         if self.m < N {
             return self.solve_leading(b);
         }
-        let mut x = [0.0; N];
-        for i in 0..N {
-            let mut s = b[self.perm[i]];
-            for j in 0..i {
-                s -= self.a[i][j] * x[j];
-            }
-            x[i] = s;
-        }
-        for i in (0..N).rev() {
-            let mut s = x[i];
-            for j in i + 1..N {
-                s -= self.a[i][j] * x[j];
-            }
-            x[i] = s * self.inv_diag[i];
-        }
-        x
+        self.substitute(b, N)
     }
 
-    /// The block solve of [`Lu::factor_leading`].
-    fn solve_leading(&self, b: &[f64; N]) -> [f64; N] {
-        let m = self.m;
+    /// Forward and back substitution through the leading `m x m` factors
+    /// (inlined, so with `m = N` the loops have constant bounds); the entries
+    /// from `m` on are left zero.
+    #[inline(always)]
+    fn substitute(&self, b: &[f64; N], m: usize) -> [f64; N] {
         let mut x = [0.0; N];
         for i in 0..m {
             let mut s = b[self.perm[i]];
@@ -202,6 +166,13 @@ impl<const N: usize> Lu<N> {
             }
             x[i] = s * self.inv_diag[i];
         }
+        x
+    }
+
+    /// The block solve of [`Lu::factor_leading`].
+    fn solve_leading(&self, b: &[f64; N]) -> [f64; N] {
+        let m = self.m;
+        let mut x = self.substitute(b, m);
         for i in m..N {
             let mut s = b[i];
             for j in 0..m {

@@ -161,7 +161,7 @@ pub enum Method {
     Ode23s,
 }
 
-pub(crate) const MAX_STEPS: u32 = 1_000_000;
+const MAX_STEPS: u32 = 1_000_000;
 
 /// Integrates `sys` from `t0` to `t1`, starting from `y` and writing the
 /// result back into it only on success. `h_guess` carries the internal step
@@ -342,9 +342,9 @@ pub fn integrate_with<const N: usize, S: OdeSystem<N>>(
 /// `I - h γ J`), the order `q` of its error estimate (`err ~ h^q`), and one step.
 trait Scheme<const N: usize> {
     fn gamma(&self) -> f64;
-    /// `err^(-1/q)`, the step-size factor of the controller before safety
-    /// factor and limits (`err > 0`).
-    fn step_factor(&self, err: f64) -> f64;
+    /// The order `q` of the error estimate (`err ~ h^q`), for the step-size
+    /// controller ([`accept_factor`], [`reject_factor`]).
+    fn error_order(&self) -> i32;
     /// One step of size `h` from `(t, y)` with `f0 = f(t, y)`, `tdot = df/dt`
     /// (`None`: zero, the system is autonomous) and `lu` the factors of
     /// `I - h γ J`. Writes the new state, the error
@@ -397,8 +397,8 @@ struct Tableau<const S: usize> {
     /// (its abscissa and argument coincide with it).
     new_f: [bool; S],
     /// Order `q` of the error estimate: the lower of the two orders plus one
-    /// (3 or 4, see [`Scheme::step_factor`]).
-    err_order: u32,
+    /// (3 or 4, see [`Scheme::error_order`]).
+    err_order: i32,
 }
 
 /// RODAS, the 6-stage order 4(3) method of E. Hairer and G. Wanner, *Solving
@@ -506,12 +506,8 @@ impl<const N: usize, const ST: usize> Scheme<N> for Tableau<ST> {
     }
 
     #[inline]
-    fn step_factor(&self, err: f64) -> f64 {
-        match self.err_order {
-            4 => 1.0 / err.sqrt().sqrt(),
-            3 => 1.0 / err.cbrt(),
-            q => err.powf(-1.0 / q as f64),
-        }
+    fn error_order(&self) -> i32 {
+        self.err_order
     }
 
     #[inline(always)]
@@ -601,8 +597,8 @@ impl<const N: usize> Scheme<N> for Ode23s {
     }
 
     #[inline]
-    fn step_factor(&self, err: f64) -> f64 {
-        1.0 / err.cbrt()
+    fn error_order(&self) -> i32 {
+        3
     }
 
     fn step<S: OdeSystem<N>>(
@@ -729,21 +725,8 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
         stats.rhs_evaluations += 1;
     }
     let mut out = StepOut::new();
-    while t < t1 {
-        if stats.accepted + stats.rejected >= MAX_STEPS {
-            return Err(IntegrationError::TooManySteps { t });
-        }
-        let remaining = t1 - t;
-        if remaining <= 4.0 * f64::EPSILON * t.abs().max(t1.abs()) {
-            // What is left is below the resolution of t: we are at t1.
-            break;
-        }
-        // Stretch a step that would leave a sliver of the span to the end.
-        let last = h >= remaining * 0.999;
-        let h_step = if last { remaining } else { h.min(remaining) };
-        if h_step <= 16.0 * f64::EPSILON * t.abs().max(span) {
-            return Err(IntegrationError::StepTooSmall { t });
-        }
+    let q = method.error_order();
+    while let Some((h_step, last)) = next_step(t, t1, span, h, &stats)? {
         if !jac_fresh {
             // Jacobian and df/dt at (t, yc): kept over rejected steps.
             sys.jacobian(t, &yc, &f0, &mut jac);
@@ -777,27 +760,10 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
             f0 = out.f;
             jac_fresh = false;
             stats.accepted += 1;
-            let fac = if err == 0.0 {
-                MAX_GROWTH
-            } else {
-                (SAFETY * method.step_factor(err)).clamp(MIN_GROWTH, MAX_GROWTH)
-            };
-            // A final step cut short to land on t1 says nothing against the step the
-            // controller had proposed: keep that proposal for the next call.
-            let truncated = h_step < h;
-            h = if truncated && fac >= 1.0 {
-                h.max(h_step * fac)
-            } else {
-                h_step * fac
-            };
+            h = proposal_after_accept(h, h_step, accept_factor(err, q));
         } else {
             stats.rejected += 1;
-            let fac = if finite {
-                (SAFETY * method.step_factor(err)).clamp(0.1, 0.5)
-            } else {
-                0.1
-            };
-            h = h_step * fac;
+            h = h_step * if finite { reject_factor(err, q) } else { 0.1 };
             // A rejected step re-evaluates the Jacobian only if it was not fresh.
         }
     }
@@ -831,21 +797,70 @@ pub(crate) fn error_norm<const N: usize>(
     (err2 / N as f64).sqrt()
 }
 
+/// `err^(-1/q)` (`err > 0`), without `powf` for the orders 3 and 4.
+#[inline]
+fn inverse_root(err: f64, q: i32) -> f64 {
+    match q {
+        4 => 1.0 / err.sqrt().sqrt(),
+        3 => 1.0 / err.cbrt(),
+        q => err.powf(-1.0 / q as f64),
+    }
+}
+
 /// Step growth after an accepted step with error norm `err` of order `q`.
 #[inline]
 pub(crate) fn accept_factor(err: f64, q: i32) -> f64 {
-    // Below this the growth is capped anyway: no powf.
+    // Below this the growth is capped anyway: no root to take.
     if err <= (SAFETY / MAX_GROWTH).powi(q) {
         MAX_GROWTH
     } else {
-        (SAFETY * err.powf(-1.0 / q as f64)).clamp(MIN_GROWTH, MAX_GROWTH)
+        (SAFETY * inverse_root(err, q)).clamp(MIN_GROWTH, MAX_GROWTH)
     }
 }
 
 /// Step reduction after a rejected step (finite `err > 1`).
 #[inline]
 pub(crate) fn reject_factor(err: f64, q: i32) -> f64 {
-    (SAFETY * err.powf(-1.0 / q as f64)).clamp(0.1, 0.5)
+    (SAFETY * inverse_root(err, q)).clamp(0.1, 0.5)
+}
+
+/// The next internal step from `t` towards `t1` with the controller's proposal
+/// `h`: `None` once at `t1` (what is left is below the resolution of `t`), else
+/// `(h_step, last)`, a step that would leave a sliver of the span stretched to
+/// the end. Errors when the step size underflows or the step count runs out.
+#[inline]
+pub(crate) fn next_step(
+    t: f64,
+    t1: f64,
+    span: f64,
+    h: f64,
+    stats: &OdeStats,
+) -> Result<Option<(f64, bool)>, IntegrationError> {
+    if stats.accepted + stats.rejected >= MAX_STEPS {
+        return Err(IntegrationError::TooManySteps { t });
+    }
+    let remaining = t1 - t;
+    if t >= t1 || remaining <= 4.0 * f64::EPSILON * t.abs().max(t1.abs()) {
+        return Ok(None);
+    }
+    let last = h >= remaining * 0.999;
+    let h_step = if last { remaining } else { h.min(remaining) };
+    if h_step <= 16.0 * f64::EPSILON * t.abs().max(span) {
+        return Err(IntegrationError::StepTooSmall { t });
+    }
+    Ok(Some((h_step, last)))
+}
+
+/// The proposal after accepting a step `h_step` taken with the proposal `h` and
+/// growth `fac`. A final step cut short to land on `t1` says nothing against
+/// the step the controller had proposed: that proposal is kept for the next call.
+#[inline]
+pub(crate) fn proposal_after_accept(h: f64, h_step: f64, fac: f64) -> f64 {
+    if h_step < h && fac >= 1.0 {
+        h.max(h_step * fac)
+    } else {
+        h_step * fac
+    }
 }
 
 pub(crate) fn all_finite(a: &[f64]) -> bool {
