@@ -185,7 +185,7 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
     tol: &Tolerances<N>,
     h_guess: &mut f64,
 ) -> Result<OdeStats, IntegrationError> {
-    drive_auto(sys, t0, t1, y, tol, h_guess, None)
+    drive_auto(sys, t0, t1, y, tol, h_guess, false)
 }
 
 /// Estimate of the spectral radius of the leading `m x m` block of `jac`
@@ -236,7 +236,21 @@ fn spectral_radius_estimate<const N: usize>(jac: &[[f64; N]; N], m: usize) -> f6
     rho
 }
 
-/// [`Method::Auto`]; `force` pins one of the two methods (tests).
+/// `f(t0, y)` (finite) and the Jacobian there, if already evaluated.
+#[derive(Clone, Copy)]
+struct Start<const N: usize> {
+    f0: Option<[f64; N]>,
+    jac: Option<[[f64; N]; N]>,
+}
+
+impl<const N: usize> Start<N> {
+    const NOTHING: Self = Self {
+        f0: None,
+        jac: None,
+    };
+}
+
+/// [`Method::Auto`], or [`Method::Dopri5`] throughout with `force_explicit`.
 fn drive_auto<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     t0: f64,
@@ -244,7 +258,7 @@ fn drive_auto<const N: usize, S: OdeSystem<N>>(
     y: &mut [f64; N],
     tol: &Tolerances<N>,
     h_guess: &mut f64,
-    force: Option<Method>,
+    force_explicit: bool,
 ) -> Result<OdeStats, IntegrationError> {
     let span = t1 - t0;
     if span <= 0.0 {
@@ -257,27 +271,21 @@ fn drive_auto<const N: usize, S: OdeSystem<N>>(
     if !all_finite(&f0) {
         return Err(IntegrationError::NonFinite { t: t0 });
     }
-    let explicit = match force {
-        Some(Method::Dopri5) => true,
-        Some(_) => false,
-        None => match sys.spectral_radius_hint(t0, y) {
-            Some(rho) => rho * span <= crate::dopri::EXPLICIT_STIFFNESS_LIMIT,
+    if !force_explicit {
+        let (rho, jac) = match sys.spectral_radius_hint(t0, y) {
+            Some(rho) => (rho, None),
             None => {
                 let mut jac = [[0.0; N]; N];
                 sys.jacobian(t0, y, &f0, &mut jac);
                 stats.rhs_evaluations += N as u32;
-                let rho = spectral_radius_estimate(&jac, N - sys.quadratures().min(N));
-                if rho * span <= crate::dopri::EXPLICIT_STIFFNESS_LIMIT {
-                    true
-                } else {
-                    let start = Some((f0, jac));
-                    return drive(&RODAS4, sys, t0, t1, y, tol, h_guess, start, stats);
-                }
+                let m = N - sys.quadratures().min(N);
+                (spectral_radius_estimate(&jac, m), Some(jac))
             }
-        },
-    };
-    if !explicit {
-        return drive(&RODAS4, sys, t0, t1, y, tol, h_guess, None, stats);
+        };
+        if !(rho * span <= crate::dopri::EXPLICIT_STIFFNESS_LIMIT) {
+            let start = Start { f0: Some(f0), jac };
+            return drive(&RODAS4, sys, t0, t1, y, tol, h_guess, start, stats);
+        }
     }
     let h = if *h_guess > 0.0 {
         *h_guess
@@ -304,17 +312,8 @@ pub fn integrate_ode23s<const N: usize, S: OdeSystem<N>>(
     tol: &Tolerances<N>,
     h_guess: &mut f64,
 ) -> Result<OdeStats, IntegrationError> {
-    drive(
-        &Ode23s,
-        sys,
-        t0,
-        t1,
-        y,
-        tol,
-        h_guess,
-        None,
-        OdeStats::default(),
-    )
+    let fresh = OdeStats::default();
+    drive(&Ode23s, sys, t0, t1, y, tol, h_guess, Start::NOTHING, fresh)
 }
 
 /// [`integrate`] with a chosen [`Method`]. The step-size control, the
@@ -330,11 +329,11 @@ pub fn integrate_with<const N: usize, S: OdeSystem<N>>(
 ) -> Result<OdeStats, IntegrationError> {
     let fresh = OdeStats::default();
     match method {
-        Method::Auto => drive_auto(sys, t0, t1, y, tol, h_guess, None),
-        Method::Dopri5 => drive_auto(sys, t0, t1, y, tol, h_guess, Some(Method::Dopri5)),
-        Method::Rodas4 => drive(&RODAS4, sys, t0, t1, y, tol, h_guess, None, fresh),
-        Method::Rodas3 => drive(&RODAS3, sys, t0, t1, y, tol, h_guess, None, fresh),
-        Method::Ode23s => drive(&Ode23s, sys, t0, t1, y, tol, h_guess, None, fresh),
+        Method::Auto => drive_auto(sys, t0, t1, y, tol, h_guess, false),
+        Method::Dopri5 => drive_auto(sys, t0, t1, y, tol, h_guess, true),
+        Method::Rodas4 => drive(&RODAS4, sys, t0, t1, y, tol, h_guess, Start::NOTHING, fresh),
+        Method::Rodas3 => drive(&RODAS3, sys, t0, t1, y, tol, h_guess, Start::NOTHING, fresh),
+        Method::Ode23s => drive(&Ode23s, sys, t0, t1, y, tol, h_guess, Start::NOTHING, fresh),
     }
 }
 
@@ -680,8 +679,8 @@ fn iteration_matrix<const N: usize>(g: f64, jac: &[[f64; N]; N]) -> [[f64; N]; N
 }
 
 /// The adaptive driver shared by all methods.
-/// `start`: `f(t0, y)` and the Jacobian there, when the caller has them (their
-/// cost is then already in `stats`).
+/// `start`: what the caller has already evaluated at `(t0, y)` (its cost is
+/// then in `stats`).
 #[allow(clippy::too_many_arguments)]
 fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
     method: &M,
@@ -691,7 +690,7 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
     y: &mut [f64; N],
     tol: &Tolerances<N>,
     h_guess: &mut f64,
-    start: Option<([f64; N], [[f64; N]; N])>,
+    start: Start<N>,
     mut stats: OdeStats,
 ) -> Result<OdeStats, IntegrationError> {
     let span = t1 - t0;
@@ -700,18 +699,20 @@ fn drive<const N: usize, S: OdeSystem<N>, M: Scheme<N>>(
     }
     let mut t = t0;
     let mut yc = *y;
-    let mut f0 = [0.0; N];
-    let mut jac = [[0.0; N]; N];
-    let mut jac_fresh = false;
-    if let Some((f, j)) = start {
-        (f0, jac, jac_fresh) = (f, j, true);
-    } else {
-        sys.rhs(t, &yc, &mut f0);
-        stats.rhs_evaluations += 1;
-        if !all_finite(&f0) {
-            return Err(IntegrationError::NonFinite { t });
+    let mut jac = start.jac.unwrap_or([[0.0; N]; N]);
+    let mut jac_fresh = start.jac.is_some();
+    let mut f0 = match start.f0 {
+        Some(f) => f,
+        None => {
+            let mut f = [0.0; N];
+            sys.rhs(t, &yc, &mut f);
+            stats.rhs_evaluations += 1;
+            if !all_finite(&f) {
+                return Err(IntegrationError::NonFinite { t });
+            }
+            f
         }
-    }
+    };
     let mut h = if *h_guess > 0.0 {
         *h_guess
     } else {
