@@ -282,6 +282,7 @@ fn drive_auto<const N: usize, S: OdeSystem<N>>(
                 (spectral_radius_estimate(&jac, m), Some(jac))
             }
         };
+        // Written so that a NaN estimate counts as stiff.
         if !(rho * span <= crate::dopri::EXPLICIT_STIFFNESS_LIMIT) {
             let start = Start { f0: Some(f0), jac };
             return drive(&RODAS4, sys, t0, t1, y, tol, h_guess, start, stats);

@@ -175,7 +175,7 @@ impl OmibParams {
 
     /// Small-signal stiffness of the closed loop at δ_s [pu/rad].
     pub fn synchronizing_coefficient(&self) -> f64 {
-        self.p_max * (self.delta_s.cos() + self.fb() * self.k_pe)
+        self.p_max * (self.cos_delta_s + self.fb() * self.k_pe)
     }
 
     /// Small-signal natural frequency ω_n = sqrt(K_s/J) of the closed loop [rad/s].
@@ -245,8 +245,8 @@ fn upfc_controls_at(
 ) -> (f64, f64) {
     let (mut u1, mut u2) = (0.0, 0.0);
     if p.feedback {
-        u1 = p.k_pe * p.delta_s.cos() + p.k_de * s * ddelta + p.k_ie * s * z;
-        u2 = p.k_pe * p.delta_s.sin() - p.k_de * c * ddelta - p.k_ie * c * z;
+        u1 = p.k_pe * p.cos_delta_s + p.k_de * s * ddelta + p.k_ie * s * z;
+        u2 = p.k_pe * p.sin_delta_s - p.k_de * c * ddelta - p.k_ie * c * z;
     }
     if p.feedforward {
         let r = (p.p_mref - p_m) / p.p_max;
@@ -296,8 +296,6 @@ pub struct SwingSystem {
     reference: AngleReference,
     /// 1/J, so the right-hand side multiplies [rad/(pu.s²)].
     inv_j: f64,
-    /// [`OmibParams::spectral_radius_bound`] [1/s].
-    spectral_radius_bound: f64,
 }
 
 /// An angle [rad] with its sine and cosine.
@@ -352,7 +350,6 @@ impl SwingSystem {
             p_m,
             reference: AngleReference::new(delta),
             inv_j: 1.0 / p.j,
-            spectral_radius_bound: p.eigenvalue_bound,
         }
     }
 }
@@ -398,7 +395,7 @@ impl OdeSystem<N_STATES> for SwingSystem {
 
     /// A bound valid at every δ, so no Jacobian is needed to choose the method.
     fn spectral_radius_hint(&self, _t: f64, _y: &[f64; N_STATES]) -> Option<f64> {
-        Some(self.spectral_radius_bound)
+        Some(self.p.eigenvalue_bound)
     }
 
     fn rhs(&self, _t: f64, y: &[f64; N_STATES], dy: &mut [f64; N_STATES]) {
