@@ -886,8 +886,8 @@ impl OdeSystem<N_STATES> for Controller {
     /// doubled for the adaptation's coupling to T_g (a few 1/s at the
     /// defaults). A wrong guess costs time, never accuracy.
     fn spectral_radius_hint(&self, _t: f64, _y: &ControllerState) -> Option<f64> {
-        let p = &self.params;
-        Some(2.0 * (1.0 / p.tau_v).max(1.0 / p.tau_d).max(1.0 / p.tau_g))
+        let r = &self.rates;
+        Some(2.0 * r.inv_tau_v.max(r.inv_tau_d).max(r.inv_tau_g))
     }
 
     /// The controller's dynamics with the held inputs stored in `self`.
