@@ -1058,28 +1058,27 @@ mod tests {
         (slope(&hs, &e_decay), slope(&hs, &e_osc))
     }
 
+    /// The measured orders on the decay and the oscillator are `order` ± 0.3.
+    fn assert_order<M: Scheme<1> + Scheme<2>>(name: &str, m: &M, order: f64) {
+        let (p_decay, p_osc) = measured_orders(m);
+        eprintln!("{name} orders: decay {p_decay:.3}, oscillator {p_osc:.3}");
+        assert!((p_decay - order).abs() < 0.3, "{name}: {p_decay}");
+        assert!((p_osc - order).abs() < 0.3, "{name}: {p_osc}");
+    }
+
     #[test]
     fn rodas4_converges_with_order_4() {
-        let (p_decay, p_osc) = measured_orders(&RODAS4);
-        eprintln!("RODAS4 orders: decay {p_decay:.3}, oscillator {p_osc:.3}");
-        assert!((p_decay - 4.0).abs() < 0.3, "{p_decay}");
-        assert!((p_osc - 4.0).abs() < 0.3, "{p_osc}");
+        assert_order("RODAS4", &RODAS4, 4.0);
     }
 
     #[test]
     fn rodas3_converges_with_order_3() {
-        let (p_decay, p_osc) = measured_orders(&RODAS3);
-        eprintln!("RODAS3 orders: decay {p_decay:.3}, oscillator {p_osc:.3}");
-        assert!((p_decay - 3.0).abs() < 0.3, "{p_decay}");
-        assert!((p_osc - 3.0).abs() < 0.3, "{p_osc}");
+        assert_order("RODAS3", &RODAS3, 3.0);
     }
 
     #[test]
     fn ode23s_converges_with_order_2() {
-        let (p_decay, p_osc) = measured_orders(&Ode23s);
-        eprintln!("ode23s orders: decay {p_decay:.3}, oscillator {p_osc:.3}");
-        assert!((p_decay - 2.0).abs() < 0.3, "{p_decay}");
-        assert!((p_osc - 2.0).abs() < 0.3, "{p_osc}");
+        assert_order("ode23s", &Ode23s, 2.0);
     }
 
     /// The embedded error estimate of one step from the same state must scale
