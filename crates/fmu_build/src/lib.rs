@@ -551,6 +551,11 @@ pub fn generate(model_name: &str) {
     let code = render(&md).unwrap_or_else(|e| panic!("{}: {e}", xml_path.display()));
     let out = Path::new(&std::env::var("OUT_DIR").expect("OUT_DIR")).join("variables.rs");
     std::fs::write(&out, code).expect("write variables.rs");
+    // A Mach-O dylib records its own install name; without this it is the absolute path of
+    // the build folder. `@rpath/<modelIdentifier>.dylib` is the name it has inside the FMU.
+    if std::env::var("CARGO_CFG_TARGET_VENDOR").as_deref() == Ok("apple") {
+        println!("cargo:rustc-cdylib-link-arg=-Wl,-install_name,@rpath/{model_name}.dylib");
+    }
 }
 
 #[cfg(test)]
