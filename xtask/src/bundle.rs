@@ -4,6 +4,7 @@
 //! reference results under `extra/` (FMI-LS-REF layout).
 
 use crate::env::{cargo, run, step};
+use crate::platforms::{self, Platform, Platforms};
 use crate::{root, svg, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -86,14 +87,55 @@ pub fn cosim_bin() -> PathBuf {
     root().join("target/release/cosim")
 }
 
-pub fn bundle_all() -> Result<Vec<FmuCrate>> {
+/// Builds the host master and the FMUs for `platforms`, then writes every `.fmu`.
+pub fn bundle_all(platforms: Platforms) -> Result<Vec<FmuCrate>> {
     let crates = fmu_crates()?;
     build_release(&crates)?;
+    if platforms == Platforms::All {
+        platforms::build_cross(&crates)?;
+    }
     std::fs::create_dir_all(root().join("target/fmu")).map_err(|e| e.to_string())?;
     for c in &crates {
-        bundle_one(c)?;
+        bundle_one(c, platforms)?;
     }
     Ok(crates)
+}
+
+/// The binaries of one FMU, as archive entries.
+fn binaries(c: &FmuCrate, platforms: Platforms) -> Result<Vec<Entry>> {
+    let wanted: &[Platform] = match platforms {
+        Platforms::All => &platforms::ALL,
+        Platforms::HostOnly => &[Platform::Linux64],
+    };
+    wanted
+        .iter()
+        .map(|p| {
+            Ok(Entry {
+                name: p.archive_name(&c.model_identifier),
+                data: read(&p.built_file(c, platforms))?,
+            })
+        })
+        .collect()
+}
+
+/// The documentation's section on the binaries this archive carries.
+fn platforms_section(entries: &[Entry]) -> String {
+    let mut h = String::from(
+        "<h2 id=\"platforms\">Platforms</h2>\n<table class=\"vars\">\n<tr><th>binary</th><th>size</th><th>built and tested</th></tr>\n",
+    );
+    for p in platforms::ALL {
+        let prefix = format!("binaries/{}/", p.folder());
+        if let Some(e) = entries.iter().find(|e| e.name.starts_with(&prefix)) {
+            h.push_str(&format!(
+                "<tr><td><code>{}</code></td><td>{} kB</td><td>{}</td></tr>\n",
+                html_escape(&e.name),
+                e.data.len() / 1024,
+                html_escape(p.how_built())
+            ));
+        }
+    }
+    h.push_str("</table>\n");
+    h
 }
 
 struct Entry {
@@ -140,23 +182,15 @@ fn resources(c: &FmuCrate) -> Result<Vec<Entry>> {
     Ok(out)
 }
 
-fn bundle_one(c: &FmuCrate) -> Result<()> {
+fn bundle_one(c: &FmuCrate, platforms: Platforms) -> Result<()> {
     step(&format!("bundling {}", c.fmu().display()));
     let xml_text = std::fs::read_to_string(c.xml()).map_err(|e| e.to_string())?;
     let md = fmu_build::parse(&xml_text).map_err(|e| format!("{}: {e}", c.xml().display()))?;
-    let so = root()
-        .join("target/release")
-        .join(format!("lib{}.so", c.crate_name));
-    let mut entries = vec![
-        Entry {
-            name: "modelDescription.xml".into(),
-            data: xml_text.clone().into_bytes(),
-        },
-        Entry {
-            name: format!("binaries/linux64/{}.so", c.model_identifier),
-            data: read(&so)?,
-        },
-    ];
+    let mut entries = vec![Entry {
+        name: "modelDescription.xml".into(),
+        data: xml_text.clone().into_bytes(),
+    }];
+    entries.extend(binaries(c, platforms)?);
     entries.extend(resources(c)?);
     // A first archive without documentation runs the reference experiment.
     write_zip(&c.fmu(), &entries)?;
@@ -183,6 +217,10 @@ fn bundle_one(c: &FmuCrate) -> Result<()> {
         .into_bytes(),
     });
     let doc = documentation(c, &md, &reference)?;
+    let doc = match doc.rfind("</body>") {
+        Some(i) => format!("{}{}{}", &doc[..i], platforms_section(&entries), &doc[i..]),
+        None => doc + &platforms_section(&entries),
+    };
     entries.push(Entry {
         name: "documentation/index.html".into(),
         data: doc.into_bytes(),

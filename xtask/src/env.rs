@@ -64,15 +64,30 @@ fn is_root() -> bool {
         .unwrap_or(false)
 }
 
-/// libclang (bindgen in the `fmi` importer crates) and libtbb12 (the ecospy master).
+/// libclang (bindgen of `fmi-sys`, whose FMI 2.0 typedefs check the export layer's
+/// signatures) and libtbb12 (the ecospy master).
 pub fn ensure_system_packages() -> Result<()> {
-    let mut missing = Vec::new();
-    if !has_libclang() {
-        missing.push("libclang-dev");
-    }
-    if !has_libtbb() {
-        missing.push("libtbb12");
-    }
+    ensure_debian_packages(&[("libclang-dev", &has_libclang), ("libtbb12", &has_libtbb)])
+}
+
+/// Whether `program` runs from PATH.
+pub fn on_path(program: &str) -> bool {
+    Command::new(program)
+        .arg("--version")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok()
+}
+
+/// Installs the Debian packages whose check fails: through apt when run as root,
+/// otherwise an error with the one `apt-get` line to run.
+pub fn ensure_debian_packages(packages: &[(&str, &dyn Fn() -> bool)]) -> Result<()> {
+    let missing: Vec<&str> = packages
+        .iter()
+        .filter(|(_, present)| !present())
+        .map(|(name, _)| *name)
+        .collect();
     if missing.is_empty() {
         return Ok(());
     }
@@ -90,29 +105,66 @@ pub fn ensure_system_packages() -> Result<()> {
         .env("DEBIAN_FRONTEND", "noninteractive"))
 }
 
-/// `.venv` in the repository with `tests/requirements.txt`; reinstalls only when that file changes.
-pub fn ensure_venv() -> Result<PathBuf> {
-    let venv = root().join(".venv");
-    let py = venv.join("bin/python");
-    let req = root().join("tests/requirements.txt");
-    let wanted = std::fs::read_to_string(&req).map_err(|e| format!("{}: {e}", req.display()))?;
-    let stamp = venv.join(".requirements.installed");
-    if py.exists() && std::fs::read_to_string(&stamp).ok().as_deref() == Some(wanted.as_str()) {
+/// Adds the Rust targets rustup does not have yet.
+pub fn ensure_rust_targets(targets: &[&str]) -> Result<()> {
+    let installed = Command::new("rustup")
+        .args(["target", "list", "--installed"])
+        .output()
+        .map_err(|e| format!("cannot run rustup (needed to add the cross targets {targets:?}): {e}"))?;
+    let installed = String::from_utf8_lossy(&installed.stdout);
+    let missing: Vec<&str> = targets
+        .iter()
+        .copied()
+        .filter(|t| !installed.lines().any(|l| l.trim() == *t))
+        .collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    step(&format!("rustup target add {}", missing.join(" ")));
+    run(Command::new("rustup").args(["target", "add"]).args(&missing))
+}
+
+/// The venv's Python with one requirements file installed; reinstalls only when it changes.
+pub fn ensure_venv_requirements(requirements: &std::path::Path) -> Result<PathBuf> {
+    let py = ensure_bare_venv()?;
+    let wanted = std::fs::read_to_string(requirements)
+        .map_err(|e| format!("{}: {e}", requirements.display()))?;
+    let name = requirements
+        .strip_prefix(root())
+        .unwrap_or(requirements)
+        .to_string_lossy()
+        .replace(['/', '\\'], "_");
+    let stamp = root().join(".venv").join(format!(".installed.{name}"));
+    if std::fs::read_to_string(&stamp).ok().as_deref() == Some(wanted.as_str()) {
         return Ok(py);
     }
-    step("Python venv .venv with tests/requirements.txt");
-    if !py.exists() {
-        let python = ["python3", "python"]
-            .into_iter()
-            .find(|p| Command::new(p).arg("--version").output().is_ok())
-            .ok_or("no python3 on PATH: install Python 3.9 or newer (Debian: apt-get install python3 python3-venv)")?;
-        run(Command::new(python).args(["-m", "venv"]).arg(&venv))
-            .map_err(|e| format!("{e}\n(Debian: apt-get install python3-venv)"))?;
-    }
-    run(Command::new(&py).args(["-m", "pip", "install", "-q", "--upgrade", "pip"]))?;
+    step(&format!("Python packages of {} into .venv", requirements.display()));
     run(Command::new(&py)
         .args(["-m", "pip", "install", "-q", "-r"])
-        .arg(&req))?;
+        .arg(requirements))?;
     std::fs::write(&stamp, wanted).map_err(|e| e.to_string())?;
     Ok(py)
+}
+
+/// `.venv` in the repository (created with an up-to-date pip if missing).
+fn ensure_bare_venv() -> Result<PathBuf> {
+    let venv = root().join(".venv");
+    let py = venv.join("bin/python");
+    if py.exists() {
+        return Ok(py);
+    }
+    step("Python venv .venv");
+    let python = ["python3", "python"]
+        .into_iter()
+        .find(|p| Command::new(p).arg("--version").output().is_ok())
+        .ok_or("no python3 on PATH: install Python 3.9 or newer (Debian: apt-get install python3 python3-venv)")?;
+    run(Command::new(python).args(["-m", "venv"]).arg(&venv))
+        .map_err(|e| format!("{e}\n(Debian: apt-get install python3-venv)"))?;
+    run(Command::new(&py).args(["-m", "pip", "install", "-q", "--upgrade", "pip"]))?;
+    Ok(py)
+}
+
+/// `.venv` with `tests/requirements.txt` (the test side and the study's figures).
+pub fn ensure_venv() -> Result<PathBuf> {
+    ensure_venv_requirements(&root().join("tests/requirements.txt"))
 }

@@ -1,6 +1,7 @@
 //! `cargo xtask <task>`: the project's commands.
 //!
-//! - `bundle`: release-build every FMU crate and write `target/fmu/<Id>.fmu`
+//! - `bundle`: release-build every FMU crate for linux64, win64 and darwin64 and write
+//!   `target/fmu/<Id>.fmu` (`--host-only`: linux64 from the host build only)
 //! - `test`:   install what the tests need, bundle, run the Rust and Python tests
 //! - `paper`:  install, bundle, run the paper's study, write `results/`
 //! - `fuzz`:   the libFuzzer targets of `fuzz/` (cargo-fuzz), `[seconds]` each
@@ -8,6 +9,7 @@
 mod bundle;
 mod env;
 mod paper;
+mod platforms;
 mod svg;
 
 use std::path::PathBuf;
@@ -24,7 +26,8 @@ pub type Result<T> = std::result::Result<T, String>;
 
 fn usage() -> &'static str {
     "usage: cargo xtask <bundle | test | paper | bench | fuzz [seconds]>\n\
-     \n  bundle   release-build the FMUs and write target/fmu/<Id>.fmu\
+     \n  bundle   release-build the FMUs (linux64, win64, darwin64) and write target/fmu/<Id>.fmu\
+     \n           --host-only: linux64 from the host build only (quick, for development)\
      \n  test     install test dependencies, bundle, run Rust and Python tests\
      \n  paper    install, bundle, run the paper's study and write results/\
      \n  bench    bundle, then the Rust master's benchmark and the SciPy run side by side\
@@ -34,9 +37,10 @@ fn usage() -> &'static str {
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let r = match args.first().map(String::as_str) {
-        Some("bundle") => {
-            env::ensure_system_packages().and_then(|_| bundle::bundle_all().map(|_| ()))
-        }
+        Some("bundle") => platforms::Platforms::from_args(&args[1..]).and_then(|p| {
+            env::ensure_system_packages()?;
+            bundle::bundle_all(p).map(|_| ())
+        }),
         Some("test") => test(&args[1..]),
         Some("paper") => paper::paper(),
         Some("bench") => bench(),
@@ -63,7 +67,8 @@ fn main() -> ExitCode {
 fn test(extra: &[String]) -> Result<()> {
     env::ensure_system_packages()?;
     let py = env::ensure_venv()?;
-    bundle::bundle_all()?;
+    bundle::bundle_all(platforms::Platforms::All)?;
+    platforms::windows_master()?;
     env::step("Rust tests (cargo test --workspace --release)");
     env::run(
         std::process::Command::new(env::cargo())
@@ -84,7 +89,7 @@ fn test(extra: &[String]) -> Result<()> {
 fn bench() -> Result<()> {
     env::ensure_system_packages()?;
     let py = env::ensure_venv()?;
-    bundle::bundle_all()?;
+    bundle::bundle_all(platforms::Platforms::All)?;
     env::step("Rust master benchmark (cargo bench -p cosim)");
     env::run(
         std::process::Command::new(env::cargo())

@@ -114,7 +114,7 @@ pub fn paper() -> Result<()> {
     let started = std::time::Instant::now();
     env::ensure_system_packages()?;
     let py = env::ensure_venv()?;
-    bundle::bundle_all()?;
+    bundle::bundle_all(crate::platforms::Platforms::All)?;
     let build_done = started.elapsed();
     let results = root().join("results");
     step("the paper's study (examples/paper_study.py driving target/release/cosim)");

@@ -1,0 +1,135 @@
+"""The win64 binaries run for real: the Windows build of the cosim master
+(target/wine/cosim.exe, built by `cargo xtask test`) under wine loads each FMU's
+binaries/win64 DLL. Its results must equal the Linux master's with the linux64
+binaries to rounding (relative 1e-9): every FMU's reference experiment, and the
+coupled paper scenario (wind -> controllers -> turbines -> two OMIB+UPFC grids).
+"""
+
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import FMU_DIR, ROOT
+
+WINE_DIR = ROOT / "target" / "wine"
+COSIM_LINUX = ROOT / "target" / "release" / "cosim"
+RTOL = 1e-9
+
+
+def wine():
+    for p in ("/usr/lib/wine/wine64", "/usr/bin/wine64", "/usr/bin/wine"):
+        if Path(p).exists():
+            return p
+    pytest.fail("wine is missing: `cargo xtask test` installs Debian's wine64 (as root)")
+
+
+def cosim_exe():
+    exe = WINE_DIR / "cosim.exe"
+    if not exe.exists() or not (WINE_DIR / "bcryptprimitives.dll").exists():
+        pytest.fail(f"{exe} or its bcryptprimitives.dll is missing: run `cargo xtask test`")
+    return exe
+
+
+def run_linux(desc):
+    p = subprocess.run([str(COSIM_LINUX), "run", "--quiet", str(desc)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr + p.stdout
+
+
+def run_wine(desc):
+    # One wine prefix for all tests (the first start creates it, which takes a while).
+    env = dict(os.environ, WINEDEBUG="-all", WINEPREFIX=str(WINE_DIR / "prefix"))
+    # A relative description path: wine maps the Unix working folder to a drive.
+    p = subprocess.run([wine(), str(cosim_exe()), "run", "--quiet", desc.name],
+                       cwd=desc.parent, capture_output=True, text=True, env=env, timeout=900)
+    assert p.returncode == 0, f"cosim.exe under wine failed ({p.returncode}):\n{p.stderr}\n{p.stdout}"
+
+
+def read_csv(path):
+    return np.genfromtxt(path, delimiter=",", names=True, deletechars="")
+
+
+def assert_same(a, b, what):
+    assert a.dtype.names == b.dtype.names, what
+    assert a.shape == b.shape, what
+    worst = (0.0, None)
+    for n in a.dtype.names:
+        x, y = a[n], b[n]
+        scale = np.maximum(np.abs(x), np.abs(y))
+        floor = max(np.max(np.abs(x)), 1e-300) * 1e-12  # components crossing zero
+        rel = np.max(np.abs(x - y) / np.maximum(scale, floor))
+        if rel > worst[0]:
+            worst = (rel, n)
+    assert worst[0] <= RTOL, f"{what}: {worst[1]} differs by {worst[0]:.3g} relative"
+    return worst[0]
+
+
+@pytest.fixture
+def work(tmp_path):
+    """A folder with copies of the FMUs in fmu/ and the descriptions in runs/: the
+    descriptions name the FMUs by relative paths, valid on Linux and under wine."""
+    (tmp_path / "fmu").mkdir()
+    for p in FMU_DIR.glob("*.fmu"):
+        (tmp_path / "fmu" / p.name).write_bytes(p.read_bytes())
+    (tmp_path / "runs").mkdir()
+    return tmp_path
+
+
+def reference_description(model):
+    """The FMU's reference experiment (what `cargo xtask bundle` ran), with a relative path."""
+    src = ROOT / "target" / "fmu" / "reference" / model / "reference.toml"
+    if not src.exists():
+        pytest.fail(f"{src} is missing: run `cargo xtask bundle`")
+    text = src.read_text()
+    absolute = f'"{FMU_DIR / (model + ".fmu")}"'
+    assert absolute in text, f"{src} does not name {absolute}"
+    return text.replace(absolute, f'"../fmu/{model}.fmu"')
+
+
+@pytest.mark.parametrize("model", sorted(p.stem for p in FMU_DIR.glob("*.fmu")))
+def test_reference_experiment_under_wine_equals_linux(model, work):
+    tmp_path = work
+    text = reference_description(model)
+    results = {}
+    for platform in ("linux", "wine"):
+        desc = tmp_path / "runs" / f"{platform}.toml"
+        out = f"{model}_{platform}.csv"
+        lines = [f'output = "{out}"' if l.startswith("output =") else l for l in text.splitlines()]
+        desc.write_text("\n".join(lines) + "\n")
+        (run_linux(desc) if platform == "linux" else run_wine(desc))
+        results[platform] = read_csv(tmp_path / "runs" / out)
+    assert results["linux"].shape[0] > 10
+    assert_same(results["linux"], results["wine"], f"{model} reference run")
+    # ... and both equal the reference results shipped in the archive.
+    with zipfile.ZipFile(FMU_DIR / f"{model}.fmu") as z:
+        shipped = z.read(f"extra/org.fmi-standard.fmi-ls-ref/{model}_ref.csv").decode()
+    (tmp_path / "shipped.csv").write_text(shipped)
+    ref = read_csv(tmp_path / "shipped.csv")
+    for n in ref.dtype.names:
+        np.testing.assert_allclose(results["wine"]["m." + n] if n != "time" else results["wine"]["time"],
+                                   ref[n], rtol=RTOL, atol=0, err_msg=f"{model}.{n}")
+
+
+def test_coupled_paper_scenario_under_wine_equals_linux(work):
+    tmp_path = work
+    sys.path.insert(0, str(ROOT / "examples"))
+    import paper_study
+
+    paper_study.FMU_DIR = Path("../fmu")
+    fmus, conns, sig, stop, step = paper_study.paper_system(152.5e3, stop=120.0)
+    data = {}
+    for platform in ("linux", "wine"):
+        desc = tmp_path / "runs" / f"paper_{platform}.toml"
+        out = f"paper_{platform}.csv"
+        desc.write_text(paper_study.description(fmus, conns, sig, stop, step, out))
+        (run_linux(desc) if platform == "linux" else run_wine(desc))
+        data[platform] = read_csv(tmp_path / "runs" / out)
+    assert data["linux"].shape[0] == round(stop / step) + 1
+    # The scenario did something: the fault transient and the turbines' power.
+    assert np.ptp(data["linux"]["omib2.delta"]) > 0.1
+    assert np.mean(data["linux"]["hss_wt.P_e"]) > 1e4
+    assert_same(data["linux"], data["wine"], "coupled paper scenario")
