@@ -3,7 +3,7 @@
   fmiVersion="2.0"
   modelName="PowerFlowController"
   guid="{8ead67ac-5e71-4809-a01e-6d823fe8967c}"
-  description="Generator-torque controller of the wind turbine, paper Sec. III: Indirect Speed Control baseline (law 1) or adaptive Hamiltonian Surface Shaping and Power Flow Control (law 2) with first-order wind estimator, derivative filter, adaptive J_T and K_T estimates, torque limits, rate limit and actuator lag; Hamiltonian (2) and its rate as outputs"
+  description="Generator-torque and pitch controller of the wind turbine from cut-in to cut-out: paper Sec. III's Indirect Speed Control baseline (law 1) or adaptive Hamiltonian Surface Shaping and Power Flow Control (law 2), ROSCO's TSR-tracking PI torque control (law 3) or K w^2 with the reduced gain (law 4), under a rated-power ceiling with a gain-scheduled PI pitch controller and pitch actuator above rated; with first-order wind estimator, derivative filter, adaptive J_T and K_T estimates, torque limits, rate limit and actuator lag; Hamiltonian (2) and its rate as outputs"
   author="hsspfc-fmu developers"
   version="0.1.0"
   license="MIT OR Apache-2.0"
@@ -27,6 +27,8 @@
     <Unit name="m"><BaseUnit m="1"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
     <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/><DisplayUnit name="deg" factor="57.29577951308232"/></Unit>
+    <Unit name="1/s"><BaseUnit s="-1"/></Unit>
     <Unit name="rad/s"><BaseUnit s="-1" rad="1"/><DisplayUnit name="rpm" factor="9.549296585513721"/></Unit>
     <Unit name="rad/s2"><BaseUnit s="-2" rad="1"/></Unit>
     <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/><DisplayUnit name="kN.m" factor="0.001"/></Unit>
@@ -50,7 +52,7 @@
   <ModelVariables>
     <!-- 1 --><ScalarVariable name="omega_r" valueReference="0" causality="input" variability="continuous" description="Measured rotor speed (rotor, low-speed shaft); connect WindTurbine.omega_r. Start: the optimal speed lambda_opt v/R = 7.7 x 7/21.65 at 7 m/s"><Real unit="rad/s" start="2.489607390300231" min="0" displayUnit="rpm"/></ScalarVariable>
     <!-- 2 --><ScalarVariable name="v_meas" valueReference="1" causality="input" variability="continuous" description="Measured (rotor-effective) wind speed fed to the first-order estimator; start 7 m/s, the paper's mean wind"><Real unit="m/s" start="7" min="0"/></ScalarVariable>
-    <!-- 3 --><ScalarVariable name="law" valueReference="2" causality="parameter" variability="tunable" description="Control law: 1 = Indirect Speed Control baseline T_g = K_opt w^2 - K_T w, 2 = adaptive HSSPFC u = u_REF + Delta_u (default, the paper's controller). Tunable: a switch between steps is bumpless through the torque actuator state and its rate limit; the estimates are held while law 1 runs"><Integer start="2" min="1" max="2"/></ScalarVariable>
+    <!-- 3 --><ScalarVariable name="law" valueReference="2" causality="parameter" variability="tunable" description="Generator-torque law (every law runs under the rated-power ceiling P_rated/w and the pitch loop): 1 = Indirect Speed Control T_g = K_opt w^2 - K_T w (paper Sec. III); 2 = adaptive HSSPFC u = u_REF + Delta_u (default, the paper's controller; non-adaptive with gamma_1 = gamma_2 = 0); 3 = ROSCO's tip-speed-ratio tracking PI torque control on w - w_ref (Abbas et al., Wind Energ. Sci. 7, 2022); 4 = K w^2 - K_T w with the optimally reduced gain K = K_reduction K_opt (Johnson et al., IEEE Control Systems Magazine 26(3), 2006). Tunable: a switch between steps is bumpless through the torque actuator state and its rate limit (law 3's integral starts at the applied torque); the estimates are held while another law runs"><Integer start="2" min="1" max="4"/></ScalarVariable>
     <!-- 4 --><ScalarVariable name="aero_torque_model" valueReference="3" causality="parameter" variability="fixed" description="What law 2 uses for the aerodynamic torque M w^2 it cannot measure: 1 = K_opt w^2, the torque on the optimal C_P curve (default: no anemometer noise in the torque path, exact on the C_P peak, restoring away from it); 2 = 1/2 rho pi R^2 C_P(lambda_hat) v_hat^3 / w from the wind estimate and the built-in CART C_P curve"><Integer start="1" min="1" max="2"/></ScalarVariable>
     <!-- 5 --><ScalarVariable name="consistent_reference" valueReference="4" causality="parameter" variability="fixed" description="true (default): omega_ref = lambda_opt v_ref/R with v_ref the derivative filter's low-pass state, so domega_ref_dt is exactly the derivative of the omega_ref tracked and dH/dt = -K_D e^2 holds in changing wind; false: the literal v_ref = v_hat, whose fed-forward derivative lags by tau_d and biases the estimates"><Boolean start="true"/></ScalarVariable>
     <!-- 6 --><ScalarVariable name="K_D" valueReference="5" causality="parameter" variability="tunable" description="Derivative (tracking) gain of Delta_u = K_D (w - w_ref). Default 2.5e5: error pole K_D/J_T = 0.64 1/s (1.6 s), 3.5x faster than the ISC loop at 7 m/s, while 0.1 rad/s of error asks only 25 kN.m (15 % of T_g_max). Tunable, from the next step"><Real unit="N.m.s/rad" start="250000.0" min="0"/></ScalarVariable>
@@ -88,8 +90,42 @@
     <!-- 38 --><ScalarVariable name="omega_error" valueReference="37" causality="output" variability="continuous" initial="calculated" description="Speed tracking error w - w_ref"><Real unit="rad/s"/></ScalarVariable>
     <!-- 39 --><ScalarVariable name="u" valueReference="38" causality="output" variability="continuous" initial="calculated" description="The law's unsaturated torque command (ISC: K_opt w^2 - K_T w; HSSPFC: M w^2 - K_T_hat w - J_T_hat domega_ref_dt + K_D (w - w_ref))"><Real unit="N.m"/></ScalarVariable>
     <!-- 40 --><ScalarVariable name="T_a_hat" valueReference="39" causality="output" variability="continuous" initial="calculated" description="The aerodynamic torque M w^2 law 2 assumes (aero_torque_model 1: K_opt w^2; 2: from v_hat and C_P)"><Real unit="N.m"/></ScalarVariable>
-    <!-- 41 --><ScalarVariable name="saturated" valueReference="40" causality="output" variability="discrete" initial="calculated" description="True while u is outside [0, T_g_max] or the rate limit acts; the adaptation is frozen meanwhile"><Boolean/></ScalarVariable>
+    <!-- 41 --><ScalarVariable name="saturated" valueReference="40" causality="output" variability="discrete" initial="calculated" description="True while u is outside [floor, ceiling] (floor: 0, or torque_floor_fraction K_opt w^2 for law 2 with braking_limits; ceiling: min(T_g_max, P_rated/w), so true throughout region 3) or the rate limit acts; the adaptation is frozen meanwhile"><Boolean/></ScalarVariable>
     <!-- 42 --><ScalarVariable name="K_opt_used" valueReference="41" causality="calculatedParameter" variability="fixed" initial="calculated" description="The optimal-mode gain in use: K_opt if positive, else 1/2 rho pi R^5 C_p_max / lambda_opt^3"><Real unit="N.m.s2/rad2"/></ScalarVariable>
+    <!-- 43 --><ScalarVariable name="P_rated" valueReference="42" causality="parameter" variability="fixed" description="Rated (electrical = mechanical, lossless generator) power. Every law caps the torque at P_rated/w, so the turbine delivers constant power above rated; default 600 kW, the CART rating (paper Table I)"><Real unit="W" start="600000.0" min="0" displayUnit="kW"/></ScalarVariable>
+    <!-- 44 --><ScalarVariable name="omega_rated" valueReference="43" causality="parameter" variability="fixed" description="Rated rotor speed: the set point of the pitch loop and the ceiling of omega_ref (laws 2 and 3). Default 41.7 rpm = 4.367 rad/s, the CART rotor at its generator's 1800 rpm through the 43.165 gearbox"><Real unit="rad/s" start="4.366813788489813" min="0" displayUnit="rpm"/></ScalarVariable>
+    <!-- 45 --><ScalarVariable name="omega_cut_in" valueReference="44" causality="parameter" variability="fixed" description="Rotor speed above which the generator is expected to deliver power; only for the zero-power time counter. Default lambda_opt 3/R = 1.067 rad/s, the optimal speed at the 3 m/s cut-in wind"><Real unit="rad/s" start="1.0669745958429562" min="0" displayUnit="rpm"/></ScalarVariable>
+    <!-- 46 --><ScalarVariable name="K_reduction" valueReference="45" causality="parameter" variability="fixed" description="Law 4: its gain K as a fraction of K_opt. Default 0.9: a gain below K_opt lets the rotor speed up sooner in gusts and gains energy in turbulent wind (Johnson et al. 2006); the comparison in results/comparison.md measures it"><Real unit="1" start="0.9" min="0"/></ScalarVariable>
+    <!-- 47 --><ScalarVariable name="vs_omega_n" valueReference="46" causality="parameter" variability="fixed" description="Law 3: natural frequency of the torque loop. Gains K_p = 2 vs_zeta vs_omega_n J_T - K_opt w_ref, K_i = vs_omega_n^2 J_T place the poles of the rotor linearised on the optimal curve (ROSCO's VS PI tuning); default 0.3 rad/s"><Real unit="rad/s" start="0.3" min="0"/></ScalarVariable>
+    <!-- 48 --><ScalarVariable name="vs_zeta" valueReference="47" causality="parameter" variability="fixed" description="Law 3: damping ratio of the torque loop; default 0.7"><Real unit="1" start="0.7" min="0"/></ScalarVariable>
+    <!-- 49 --><ScalarVariable name="beta_min" valueReference="48" causality="parameter" variability="fixed" description="Lower pitch limit (fine pitch); the pitch stays here below rated"><Real unit="rad" start="0.0" displayUnit="deg"/></ScalarVariable>
+    <!-- 50 --><ScalarVariable name="beta_max" valueReference="49" causality="parameter" variability="fixed" description="Upper pitch limit (feather); default 90 deg"><Real unit="rad" start="1.5707963267948966" displayUnit="deg"/></ScalarVariable>
+    <!-- 51 --><ScalarVariable name="beta_rate_max" valueReference="50" causality="parameter" variability="fixed" description="Pitch rate limit of the actuator; default 10 deg/s, a conservative hydraulic pitch rate"><Real unit="rad/s" start="0.17453292519943295" min="0"/></ScalarVariable>
+    <!-- 52 --><ScalarVariable name="tau_beta" valueReference="51" causality="parameter" variability="fixed" description="Time constant of the pitch actuator d beta/dt = sat((beta_cmd - beta)/tau_beta, +-beta_rate_max); default 0.1 s; must be &gt; 0"><Real unit="s" start="0.1" min="0"/></ScalarVariable>
+    <!-- 53 --><ScalarVariable name="pitch_omega_n" valueReference="52" causality="parameter" variability="fixed" description="Design natural frequency of the above-rated pitch loop. The gains are scheduled on the pitch angle from dP/dbeta of the C_P surface at the rated operating point of each pitch (ROSCO's method): K_p = -(2 zeta omega_n + A)/B, K_i = -omega_n^2/B with A = (dT_a/dw + P_rated/w^2)/J_T, B = (dP/dbeta)/(w_rated J_T); default 0.6 rad/s"><Real unit="rad/s" start="0.6" min="0"/></ScalarVariable>
+    <!-- 54 --><ScalarVariable name="pitch_zeta" valueReference="53" causality="parameter" variability="fixed" description="Design damping ratio of the pitch loop; default 0.7"><Real unit="1" start="0.7" min="0"/></ScalarVariable>
+    <!-- 55 --><ScalarVariable name="braking_limits" valueReference="54" causality="parameter" variability="fixed" description="Law 2 only. true (default): the inertia feedforward J_T_hat domega_ref_dt is bounded by feedforward_max and the torque never falls below torque_floor_fraction K_opt w^2, so the rotor is not over-braked in a lull and the generator never stops delivering; false: the paper's literal law, u clamped at 0 only"><Boolean start="true"/></ScalarVariable>
+    <!-- 56 --><ScalarVariable name="feedforward_max" valueReference="55" causality="parameter" variability="fixed" description="Law 2 with braking_limits: bound on |J_T_hat domega_ref_dt|; default 40 kN.m, two thirds of the optimal-curve torque at 7 m/s"><Real unit="N.m" start="40000.0" min="0"/></ScalarVariable>
+    <!-- 57 --><ScalarVariable name="torque_floor_fraction" valueReference="56" causality="parameter" variability="fixed" description="Law 2 with braking_limits: the torque floor as a fraction of the optimal-curve torque K_opt w^2 (the generator delivers at least half the optimal-curve power at the present speed); the adaptation freezes at the floor; in [0, 1)"><Real unit="1" start="0.5" min="0" max="1"/></ScalarVariable>
+    <!-- 58 --><ScalarVariable name="adaptation" valueReference="57" causality="parameter" variability="fixed" description="Law 2 adaptation: 1 = the paper's gradient laws as printed (projection and the freeze at the torque limits only); 2 (default) = robust: the same laws driven by the dead-zoned error (Ioannou and Sun, Robust Adaptive Control, 1996, Sec. 8.5), with sigma-modification leakage toward J_T, K_T (Ioannou and Kokotovic 1983) and the persistency-of-excitation gate"><Integer start="2" min="1" max="2"/></ScalarVariable>
+    <!-- 59 --><ScalarVariable name="sigma" valueReference="58" causality="parameter" variability="fixed" description="Robust adaptation: sigma-modification leakage rate, dtheta/dt = -gamma phi e_dz - sigma (theta - theta_nominal) for J_T_hat and K_T_hat; default 1/600 1/s: a bias stays bounded by 600 s of its drift rate; 0 = no leakage"><Real unit="1/s" start="0.0016666666666666668" min="0"/></ScalarVariable>
+    <!-- 60 --><ScalarVariable name="dead_zone" valueReference="59" causality="parameter" variability="fixed" description="Robust adaptation: half-width of the dead zone on the speed error w - w_ref; the adaptation sees only the part beyond it. Default 0.02 rad/s"><Real unit="rad/s" start="0.02" min="0"/></ScalarVariable>
+    <!-- 61 --><ScalarVariable name="pe_time_constant" valueReference="60" causality="parameter" variability="fixed" description="Robust adaptation: averaging time of the persistency-of-excitation monitor, a first-order low pass of domega_ref_dt^2 sampled per step; default 60 s, of the order of the inertia estimate's time constant; must be &gt; 0"><Real unit="s" start="60.0" min="0"/></ScalarVariable>
+    <!-- 62 --><ScalarVariable name="pe_threshold" valueReference="61" causality="parameter" variability="fixed" description="Robust adaptation: RMS of domega_ref_dt below which the adaptation freezes (fully open at twice it, linear between); default 0.02 rad/s2; 0 = never frozen"><Real unit="rad/s2" start="0.02" min="0"/></ScalarVariable>
+    <!-- 63 --><ScalarVariable name="beta" valueReference="62" causality="output" variability="continuous" initial="calculated" description="Blade pitch after the actuator model (position and rate limits), for WindTurbine.beta; beta_min below rated; starts at the steady pitch of the start wind"><Real unit="rad" displayUnit="deg"/></ScalarVariable>
+    <!-- 64 --><ScalarVariable name="beta_cmd" valueReference="63" causality="output" variability="continuous" initial="calculated" description="Pitch command of the gain-scheduled PI controller on w - omega_rated (sampled once per communication step)"><Real unit="rad" displayUnit="deg"/></ScalarVariable>
+    <!-- 65 --><ScalarVariable name="K_p_pitch" valueReference="64" causality="output" variability="continuous" initial="calculated" description="Proportional pitch gain scheduled at the present pitch"><Real unit="s"/></ScalarVariable>
+    <!-- 66 --><ScalarVariable name="K_i_pitch" valueReference="65" causality="output" variability="continuous" initial="calculated" description="Integral pitch gain scheduled at the present pitch"><Real unit="1"/></ScalarVariable>
+    <!-- 67 --><ScalarVariable name="excitation_rms" valueReference="66" causality="output" variability="continuous" initial="calculated" description="The excitation monitor: RMS of domega_ref_dt over pe_time_constant (law 2)"><Real unit="rad/s2"/></ScalarVariable>
+    <!-- 68 --><ScalarVariable name="adaptation_gate" valueReference="67" causality="output" variability="continuous" initial="calculated" description="The persistency-of-excitation gate multiplying the adaptation: 0 frozen, 1 open (always 1 with adaptation = 1)"><Real unit="1"/></ScalarVariable>
+    <!-- 69 --><ScalarVariable name="time_zero_power" valueReference="68" causality="output" variability="continuous" initial="calculated" description="Time with T_g at or below 100 N.m while the rotor is above omega_cut_in: the generator delivering nothing"><Real unit="s"/></ScalarVariable>
+    <!-- 70 --><ScalarVariable name="time_at_torque_floor" valueReference="69" causality="output" variability="continuous" initial="calculated" description="Time with u at or below the torque floor (law 2 with braking_limits: torque_floor_fraction K_opt w^2; else 0)"><Real unit="s"/></ScalarVariable>
+    <!-- 71 --><ScalarVariable name="time_at_power_limit" valueReference="70" causality="output" variability="continuous" initial="calculated" description="Time with u at or above the rated-power ceiling P_rated/w"><Real unit="s"/></ScalarVariable>
+    <!-- 72 --><ScalarVariable name="time_at_torque_max" valueReference="71" causality="output" variability="continuous" initial="calculated" description="Time with u at or above T_g_max where T_g_max is below P_rated/w"><Real unit="s"/></ScalarVariable>
+    <!-- 73 --><ScalarVariable name="time_at_torque_rate_limit" valueReference="72" causality="output" variability="continuous" initial="calculated" description="Time with the generator torque at its rate limit"><Real unit="s"/></ScalarVariable>
+    <!-- 74 --><ScalarVariable name="time_at_feedforward_limit" valueReference="73" causality="output" variability="continuous" initial="calculated" description="Time with the inertia feedforward at feedforward_max (law 2 with braking_limits)"><Real unit="s"/></ScalarVariable>
+    <!-- 75 --><ScalarVariable name="time_at_pitch_rate_limit" valueReference="74" causality="output" variability="continuous" initial="calculated" description="Time with the pitch actuator at its rate limit"><Real unit="s"/></ScalarVariable>
+    <!-- 76 --><ScalarVariable name="time_adaptation_frozen" valueReference="75" causality="output" variability="continuous" initial="calculated" description="Time with the adaptation frozen by the excitation monitor (law 2)"><Real unit="s"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -107,6 +143,20 @@
       <Unknown index="39" dependencies="1"/>
       <Unknown index="40" dependencies="1"/>
       <Unknown index="41" dependencies="1"/>
+      <Unknown index="63" dependencies=""/>
+      <Unknown index="64" dependencies=""/>
+      <Unknown index="65" dependencies=""/>
+      <Unknown index="66" dependencies=""/>
+      <Unknown index="67" dependencies=""/>
+      <Unknown index="68" dependencies=""/>
+      <Unknown index="69" dependencies=""/>
+      <Unknown index="70" dependencies=""/>
+      <Unknown index="71" dependencies=""/>
+      <Unknown index="72" dependencies=""/>
+      <Unknown index="73" dependencies=""/>
+      <Unknown index="74" dependencies=""/>
+      <Unknown index="75" dependencies=""/>
+      <Unknown index="76" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="28"/>
@@ -124,6 +174,20 @@
       <Unknown index="40"/>
       <Unknown index="41"/>
       <Unknown index="42"/>
+      <Unknown index="63"/>
+      <Unknown index="64"/>
+      <Unknown index="65"/>
+      <Unknown index="66"/>
+      <Unknown index="67"/>
+      <Unknown index="68"/>
+      <Unknown index="69"/>
+      <Unknown index="70"/>
+      <Unknown index="71"/>
+      <Unknown index="72"/>
+      <Unknown index="73"/>
+      <Unknown index="74"/>
+      <Unknown index="75"/>
+      <Unknown index="76"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

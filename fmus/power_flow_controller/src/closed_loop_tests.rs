@@ -136,6 +136,20 @@ fn simulate(
     samples
 }
 
+/// The paper's controller as printed (Sec. III): its adaptation laws without
+/// the robust modifications, the torque clamped at 0 only, and rated power
+/// and speed out of reach, so that the tests of the paper's equations see
+/// none of the operating-region limits.
+fn paper_literal() -> ControllerParams {
+    ControllerParams {
+        adaptation: crate::controller::AdaptationLaw::Paper,
+        braking_limits: false,
+        p_rated: 1e12,
+        omega_rated: 1e3,
+        ..ControllerParams::default()
+    }
+}
+
 fn omega_opt(v: f64) -> f64 {
     LAMBDA_OPT * v / RADIUS
 }
@@ -146,7 +160,7 @@ fn isc_steady_state_at_constant_wind_sits_on_the_cp_peak() {
     // 150 s is 27 time constants, so what is left is integration error.
     let params = ControllerParams {
         law: ControlLaw::IndirectSpeedControl,
-        ..Default::default()
+        ..paper_literal()
     };
     for start in [0.7, 1.3] {
         let run = simulate(
@@ -190,7 +204,7 @@ fn hsspfc_tracks_the_reference_through_a_wind_ramp() {
     // τ_v = 1 s; the default 4 s gives about 3.4 times more.)
     let params = ControllerParams {
         tau_v: 1.0,
-        ..ControllerParams::default()
+        ..paper_literal()
     };
     let run = simulate(
         params,
@@ -218,7 +232,7 @@ fn hsspfc_tracks_the_reference_through_a_wind_ramp() {
     let isc = ControllerParams {
         law: ControlLaw::IndirectSpeedControl,
         tau_v: 1.0,
-        ..Default::default()
+        ..paper_literal()
     };
     let isc_run = simulate(
         isc,
@@ -313,7 +327,7 @@ fn hamiltonian_is_non_increasing_and_dh_dt_is_minus_kd_e_squared() {
     let cases = [
         (
             "model 1, plant T_a = K_opt w^2",
-            ControllerParams::default(),
+            paper_literal(),
             Turbine::matched(),
         ),
         (
@@ -321,7 +335,7 @@ fn hamiltonian_is_non_increasing_and_dh_dt_is_minus_kd_e_squared() {
             ControllerParams {
                 aero_torque_model: AeroTorqueModel::WindEstimate,
                 power_coefficient: test_cp,
-                ..Default::default()
+                ..paper_literal()
             },
             Turbine::with_cp_curve(),
         ),
@@ -376,7 +390,7 @@ fn estimates_converge_to_the_true_values_under_persistent_excitation() {
         j_t_hat_start: 0.5 * J_T,
         k_t_hat_start: 3.0 * K_T,
         tau_v: 1.0,
-        ..Default::default()
+        ..paper_literal()
     };
     let run = simulate(
         params,
@@ -439,7 +453,7 @@ fn estimates_stay_bounded_and_frozen_while_the_torque_saturates() {
         j_t_hat_start: 0.5 * J_T,
         k_t_hat_start: 3.0 * K_T,
         tau_v: 1.0,
-        ..Default::default()
+        ..paper_literal()
     };
     let p = params;
 
@@ -521,7 +535,7 @@ fn one_long_step_equals_many_short_ones_for_held_inputs() {
     // input jump, releases at a kink inside the step. Bound 1e-4 relative.
     let params = ControllerParams {
         j_t_hat_start: 0.7 * J_T,
-        ..Default::default()
+        ..paper_literal()
     };
     let mut long = Controller::new(params, 2.4, 6.0).unwrap();
     let mut short = long;
@@ -548,7 +562,7 @@ fn closed_loop_result_at_1_ms_and_100_ms_communication_steps_agree() {
     // here, so |Δω| ≈ 0.05 × 0.09 ≈ 5e-3 rad/s; T_g at up to ≈ 30 kN.m/s,
     // so |ΔT_g| ≈ 1.5 kN.m. Bounds, twice that: |Δω| < 0.01 rad/s (0.4 % of
     // ω) and |ΔT_g| < 2 % of T_g_max (3.2 kN.m).
-    let params = ControllerParams::default();
+    let params = paper_literal();
     let fine = simulate(
         params,
         Turbine::with_cp_curve(),
@@ -580,7 +594,7 @@ fn closed_loop_result_at_1_ms_and_100_ms_communication_steps_agree() {
 
 #[test]
 fn validate_refuses_bad_parameters() {
-    let good = ControllerParams::default();
+    let good = paper_literal();
     assert!(good.validate().is_ok());
     type Edit = fn(&mut ControllerParams);
     let bad: [(&str, Edit); 16] = [
@@ -608,7 +622,7 @@ fn validate_refuses_bad_parameters() {
         assert!(msg.contains(name), "message for {name}: {msg}");
         assert!(Controller::new(p, 2.0, 7.0).is_err());
     }
-    assert!(ControlLaw::from_code(3).is_err());
+    assert!(ControlLaw::from_code(5).is_err());
     assert!(AeroTorqueModel::from_code(0).is_err());
     assert_eq!(
         ControlLaw::from_code(2).unwrap(),
@@ -618,7 +632,7 @@ fn validate_refuses_bad_parameters() {
 
 #[test]
 fn bad_inputs_are_refused_and_leave_the_state_unchanged() {
-    let mut c = Controller::new(ControllerParams::default(), 2.5, 7.0).unwrap();
+    let mut c = Controller::new(paper_literal(), 2.5, 7.0).unwrap();
     c.step(0.0, 0.5, 2.6, 7.5).unwrap();
     let before = *c.state();
     let time = c.time();
@@ -637,7 +651,7 @@ fn bad_inputs_are_refused_and_leave_the_state_unchanged() {
 
 #[test]
 fn starts_in_equilibrium_without_a_torque_step() {
-    let c = Controller::new(ControllerParams::default(), omega_opt(7.0), 7.0).unwrap();
+    let c = Controller::new(paper_literal(), omega_opt(7.0), 7.0).unwrap();
     let o = c.outputs();
     assert_eq!(o.t_g, o.u.clamp(0.0, 162e3));
     assert!(o.omega_error.abs() < 1e-12 && o.domega_ref_dt == 0.0 && !o.saturated);

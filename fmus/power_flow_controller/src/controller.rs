@@ -33,8 +33,10 @@
 
 use crate::control_laws::{
     aero_torque, damping_adaptation_rate, hamiltonian, hsspfc_torque, inertia_adaptation_rate,
-    isc_torque, k_opt, omega_reference, passivity_rate,
+    isc_torque, k_opt, passivity_rate,
 };
+use crate::control_blocks::{at_rate_limit, dead_zone, low_pass, rate_limited_lag, PiController};
+use crate::pitch_schedule::{PitchSchedule, ScheduleInputs};
 use numerics::{integrate, OdeStats, OdeSystem, Tolerances};
 
 /// Number of controller states.
@@ -55,6 +57,51 @@ pub mod idx {
     pub const K_T_HAT: usize = 3;
     /// Applied generator torque T_g [N.m] on the rotor shaft.
     pub const T_G: usize = 4;
+}
+
+/// The CART's rated rotor speed [rad/s]: 41.7 rpm on the low-speed shaft
+/// (generator near 1800 rpm through the 43.165 gearbox).
+pub const CART_RATED_ROTOR_SPEED: f64 = 41.7 * std::f64::consts::PI / 30.0;
+
+/// Generator torque [N.m] at or below which the generator counts as
+/// delivering nothing (the zero-power time).
+pub const ZERO_TORQUE: f64 = 100.0;
+
+/// Number of sampled states (updated once per communication step, as a
+/// turbine controller sampled at its own rate).
+pub const N_DISCRETE: usize = 13;
+
+/// The sampled states; see [`didx`].
+pub type DiscreteState = [f64; N_DISCRETE];
+
+/// Indices into [`DiscreteState`].
+pub mod didx {
+    /// Pitch actuator position β [rad] (the output `beta`).
+    pub const BETA: usize = 0;
+    /// Pitch command β_cmd [rad] of the PI controller.
+    pub const BETA_CMD: usize = 1;
+    /// Integral part of the pitch PI controller [rad].
+    pub const PITCH_INTEGRAL: usize = 2;
+    /// Integral part of law 3's torque PI controller [N.m].
+    pub const TORQUE_INTEGRAL: usize = 3;
+    /// Excitation monitor: low-pass mean square of dω_ref/dt [rad²/s⁴].
+    pub const EXCITATION: usize = 4;
+    /// Time [s] with T_g ≤ [`super::ZERO_TORQUE`] while ω > ω_cut_in.
+    pub const TIME_ZERO_POWER: usize = 5;
+    /// Time [s] with u at or below the torque floor (law 2's braking limit, or 0).
+    pub const TIME_TORQUE_FLOOR: usize = 6;
+    /// Time [s] with u at or above the rated-power ceiling P_rated/ω.
+    pub const TIME_POWER_LIMIT: usize = 7;
+    /// Time [s] with u at or above T_g_max (below the power ceiling).
+    pub const TIME_TORQUE_MAX: usize = 8;
+    /// Time [s] at the torque rate limit.
+    pub const TIME_TORQUE_RATE_LIMIT: usize = 9;
+    /// Time [s] with the inertia feedforward at its bound.
+    pub const TIME_FEEDFORWARD_LIMIT: usize = 10;
+    /// Time [s] with the pitch actuator at its rate limit.
+    pub const TIME_PITCH_RATE_LIMIT: usize = 11;
+    /// Time [s] with the adaptation frozen by the excitation monitor (law 2).
+    pub const TIME_ADAPTATION_FROZEN: usize = 12;
 }
 
 /// Betz limit, the largest physically possible power coefficient (16/27).
@@ -94,28 +141,72 @@ fn tolerances(rtol: f64) -> Tolerances<N_STATES> {
     Tolerances::new(rtol, ATOL_PER_RTOL.map(|a| a * rtol))
 }
 
-/// Which control law sets the generator torque (FMI parameter `law`).
+/// Which control law sets the generator torque (FMI parameter `law`). Every
+/// law runs under the same rated-power limit and pitch loop
+/// ([`Controller`] module docs, "Operating regions").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ControlLaw {
     /// 1: Indirect Speed Control baseline, `T_g = K_opt ω² - K_T ω`.
     IndirectSpeedControl = 1,
     /// 2: adaptive Hamiltonian surface shaping power flow control.
     AdaptiveHsspfc = 2,
+    /// 3: ROSCO's tip-speed-ratio tracking PI torque control (Abbas et al.,
+    /// Wind Energ. Sci. 7, 2022, Sec. 2.2): `T_g = K_p e + K_i ∫e`,
+    /// `e = ω - ω_ref`, `ω_ref = min(λ_opt v̂/R, ω_rated)`, gains placing the
+    /// poles of the rotor linearised on the optimal curve.
+    TsrTrackingPi = 3,
+    /// 4: `K ω² - K_T ω` with the optimally reduced gain `K = K_reduction
+    /// K_opt` for turbulent wind (Johnson et al., IEEE Control Systems
+    /// Magazine 26(3), 2006, Sec. "Standard control": a K below K_opt lets the
+    /// rotor follow gusts sooner and captures more energy in turbulence).
+    ReducedGainKOmega2 = 4,
 }
 
 impl ControlLaw {
-    /// The law for an FMI Integer code (1 or 2).
+    /// The law for an FMI Integer code (1 to 4).
     pub fn from_code(code: i32) -> Result<Self, String> {
         match code {
             1 => Ok(Self::IndirectSpeedControl),
             2 => Ok(Self::AdaptiveHsspfc),
+            3 => Ok(Self::TsrTrackingPi),
+            4 => Ok(Self::ReducedGainKOmega2),
             _ => Err(format!(
-                "law = {code} is not a control law: use 1 (ISC) or 2 (adaptive HSSPFC)"
+                "law = {code} is not a control law: use 1 (ISC), 2 (adaptive HSSPFC), 3 (TSR-tracking PI) or 4 (K w^2 with the reduced gain)"
             )),
         }
     }
 
     /// The FMI Integer code of the law.
+    pub fn code(self) -> i32 {
+        self as i32
+    }
+}
+
+/// Which adaptation law law 2 uses (FMI parameter `adaptation`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AdaptationLaw {
+    /// 1: the paper's gradient laws as printed (Sec. III), with only the
+    /// projection onto the estimate bounds and the freeze at the torque limits.
+    Paper = 1,
+    /// 2 (default): the paper's laws with the standard robust modifications,
+    /// σ-modification leakage toward the nominal values, a dead zone on the
+    /// speed error and a persistency-of-excitation gate (see [`ControllerParams`]).
+    Robust = 2,
+}
+
+impl AdaptationLaw {
+    /// The law for an FMI Integer code (1 or 2).
+    pub fn from_code(code: i32) -> Result<Self, String> {
+        match code {
+            1 => Ok(Self::Paper),
+            2 => Ok(Self::Robust),
+            _ => Err(format!(
+                "adaptation = {code} is not an adaptation law: use 1 (the paper's) or 2 (robust)"
+            )),
+        }
+    }
+
+    /// The FMI Integer code.
     pub fn code(self) -> i32 {
         self as i32
     }
@@ -230,6 +321,58 @@ pub struct ControllerParams {
     /// `tolerance`: relative tolerance of the internal Rosenbrock RODAS4
     /// integration [-], in (0, 0.1).
     pub rtol: f64,
+
+    // ---- Operating regions (every law)
+    /// `P_rated`: rated power [W]; the torque ceiling is `P_rated/ω` above it.
+    pub p_rated: f64,
+    /// `omega_rated`: rated rotor speed [rad/s], the pitch loop's set point
+    /// and the ceiling of ω_ref.
+    pub omega_rated: f64,
+    /// `omega_cut_in`: rotor speed [rad/s] above which the generator is
+    /// expected to deliver power (for the zero-power time only).
+    pub omega_cut_in: f64,
+    /// `K_reduction`: law 4's gain as a fraction of K_opt [-].
+    pub k_reduction: f64,
+    /// `vs_omega_n`, `vs_zeta`: law 3's torque-loop natural frequency [rad/s]
+    /// and damping ratio [-].
+    pub vs_omega_n: f64,
+    pub vs_zeta: f64,
+
+    // ---- Pitch
+    /// `beta_min`, `beta_max`: pitch position limits [rad].
+    pub beta_min: f64,
+    pub beta_max: f64,
+    /// `beta_rate_max`: pitch rate limit [rad/s].
+    pub beta_rate_max: f64,
+    /// `tau_beta`: pitch actuator time constant [s].
+    pub tau_beta: f64,
+    /// `pitch_omega_n`, `pitch_zeta`: design natural frequency [rad/s] and
+    /// damping ratio [-] of the scheduled pitch loop.
+    pub pitch_omega_n: f64,
+    pub pitch_zeta: f64,
+
+    // ---- Over-braking limits of law 2
+    /// `braking_limits`: bound the feedforward and the torque floor (true),
+    /// or the paper's literal law, torque only clamped at 0 (false).
+    pub braking_limits: bool,
+    /// `feedforward_max`: bound on |Ĵ_T dω_ref/dt| [N.m].
+    pub feedforward_max: f64,
+    /// `torque_floor_fraction`: law 2's torque floor as a fraction of the
+    /// optimal-curve torque `K_opt ω²` [-].
+    pub torque_floor_fraction: f64,
+
+    // ---- Robust adaptation of law 2
+    /// `adaptation`: the paper's laws (1) or the robust ones (2).
+    pub adaptation: AdaptationLaw,
+    /// `sigma`: σ-modification leakage rate [1/s] toward J_T, K_T.
+    pub sigma: f64,
+    /// `dead_zone`: half-width of the speed-error dead zone [rad/s].
+    pub dead_zone: f64,
+    /// `pe_time_constant`: averaging time of the excitation monitor [s].
+    pub pe_time_constant: f64,
+    /// `pe_threshold`: RMS dω_ref/dt below which the adaptation freezes
+    /// (fully open at twice it) [rad/s²].
+    pub pe_threshold: f64,
 }
 
 impl Default for ControllerParams {
@@ -305,6 +448,26 @@ impl Default for ControllerParams {
             t_g_max: 162e3,
             t_g_rate_max: 100e3,
             rtol: DEFAULT_RTOL,
+            p_rated: 600e3,
+            omega_rated: CART_RATED_ROTOR_SPEED,
+            omega_cut_in: aero::LAMBDA_OPT * 3.0 / 21.65,
+            k_reduction: 0.9,
+            vs_omega_n: 0.3,
+            vs_zeta: 0.7,
+            beta_min: 0.0,
+            beta_max: std::f64::consts::FRAC_PI_2,
+            beta_rate_max: 10.0 * std::f64::consts::PI / 180.0,
+            tau_beta: 0.1,
+            pitch_omega_n: 0.6,
+            pitch_zeta: 0.7,
+            braking_limits: true,
+            feedforward_max: 40e3,
+            torque_floor_fraction: 0.5,
+            adaptation: AdaptationLaw::Robust,
+            sigma: 1.0 / 600.0,
+            dead_zone: 0.02,
+            pe_time_constant: 60.0,
+            pe_threshold: 0.02,
         }
     }
 }
@@ -335,6 +498,24 @@ impl ControllerParams {
             ("T_g_max", self.t_g_max),
             ("T_g_rate_max", self.t_g_rate_max),
             ("tolerance", self.rtol),
+            ("P_rated", self.p_rated),
+            ("omega_rated", self.omega_rated),
+            ("omega_cut_in", self.omega_cut_in),
+            ("K_reduction", self.k_reduction),
+            ("vs_omega_n", self.vs_omega_n),
+            ("vs_zeta", self.vs_zeta),
+            ("beta_min", self.beta_min),
+            ("beta_max", self.beta_max),
+            ("beta_rate_max", self.beta_rate_max),
+            ("tau_beta", self.tau_beta),
+            ("pitch_omega_n", self.pitch_omega_n),
+            ("pitch_zeta", self.pitch_zeta),
+            ("feedforward_max", self.feedforward_max),
+            ("torque_floor_fraction", self.torque_floor_fraction),
+            ("sigma", self.sigma),
+            ("dead_zone", self.dead_zone),
+            ("pe_time_constant", self.pe_time_constant),
+            ("pe_threshold", self.pe_threshold),
         ];
         for (name, value) in all {
             if !value.is_finite() {
@@ -354,6 +535,17 @@ impl ControllerParams {
             ("T_g_max", self.t_g_max, "N.m"),
             ("T_g_rate_max", self.t_g_rate_max, "N.m/s"),
             ("J_T_hat_min", self.j_t_hat_min, "kg.m2"),
+            ("P_rated", self.p_rated, "W"),
+            ("omega_rated", self.omega_rated, "rad/s"),
+            ("K_reduction", self.k_reduction, ""),
+            ("vs_omega_n", self.vs_omega_n, "rad/s"),
+            ("vs_zeta", self.vs_zeta, ""),
+            ("beta_rate_max", self.beta_rate_max, "rad/s"),
+            ("tau_beta", self.tau_beta, "s"),
+            ("pitch_omega_n", self.pitch_omega_n, "rad/s"),
+            ("pitch_zeta", self.pitch_zeta, ""),
+            ("feedforward_max", self.feedforward_max, "N.m"),
+            ("pe_time_constant", self.pe_time_constant, "s"),
         ];
         for (name, value, unit) in positive {
             if value <= 0.0 {
@@ -368,11 +560,27 @@ impl ControllerParams {
             ("K_T", self.k_t),
             ("gamma_1 (0 = no inertia adaptation)", self.gamma_1),
             ("gamma_2 (0 = no damping adaptation)", self.gamma_2),
+            ("omega_cut_in", self.omega_cut_in),
+            ("sigma (0 = no leakage)", self.sigma),
+            ("dead_zone (0 = none)", self.dead_zone),
+            ("pe_threshold (0 = never frozen)", self.pe_threshold),
         ];
         for (name, value) in non_negative {
             if value < 0.0 {
                 return Err(format!("{name} = {value} must not be negative"));
             }
+        }
+        if self.beta_min >= self.beta_max {
+            return Err(format!(
+                "beta_min = {} rad must lie below beta_max = {} rad",
+                self.beta_min, self.beta_max
+            ));
+        }
+        if !(0.0..1.0).contains(&self.torque_floor_fraction) {
+            return Err(format!(
+                "torque_floor_fraction = {} must lie in [0, 1)",
+                self.torque_floor_fraction
+            ));
         }
         if !(self.rtol > 0.0 && self.rtol < 0.1) {
             return Err(format!("tolerance = {} must lie in (0, 0.1)", self.rtol));
@@ -460,10 +668,23 @@ pub struct ControllerOutputs {
     pub hamiltonian_rate: f64,
     /// `passivity_rate`: `-K_D (ω - ω_ref)²` [W], Eq. (4).
     pub passivity_rate: f64,
-    /// `saturated`: u is outside [0, T_g_max] or the rate limit is active;
+    /// `saturated`: u is outside [T_g floor, ceiling] or the rate limit is active;
     /// the adaptation is frozen meanwhile (it is ramped down over the last
     /// 1 % of the torque range and 10 % of the rate limit before that).
     pub saturated: bool,
+    /// `beta`: pitch actuator position [rad].
+    pub beta: f64,
+    /// `beta_cmd`: pitch command of the PI controller [rad].
+    pub beta_cmd: f64,
+    /// `K_p_pitch` [s], `K_i_pitch` [1]: the scheduled pitch gains at `beta`.
+    pub k_p_pitch: f64,
+    pub k_i_pitch: f64,
+    /// `excitation_rms`: the monitor's RMS of dω_ref/dt [rad/s²].
+    pub excitation_rms: f64,
+    /// `adaptation_gate`: the excitation gate in [0, 1].
+    pub adaptation_gate: f64,
+    /// The time counters [s], [`didx`] `TIME_*` in order.
+    pub times: [f64; 8],
 }
 
 /// Everything the right-hand side and the outputs need, evaluated once.
@@ -478,6 +699,10 @@ struct Evaluation {
     aero_torque_estimate: f64,
     u: f64,
     saturated: bool,
+    rate_limited: bool,
+    feedforward_limited: bool,
+    t_lower: f64,
+    t_upper: f64,
     derivative: ControllerState,
 }
 
@@ -491,6 +716,11 @@ pub struct Controller {
     rates: Rates,
     k_opt: f64,
     state: ControllerState,
+    /// The sampled (once per communication step) states: pitch loop, law 3's
+    /// integral, the excitation monitor and the time counters ([`didx`]).
+    discrete: DiscreteState,
+    /// The pitch gain schedule, computed from the parameters.
+    schedule: PitchSchedule,
     omega: f64,
     v_meas: f64,
     time: f64,
@@ -532,6 +762,8 @@ impl Controller {
             rates: Rates::of(&params),
             k_opt: params.effective_k_opt(),
             state: [0.0; N_STATES],
+            discrete: [0.0; N_DISCRETE],
+            schedule: pitch_schedule(&params)?,
             omega: 0.0,
             v_meas: 0.0,
             time: 0.0,
@@ -542,17 +774,35 @@ impl Controller {
     }
 
     /// Restarts at time `t` as [`Controller::new`] does, keeping the
-    /// parameters. Leaves the controller unchanged on bad inputs.
+    /// parameters. Leaves the controller unchanged on bad inputs. The pitch
+    /// starts at the steady pitch of the wind `v_meas` (fine pitch below
+    /// rated), law 3's integral at the torque that holds the rotor, the
+    /// excitation monitor at its threshold's (half-open gate) and the time
+    /// counters at zero.
     pub fn reinitialize(&mut self, t: f64, omega: f64, v_meas: f64) -> Result<(), String> {
         check_inputs(t, omega, v_meas)?;
-        let p = &self.params;
+        let p = self.params;
         let mut state = [0.0; N_STATES];
         state[idx::V_HAT] = v_meas;
         state[idx::V_HAT_LOWPASS] = v_meas;
         state[idx::J_T_HAT] = p.j_t_hat_start;
         state[idx::K_T_HAT] = p.k_t_hat_start;
+        let mut discrete = [0.0; N_DISCRETE];
+        let beta = self
+            .schedule
+            .steady_pitch(v_meas)
+            .clamp(p.beta_min, p.beta_max);
+        discrete[didx::BETA] = beta;
+        discrete[didx::BETA_CMD] = beta;
+        discrete[didx::PITCH_INTEGRAL] = beta;
+        discrete[didx::EXCITATION] = (1.5 * p.pe_threshold).powi(2);
+        self.discrete = discrete;
+        let (lower, upper) = self.torque_limits(omega);
+        // Law 3 in equilibrium: its integral carries the optimal-curve torque.
+        self.discrete[didx::TORQUE_INTEGRAL] =
+            isc_torque(self.k_opt, p.k_t, omega).clamp(lower, upper);
         let eval = self.evaluate(&state, omega, v_meas);
-        state[idx::T_G] = eval.u.clamp(0.0, p.t_g_max);
+        state[idx::T_G] = eval.u.clamp(eval.t_lower, eval.t_upper);
         if !state.iter().all(|s| s.is_finite()) {
             return Err(format!("initial state is not finite: {state:?}"));
         }
@@ -598,6 +848,14 @@ impl Controller {
             ..*p
         };
         next.validate()?;
+        if law == ControlLaw::TsrTrackingPi && p.law != law {
+            // Bumpless into law 3: the integral takes the applied torque less
+            // the proportional part.
+            let eval = self.evaluate(&self.state, self.omega, self.v_meas);
+            let (k_p, _) = self.torque_pi_gains(eval.omega_ref);
+            self.discrete[didx::TORQUE_INTEGRAL] =
+                self.state[idx::T_G] - k_p * (self.omega - eval.omega_ref);
+        }
         self.params = next;
         Ok(())
     }
@@ -617,6 +875,7 @@ impl Controller {
     pub fn restore(
         params: ControllerParams,
         state: ControllerState,
+        discrete: DiscreteState,
         time: f64,
         h_guess: f64,
         omega: f64,
@@ -624,14 +883,19 @@ impl Controller {
     ) -> Result<Self, String> {
         params.validate()?;
         check_inputs(time, omega, v_meas)?;
-        if !(state.iter().all(|s| s.is_finite()) && h_guess.is_finite() && h_guess >= 0.0) {
+        if !(state.iter().all(|s| s.is_finite())
+            && discrete.iter().all(|s| s.is_finite())
+            && h_guess.is_finite()
+            && h_guess >= 0.0)
+        {
             return Err(format!(
                 "saved controller state is not finite: {state:?}, h = {h_guess}"
             ));
         }
         let in_bounds = (params.j_t_hat_min..=params.j_t_hat_max).contains(&state[idx::J_T_HAT])
             && (params.k_t_hat_min..=params.k_t_hat_max).contains(&state[idx::K_T_HAT])
-            && (0.0..=params.t_g_max).contains(&state[idx::T_G]);
+            && (0.0..=params.t_g_max).contains(&state[idx::T_G])
+            && (params.beta_min..=params.beta_max).contains(&discrete[didx::BETA]);
         if !in_bounds {
             return Err(format!(
                 "saved controller state {state:?} lies outside the parameter bounds"
@@ -642,11 +906,23 @@ impl Controller {
             rates: Rates::of(&params),
             k_opt: params.effective_k_opt(),
             state,
+            discrete,
+            schedule: pitch_schedule(&params)?,
             omega,
             v_meas,
             time,
             h_guess,
         })
+    }
+
+    /// The sampled states ([`didx`]).
+    pub fn discrete_state(&self) -> &DiscreteState {
+        &self.discrete
+    }
+
+    /// The pitch gain schedule in use.
+    pub fn schedule(&self) -> &PitchSchedule {
+        &self.schedule
     }
 
     /// The optimal-mode gain in use [N.m.s²/rad²].
@@ -698,6 +974,7 @@ impl Controller {
         let mut next = *self;
         next.omega = omega;
         next.v_meas = v_meas;
+        next.sample(h);
         let mut y = self.state;
         let mut h_guess = self.h_guess;
         let stats = integrate(
@@ -715,11 +992,88 @@ impl Controller {
         y[idx::J_T_HAT] = y[idx::J_T_HAT].clamp(p.j_t_hat_min, p.j_t_hat_max);
         y[idx::K_T_HAT] = y[idx::K_T_HAT].clamp(p.k_t_hat_min, p.k_t_hat_max);
         y[idx::T_G] = y[idx::T_G].clamp(0.0, p.t_g_max);
+        if !y.iter().chain(next.discrete.iter()).all(|s| s.is_finite()) {
+            return Err(format!("controller state became non-finite: {y:?}"));
+        }
         next.state = y;
         next.time = t + h;
         next.h_guess = h_guess;
         *self = next;
         Ok(stats)
+    }
+
+    /// The sampled part of a step of length `h` [s], with the inputs of the
+    /// step's start (as a turbine controller sampled at its own rate, ROSCO's
+    /// structure): the time counters for `[t, t + h]` from the conditions at
+    /// `t`, the excitation monitor, law 3's integral, and the pitch loop,
+    /// its scheduled PI controller on `ω - ω_rated` followed by the exact
+    /// rate-limited actuator over the step.
+    fn sample(&mut self, h: f64) {
+        let p = self.params;
+        let eval = self.evaluate(&self.state, self.omega, self.v_meas);
+        let d = &mut self.discrete;
+        let count = |d: &mut DiscreteState, i: usize, on: bool| {
+            if on {
+                d[i] += h;
+            }
+        };
+        let t_g = self.state[idx::T_G];
+        count(d, didx::TIME_ZERO_POWER, t_g <= ZERO_TORQUE && self.omega > p.omega_cut_in);
+        count(d, didx::TIME_TORQUE_FLOOR, eval.u <= eval.t_lower);
+        let power_ceiling = p.p_rated / self.omega.max(OMEGA_FLOOR);
+        count(d, didx::TIME_POWER_LIMIT, eval.u >= power_ceiling);
+        count(
+            d,
+            didx::TIME_TORQUE_MAX,
+            eval.u >= p.t_g_max && p.t_g_max < power_ceiling,
+        );
+        count(d, didx::TIME_TORQUE_RATE_LIMIT, eval.rate_limited);
+        count(d, didx::TIME_FEEDFORWARD_LIMIT, eval.feedforward_limited);
+
+        // Excitation monitor (law 2): mean square of the regressor dω_ref/dt.
+        if p.law == ControlLaw::AdaptiveHsspfc {
+            let gate = self.excitation_gate();
+            let d = &mut self.discrete;
+            count(d, didx::TIME_ADAPTATION_FROZEN, gate <= 0.0);
+            d[didx::EXCITATION] = low_pass(
+                d[didx::EXCITATION],
+                eval.domega_ref_dt * eval.domega_ref_dt,
+                p.pe_time_constant,
+                h,
+            );
+        }
+
+        // Law 3's torque integral, clamped to the torque limits (anti-windup).
+        let (_, k_i) = self.torque_pi_gains(eval.omega_ref);
+        let e = self.omega - eval.omega_ref;
+        let mut torque_pi = PiController {
+            integral: self.discrete[didx::TORQUE_INTEGRAL],
+        };
+        torque_pi.update(e, 0.0, k_i, h, eval.t_lower, eval.t_upper);
+        self.discrete[didx::TORQUE_INTEGRAL] = torque_pi.integral;
+
+        // Pitch: gain-scheduled PI on the speed above rated, then the actuator.
+        let d = &mut self.discrete;
+        let beta = d[didx::BETA];
+        let (k_p, k_i) = self.schedule.gains(beta);
+        let mut pitch_pi = PiController {
+            integral: d[didx::PITCH_INTEGRAL],
+        };
+        let beta_cmd = pitch_pi.update(
+            self.omega - p.omega_rated,
+            k_p,
+            k_i,
+            h,
+            p.beta_min,
+            p.beta_max,
+        );
+        d[didx::PITCH_INTEGRAL] = pitch_pi.integral;
+        d[didx::BETA_CMD] = beta_cmd;
+        if at_rate_limit(beta, beta_cmd, p.tau_beta, p.beta_rate_max) {
+            d[didx::TIME_PITCH_RATE_LIMIT] += h;
+        }
+        d[didx::BETA] = rate_limited_lag(beta, beta_cmd, p.tau_beta, p.beta_rate_max, h)
+            .clamp(p.beta_min, p.beta_max);
     }
 
     /// The outputs at the current state and held inputs.
@@ -763,6 +1117,13 @@ impl Controller {
             hamiltonian_rate,
             passivity_rate: passivity_rate(p.k_d, omega, eval.omega_ref),
             saturated: eval.saturated,
+            beta: self.discrete[didx::BETA],
+            beta_cmd: self.discrete[didx::BETA_CMD],
+            k_p_pitch: self.schedule.gains(self.discrete[didx::BETA]).0,
+            k_i_pitch: self.schedule.gains(self.discrete[didx::BETA]).1,
+            excitation_rms: self.discrete[didx::EXCITATION].max(0.0).sqrt(),
+            adaptation_gate: self.excitation_gate(),
+            times: std::array::from_fn(|i| self.discrete[didx::TIME_ZERO_POWER + i]),
         }
     }
 
@@ -782,6 +1143,45 @@ impl Controller {
         }
     }
 
+    /// The torque floor and ceiling [N.m] at rotor speed `omega`: the ceiling
+    /// `min(T_g_max, P_rated/ω)` (constant power above rated, every law); the
+    /// floor `torque_floor_fraction K_opt ω²` for law 2 with the braking
+    /// limits, else 0.
+    pub fn torque_limits(&self, omega: f64) -> (f64, f64) {
+        let p = &self.params;
+        let upper = p.t_g_max.min(p.p_rated / omega.max(OMEGA_FLOOR));
+        let lower = if p.law == ControlLaw::AdaptiveHsspfc && p.braking_limits {
+            (p.torque_floor_fraction * self.k_opt * omega * omega).min(upper)
+        } else {
+            0.0
+        };
+        (lower, upper)
+    }
+
+    /// The persistency-of-excitation gate in [0, 1] from the monitor's mean
+    /// square of dω_ref/dt: 0 (adaptation frozen) while its RMS is below
+    /// `pe_threshold`, 1 above twice it, linear between. 1 for the paper's
+    /// adaptation law or a zero threshold.
+    pub fn excitation_gate(&self) -> f64 {
+        let p = &self.params;
+        if p.adaptation == AdaptationLaw::Paper || p.pe_threshold <= 0.0 {
+            return 1.0;
+        }
+        let rms = self.discrete[didx::EXCITATION].max(0.0).sqrt();
+        (rms / p.pe_threshold - 1.0).clamp(0.0, 1.0)
+    }
+
+    /// Law 3's torque-loop gains `(K_p [N.m.s/rad], K_i [N.m/rad])` at the
+    /// speed reference `omega_ref`: the rotor on the optimal curve linearises
+    /// to `J_T dδω/dt = -K_opt ω_ref δω - δT_g` (∂T_a/∂ω = -K_opt ω at the
+    /// C_P peak), so `K_p = 2 ζ ω_n J_T - K_opt ω_ref`, `K_i = ω_n² J_T` give
+    /// the poles `s² + 2 ζ ω_n s + ω_n²` (ROSCO's VS PI tuning).
+    pub fn torque_pi_gains(&self, omega_ref: f64) -> (f64, f64) {
+        let p = &self.params;
+        let k_p = (2.0 * p.vs_zeta * p.vs_omega_n * p.j_t - self.k_opt * omega_ref).max(0.0);
+        (k_p, p.vs_omega_n * p.vs_omega_n * p.j_t)
+    }
+
     /// Evaluates the laws and the state derivatives at `y` with held inputs.
     fn evaluate(&self, y: &ControllerState, omega: f64, v_meas: f64) -> Evaluation {
         let p = &self.params;
@@ -798,61 +1198,89 @@ impl Controller {
         } else {
             (v_hat, dv_hat_dt)
         };
-        // ω_ref = λ_opt v_ref / R ([`omega_reference`]) and its derivatives.
-        let omega_ref = r.lambda_over_radius * v_ref;
-        let domega_ref_dt = r.lambda_over_radius * dv_hat_dt_filtered;
-        let domega_ref_dt_exact = r.lambda_over_radius * dv_ref_dt_exact;
+        // ω_ref = min(λ_opt v_ref / R, ω_rated) ([`omega_reference`]) and its
+        // derivatives (zero while the ceiling holds: region 3 tracks ω_rated).
+        let omega_ref_free = r.lambda_over_radius * v_ref;
+        let (omega_ref, domega_ref_dt, domega_ref_dt_exact) = if omega_ref_free < p.omega_rated {
+            (
+                omega_ref_free,
+                r.lambda_over_radius * dv_hat_dt_filtered,
+                r.lambda_over_radius * dv_ref_dt_exact,
+            )
+        } else {
+            (p.omega_rated, 0.0, 0.0)
+        };
+        let e = omega - omega_ref;
 
+        let (t_lower, t_upper) = self.torque_limits(omega);
         let aero_torque_estimate = self.aero_torque_estimate(omega, v_hat);
+        let mut feedforward_limited = false;
         let u = match p.law {
             ControlLaw::IndirectSpeedControl => isc_torque(self.k_opt, p.k_t, omega),
-            ControlLaw::AdaptiveHsspfc => hsspfc_torque(
-                aero_torque_estimate,
-                k_hat,
-                j_hat,
-                p.k_d,
-                omega,
-                omega_ref,
-                domega_ref_dt,
-            ),
+            ControlLaw::ReducedGainKOmega2 => isc_torque(p.k_reduction * self.k_opt, p.k_t, omega),
+            ControlLaw::TsrTrackingPi => {
+                let (k_p, _) = self.torque_pi_gains(omega_ref);
+                k_p * e + self.discrete[didx::TORQUE_INTEGRAL]
+            }
+            ControlLaw::AdaptiveHsspfc => {
+                // The inertia feedforward Ĵ_T dω_ref/dt, bounded unless the
+                // paper's literal law is asked for.
+                let mut feedforward = j_hat * domega_ref_dt;
+                if p.braking_limits {
+                    feedforward_limited = feedforward.abs() > p.feedforward_max;
+                    feedforward = feedforward.clamp(-p.feedforward_max, p.feedforward_max);
+                }
+                // hsspfc_torque with the (bounded) feedforward written as
+                // j_hat = 1, domega_ref_dt = feedforward.
+                hsspfc_torque(aero_torque_estimate, k_hat, 1.0, p.k_d, omega, omega_ref, feedforward)
+            }
         };
         // Torque limits, then the actuator with its rate limit.
-        let u_sat = u.clamp(0.0, p.t_g_max);
+        let u_sat = u.clamp(t_lower, t_upper);
         let demanded_rate = (u_sat - t_g) * r.inv_tau_g;
         let rate_limited = demanded_rate.abs() > p.t_g_rate_max;
-        let saturated = !(0.0..=p.t_g_max).contains(&u) || rate_limited;
+        let saturated = !(t_lower..=t_upper).contains(&u) || rate_limited;
 
         // Adaptation, frozen while the applied torque is not u (limits or
         // rate limit) and projected onto the bounds. The freeze is a
         // continuous weight (1 inside, 0 at and beyond a limit, linear over a
         // thin margin) rather than a switch: a switch that the adaptation
         // itself can toggle makes a discontinuous right-hand side, on which the
-        // error-controlled integrator chatters to a halt.
+        // error-controlled integrator chatters to a halt. The robust law
+        // multiplies it by the excitation gate (held over the step).
         let adaptation_weight = match p.law {
-            ControlLaw::IndirectSpeedControl => 0.0,
             ControlLaw::AdaptiveHsspfc => {
-                let below_upper = ((p.t_g_max - u) * r.inv_torque_margin).clamp(0.0, 1.0);
-                let above_lower = (u * r.inv_torque_margin).clamp(0.0, 1.0);
+                let below_upper = ((t_upper - u) * r.inv_torque_margin).clamp(0.0, 1.0);
+                let above_lower = ((u - t_lower) * r.inv_torque_margin).clamp(0.0, 1.0);
                 let below_rate =
                     ((p.t_g_rate_max - demanded_rate.abs()) * r.inv_rate_margin).clamp(0.0, 1.0);
-                below_upper * above_lower * below_rate
+                below_upper * above_lower * below_rate * self.excitation_gate()
             }
+            _ => 0.0,
         };
         let (mut dj_hat, mut dk_hat) = (0.0, 0.0);
         if adaptation_weight > 0.0 {
-            dj_hat = project(
-                adaptation_weight
-                    * inertia_adaptation_rate(p.gamma_1, domega_ref_dt, omega, omega_ref),
-                j_hat,
-                p.j_t_hat_min,
-                p.j_t_hat_max,
-            );
-            dk_hat = project(
-                adaptation_weight * damping_adaptation_rate(p.gamma_2, omega, omega_ref),
-                k_hat,
-                p.k_t_hat_min,
-                p.k_t_hat_max,
-            );
+            let (mut rate_j, mut rate_k) = match p.adaptation {
+                AdaptationLaw::Paper => (
+                    inertia_adaptation_rate(p.gamma_1, domega_ref_dt, omega, omega_ref),
+                    damping_adaptation_rate(p.gamma_2, omega, omega_ref),
+                ),
+                AdaptationLaw::Robust => {
+                    // Dead zone on the error, then σ-modification leakage
+                    // toward the nominal values (module docs).
+                    let e_dz = dead_zone(e, p.dead_zone);
+                    (
+                        inertia_adaptation_rate(p.gamma_1, domega_ref_dt, e_dz, 0.0)
+                            - p.sigma * (j_hat - p.j_t),
+                        damping_adaptation_rate(p.gamma_2, omega, omega - e_dz)
+                            - p.sigma * (k_hat - p.k_t),
+                    )
+                }
+            };
+            rate_j *= adaptation_weight;
+            rate_k *= adaptation_weight;
+            dj_hat = project(rate_j, j_hat, p.j_t_hat_min, p.j_t_hat_max);
+            dk_hat = project(rate_k, k_hat, p.k_t_hat_min, p.k_t_hat_max);
         }
 
         let mut derivative = [0.0; N_STATES];
@@ -869,6 +1297,10 @@ impl Controller {
             aero_torque_estimate,
             u,
             saturated,
+            rate_limited,
+            feedforward_limited,
+            t_lower,
+            t_upper,
             derivative,
         }
     }
@@ -894,201 +1326,6 @@ impl OdeSystem<N_STATES> for Controller {
     fn rhs(&self, _t: f64, y: &ControllerState, dy: &mut ControllerState) {
         *dy = self.evaluate(y, self.omega, self.v_meas).derivative;
     }
-
-    /// The analytic Jacobian ([`Controller::jacobian_at`]): one evaluation
-    /// instead of the five extra right-hand sides of forward differences.
-    fn jacobian(
-        &self,
-        _t: f64,
-        y: &ControllerState,
-        _f0: &ControllerState,
-        jac: &mut [[f64; N_STATES]; N_STATES],
-    ) {
-        *jac = self.jacobian_at(y);
-    }
-}
-
-/// A gradient with respect to the states.
-type Gradient = [f64; N_STATES];
-
-/// The gradient of `max(lo, min(hi, x))` given that of `x`: `dx` strictly
-/// inside, zero where the clamp holds (at a kink, the side that holds).
-fn clamp_gradient(x: f64, dx: &Gradient, lo: f64, hi: f64) -> Gradient {
-    if x > lo && x < hi {
-        *dx
-    } else {
-        [0.0; N_STATES]
-    }
-}
-
-fn scaled(a: f64, g: &Gradient) -> Gradient {
-    g.map(|x| a * x)
-}
-
-fn sum(a: &Gradient, b: &Gradient) -> Gradient {
-    std::array::from_fn(|i| a[i] + b[i])
-}
-
-impl Controller {
-    /// `d f / d y` of [`Controller::evaluate`]'s derivative at `y` with the
-    /// held inputs (row i = d f_i / d y_j), differentiated branch by branch:
-    /// the clamps and ramps are piecewise linear, so inside each piece this is
-    /// exact; at a kink it takes the side that holds the clamp. The only part
-    /// by forward difference is `d(M ω²)/dv̂` of `aero_torque_model = 2` (the
-    /// C_P curve is a plain function).
-    pub fn jacobian_at(&self, y: &ControllerState) -> [[f64; N_STATES]; N_STATES] {
-        use idx::*;
-        let p = &self.params;
-        let omega = self.omega;
-        let (v_hat, v_lowpass) = (y[V_HAT], y[V_HAT_LOWPASS]);
-        let (j_hat, k_hat, t_g) = (y[J_T_HAT], y[K_T_HAT], y[T_G]);
-        let c = p.lambda_opt / p.radius;
-        let mut jac = [[0.0; N_STATES]; N_STATES];
-        jac[V_HAT][V_HAT] = -1.0 / p.tau_v;
-        jac[V_HAT_LOWPASS][V_HAT] = 1.0 / p.tau_d;
-        jac[V_HAT_LOWPASS][V_HAT_LOWPASS] = -1.0 / p.tau_d;
-
-        let dv_hat_dt_filtered = (v_hat - v_lowpass) / p.tau_d;
-        let mut d_dvf = [0.0; N_STATES];
-        d_dvf[V_HAT] = 1.0 / p.tau_d;
-        d_dvf[V_HAT_LOWPASS] = -1.0 / p.tau_d;
-        let (v_ref, ref_index) = if p.consistent_reference {
-            (v_lowpass, V_HAT_LOWPASS)
-        } else {
-            (v_hat, V_HAT)
-        };
-        let omega_ref = omega_reference(p.lambda_opt, p.radius, v_ref);
-        let mut d_omega_ref = [0.0; N_STATES];
-        d_omega_ref[ref_index] = c;
-        let domega_ref_dt = omega_reference(p.lambda_opt, p.radius, dv_hat_dt_filtered);
-        let d_domega_ref = scaled(c, &d_dvf);
-
-        let (u, d_u) = match p.law {
-            ControlLaw::IndirectSpeedControl => {
-                (isc_torque(self.k_opt, p.k_t, omega), [0.0; N_STATES])
-            }
-            ControlLaw::AdaptiveHsspfc => {
-                let aero = self.aero_torque_estimate(omega, v_hat);
-                let mut d_aero = [0.0; N_STATES];
-                if p.aero_torque_model == AeroTorqueModel::WindEstimate {
-                    let dv = f64::EPSILON.sqrt() * v_hat.abs().max(1e-5);
-                    d_aero[V_HAT] = (self.aero_torque_estimate(omega, v_hat + dv) - aero) / dv;
-                }
-                let u = hsspfc_torque(aero, k_hat, j_hat, p.k_d, omega, omega_ref, domega_ref_dt);
-                // u = M ω² - K̂ ω - Ĵ dω_ref/dt + K_D (ω - ω_ref)
-                let mut d_u = sum(
-                    &d_aero,
-                    &sum(
-                        &scaled(-j_hat, &d_domega_ref),
-                        &scaled(-p.k_d, &d_omega_ref),
-                    ),
-                );
-                d_u[J_T_HAT] -= domega_ref_dt;
-                d_u[K_T_HAT] -= omega;
-                (u, d_u)
-            }
-        };
-        let u_sat = u.clamp(0.0, p.t_g_max);
-        let d_u_sat = clamp_gradient(u, &d_u, 0.0, p.t_g_max);
-        let demanded_rate = (u_sat - t_g) / p.tau_g;
-        let mut d_demanded = scaled(1.0 / p.tau_g, &d_u_sat);
-        d_demanded[T_G] -= 1.0 / p.tau_g;
-        jac[T_G] = clamp_gradient(demanded_rate, &d_demanded, -p.t_g_rate_max, p.t_g_rate_max);
-
-        if p.law == ControlLaw::AdaptiveHsspfc {
-            let torque_margin = FREEZE_TORQUE_MARGIN * p.t_g_max;
-            let rate_margin = FREEZE_RATE_MARGIN * p.t_g_rate_max;
-            let x_upper = (p.t_g_max - u) / torque_margin;
-            let x_lower = u / torque_margin;
-            let x_rate = (p.t_g_rate_max - demanded_rate.abs()) / rate_margin;
-            let below_upper = x_upper.clamp(0.0, 1.0);
-            let above_lower = x_lower.clamp(0.0, 1.0);
-            let below_rate = x_rate.clamp(0.0, 1.0);
-            let weight = below_upper * above_lower * below_rate;
-            if weight > 0.0 {
-                let d_upper =
-                    clamp_gradient(x_upper, &scaled(-1.0 / torque_margin, &d_u), 0.0, 1.0);
-                let d_lower = clamp_gradient(x_lower, &scaled(1.0 / torque_margin, &d_u), 0.0, 1.0);
-                let d_rate = clamp_gradient(
-                    x_rate,
-                    &scaled(-demanded_rate.signum() / rate_margin, &d_demanded),
-                    0.0,
-                    1.0,
-                );
-                let d_weight = sum(
-                    &scaled(above_lower * below_rate, &d_upper),
-                    &sum(
-                        &scaled(below_upper * below_rate, &d_lower),
-                        &scaled(below_upper * above_lower, &d_rate),
-                    ),
-                );
-                let e = omega - omega_ref;
-                let d_e = scaled(-1.0, &d_omega_ref);
-                // dĴ/dt before projection: -γ1 w dω_ref/dt e.
-                let raw_j = -p.gamma_1 * weight * domega_ref_dt * e;
-                let d_raw_j = scaled(
-                    -p.gamma_1,
-                    &sum(
-                        &scaled(domega_ref_dt * e, &d_weight),
-                        &sum(
-                            &scaled(weight * e, &d_domega_ref),
-                            &scaled(weight * domega_ref_dt, &d_e),
-                        ),
-                    ),
-                );
-                // dK̂/dt before projection: -γ2 w ω e.
-                let raw_k = -p.gamma_2 * weight * omega * e;
-                let d_raw_k = scaled(
-                    -p.gamma_2 * omega,
-                    &sum(&scaled(e, &d_weight), &scaled(weight, &d_e)),
-                );
-                jac[J_T_HAT] = project_gradient(
-                    raw_j,
-                    &d_raw_j,
-                    j_hat,
-                    J_T_HAT,
-                    p.j_t_hat_min,
-                    p.j_t_hat_max,
-                );
-                jac[K_T_HAT] = project_gradient(
-                    raw_k,
-                    &d_raw_k,
-                    k_hat,
-                    K_T_HAT,
-                    p.k_t_hat_min,
-                    p.k_t_hat_max,
-                );
-            }
-        }
-        jac
-    }
-}
-
-/// The gradient of [`project`]`(rate, value, min, max)` given that of `rate`,
-/// `value` being state `index`.
-fn project_gradient(
-    rate: f64,
-    d_rate: &Gradient,
-    value: f64,
-    index: usize,
-    min: f64,
-    max: f64,
-) -> Gradient {
-    let margin = PROJECTION_MARGIN * (max - min);
-    if margin <= 0.0 {
-        return [0.0; N_STATES];
-    }
-    let (x, dx_dvalue) = if rate > 0.0 {
-        ((max - value) / margin, -1.0 / margin)
-    } else {
-        ((value - min) / margin, 1.0 / margin)
-    };
-    let s = x.clamp(0.0, 1.0);
-    let mut g = scaled(s, d_rate);
-    if x > 0.0 && x < 1.0 {
-        g[index] += rate * dx_dvalue;
-    }
-    g
 }
 
 /// Projects an adaptation rate onto `[min, max]`: a rate pushing outwards is
@@ -1117,4 +1354,30 @@ fn check_inputs(t: f64, omega: f64, v_meas: f64) -> Result<(), String> {
         return Err(format!("input v_meas = {v_meas} m/s must be finite"));
     }
     Ok(())
+}
+
+/// The pitch gain schedule of `p` over the built-in CART C_P surface. If no
+/// pitch angle holds P_rated at ω_rated (a rating out of the rotor's reach),
+/// the schedule is one point at `beta_min` with zero gains: the pitch stays
+/// at fine pitch.
+fn pitch_schedule(p: &ControllerParams) -> Result<PitchSchedule, String> {
+    let mut s = ScheduleInputs {
+        rho: p.rho,
+        radius: p.radius,
+        j_t: p.j_t,
+        p_rated: p.p_rated,
+        omega_rated: p.omega_rated,
+        beta_min: p.beta_min,
+        beta_max: p.beta_max,
+        omega_n: p.pitch_omega_n,
+        zeta: p.pitch_zeta,
+        cp: aero::cp,
+    }
+    .schedule();
+    if s.len == 0 {
+        s.beta[0] = p.beta_min;
+        s.wind[0] = f64::INFINITY;
+        s.len = 1;
+    }
+    Ok(s)
 }

@@ -10,9 +10,11 @@
 //!   `modelDescription/PowerFlowController.xml`) for the shared export layer.
 
 pub mod control_laws;
+pub mod control_blocks;
 pub mod controller;
+pub mod pitch_schedule;
 
-use controller::{AeroTorqueModel, ControlLaw, Controller, ControllerParams};
+use controller::{AdaptationLaw, AeroTorqueModel, ControlLaw, Controller, ControllerParams};
 use fmu_export::{Environment, Model, Report, StateError, StateReader, StateWriter, VarTable};
 
 mod variables {
@@ -62,6 +64,26 @@ impl PowerFlowController {
             t_g_max: v.T_g_max,
             t_g_rate_max: v.T_g_rate_max,
             rtol,
+            p_rated: v.P_rated,
+            omega_rated: v.omega_rated,
+            omega_cut_in: v.omega_cut_in,
+            k_reduction: v.K_reduction,
+            vs_omega_n: v.vs_omega_n,
+            vs_zeta: v.vs_zeta,
+            beta_min: v.beta_min,
+            beta_max: v.beta_max,
+            beta_rate_max: v.beta_rate_max,
+            tau_beta: v.tau_beta,
+            pitch_omega_n: v.pitch_omega_n,
+            pitch_zeta: v.pitch_zeta,
+            braking_limits: v.braking_limits,
+            feedforward_max: v.feedforward_max,
+            torque_floor_fraction: v.torque_floor_fraction,
+            adaptation: AdaptationLaw::from_code(v.adaptation)?,
+            sigma: v.sigma,
+            dead_zone: v.dead_zone,
+            pe_time_constant: v.pe_time_constant,
+            pe_threshold: v.pe_threshold,
             ..ControllerParams::default()
         };
         p.validate()?;
@@ -100,6 +122,22 @@ impl PowerFlowController {
         v.u = o.u;
         v.T_a_hat = o.aero_torque_estimate;
         v.saturated = o.saturated;
+        v.beta = o.beta;
+        v.beta_cmd = o.beta_cmd;
+        v.K_p_pitch = o.k_p_pitch;
+        v.K_i_pitch = o.k_i_pitch;
+        v.excitation_rms = o.excitation_rms;
+        v.adaptation_gate = o.adaptation_gate;
+        [
+            v.time_zero_power,
+            v.time_at_torque_floor,
+            v.time_at_power_limit,
+            v.time_at_torque_max,
+            v.time_at_torque_rate_limit,
+            v.time_at_feedforward_limit,
+            v.time_at_pitch_rate_limit,
+            v.time_adaptation_frozen,
+        ] = o.times;
         v.K_opt_used = c.k_opt();
     }
 }
@@ -190,6 +228,7 @@ impl Model for PowerFlowController {
             let p = c.params();
             let (omega, v_meas) = c.inputs();
             w.f64s(c.state());
+            w.f64s(c.discrete_state());
             w.f64(&c.time());
             w.f64(&c.step_size_guess());
             w.f64(&omega);
@@ -208,6 +247,7 @@ impl Model for PowerFlowController {
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
         self.controller = if r.bool()? {
             let state = r.f64s()?;
+            let discrete = r.f64s()?;
             let time = r.f64()?;
             let h_guess = r.f64()?;
             let omega = r.f64()?;
@@ -225,7 +265,7 @@ impl Model for PowerFlowController {
             v.gamma_2 = gamma_2;
             let p = Self::params_from_vars(&v, rtol).map_err(StateError::Invalid)?;
             Some(
-                Controller::restore(p, state, time, h_guess, omega, v_meas)
+                Controller::restore(p, state, discrete, time, h_guess, omega, v_meas)
                     .map_err(StateError::Invalid)?,
             )
         } else {

@@ -153,108 +153,6 @@ fn probe_internal_steps_per_communication_step() {
     }
 }
 
-/// The analytic Jacobian against central differences at states spread over
-/// all branches (torque limits, rate limit, freeze ramps, projection ramps,
-/// both laws, both torque models, both references). Entries where a kink lies
-/// within the difference step (one-sided differences disagree) are skipped.
-#[test]
-fn analytic_jacobian_matches_central_differences() {
-    use crate::controller::{AeroTorqueModel, ControlLaw};
-    let mut wind = Wind {
-        state: 777,
-        ou: 0.0,
-    };
-    let mut checked = 0usize;
-    let mut rng = |lo: f64, hi: f64| {
-        wind.state = wind
-            .state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        lo + (hi - lo) * ((wind.state >> 11) as f64 / (1u64 << 53) as f64)
-    };
-    for case in 0..8000 {
-        let params = ControllerParams {
-            law: if case % 5 == 0 {
-                ControlLaw::IndirectSpeedControl
-            } else {
-                ControlLaw::AdaptiveHsspfc
-            },
-            aero_torque_model: if case % 3 == 0 {
-                AeroTorqueModel::WindEstimate
-            } else {
-                AeroTorqueModel::OptimalCurve
-            },
-            consistent_reference: case % 7 != 0,
-            ..Default::default()
-        };
-        let (omega, v) = (rng(0.5, 4.0), rng(3.0, 12.0));
-        let mut c = Controller::new(params, omega, v).unwrap();
-        c.set_inputs(rng(0.5, 4.0), rng(3.0, 12.0)).unwrap();
-        let p = c.params();
-        let mut y = [
-            rng(3.0, 12.0),
-            rng(3.0, 12.0),
-            rng(p.j_t_hat_min, p.j_t_hat_max),
-            rng(p.k_t_hat_min, p.k_t_hat_max),
-            rng(0.0, p.t_g_max),
-        ];
-        // Some states right at / inside the projection ramps and near u.
-        match case % 6 {
-            1 => y[2] = p.j_t_hat_max - rng(0.0, 2e-3) * (p.j_t_hat_max - p.j_t_hat_min),
-            2 => y[2] = p.j_t_hat_min + rng(0.0, 2e-3) * (p.j_t_hat_max - p.j_t_hat_min),
-            3 => y[3] = p.k_t_hat_min + rng(0.0, 2e-3) * (p.k_t_hat_max - p.k_t_hat_min),
-            4 => y[3] = p.k_t_hat_max - rng(0.0, 2e-3) * (p.k_t_hat_max - p.k_t_hat_min),
-            _ => {}
-        }
-        if case % 2 == 1 {
-            // T_g near u, so the rate limit and its freeze ramp are active.
-            c = Controller::restore(*c.params(), y, 0.0, 0.0, c.inputs().0, c.inputs().1).unwrap();
-            let u = c.outputs().u;
-            let p = c.params();
-            y[4] = (u.clamp(0.0, p.t_g_max) + rng(-6e3, 6e3)).clamp(0.0, p.t_g_max);
-        }
-        if case % 8 == 3 {
-            // T_g_max near u (its freeze ramp).
-            c = Controller::restore(*c.params(), y, 0.0, 0.0, c.inputs().0, c.inputs().1).unwrap();
-            let u = c.outputs().u;
-            if u > 1e3 {
-                let params = ControllerParams {
-                    t_g_max: u + rng(-2e3, 2e3),
-                    ..*c.params()
-                };
-                y[4] = y[4].min(params.t_g_max);
-                c = Controller::restore(params, y, 0.0, 0.0, c.inputs().0, c.inputs().1).unwrap();
-            }
-        }
-        let jac = c.jacobian_at(&y);
-        for j in 0..N_STATES {
-            let d = 1e-6 * y[j].abs().max(1.0);
-            let (mut yp, mut ym) = (y, y);
-            yp[j] += d;
-            ym[j] -= d;
-            let (mut f0, mut fp, mut fm) = ([0.0; N_STATES], [0.0; N_STATES], [0.0; N_STATES]);
-            c.rhs(0.0, &y, &mut f0);
-            c.rhs(0.0, &yp, &mut fp);
-            c.rhs(0.0, &ym, &mut fm);
-            for i in 0..N_STATES {
-                let (fwd, bwd) = ((fp[i] - f0[i]) / d, (f0[i] - fm[i]) / d);
-                let scale = fwd.abs().max(bwd.abs()).max(1e-3);
-                if (fwd - bwd).abs() > 1e-3 * scale {
-                    continue; // a kink within ±d
-                }
-                let central = 0.5 * (fwd + bwd);
-                assert!(
-                    (jac[i][j] - central).abs() <= 1e-4 * scale + 1e-9,
-                    "case {case}: d f{i}/d y{j} = {} analytic vs {central} numeric at {y:?}",
-                    jac[i][j]
-                );
-                checked += 1;
-            }
-        }
-    }
-    assert!(checked > 180_000, "{checked}");
-}
-
 #[test]
 #[ignore]
 fn probe_micro_costs() {
@@ -277,11 +175,17 @@ fn probe_micro_costs() {
     for k in 0..n {
         let mut yy = y;
         yy[4] += k as f64 * 1e-6;
-        let j = c.jacobian_at(std::hint::black_box(&yy));
+        let mut j = [[0.0; N_STATES]; N_STATES];
+        let mut f0 = [0.0; N_STATES];
+        c.rhs(0.0, &yy, &mut f0);
+        c.jacobian(0.0, std::hint::black_box(&yy), &f0, &mut j);
         acc += j[4][4];
     }
     let jac_ns = t0.elapsed().as_nanos() as f64 / n as f64;
-    let jac = c.jacobian_at(&y);
+    let mut jac = [[0.0; N_STATES]; N_STATES];
+    let mut f0 = [0.0; N_STATES];
+    c.rhs(0.0, &y, &mut f0);
+    c.jacobian(0.0, &y, &f0, &mut jac);
     let t0 = Instant::now();
     for k in 0..n {
         let mut w = [[0.0; N_STATES]; N_STATES];

@@ -59,10 +59,22 @@ fn instance() -> Pfc {
 /// An instance in StepComplete at t = 0 with the given Real parameters and
 /// start inputs (and `law`).
 fn started(law: i32, reals: &[(u32, f64)], omega: f64, v: f64) -> Pfc {
+    started_with_adaptation(law, 2, reals, omega, v)
+}
+
+/// [`started`] with the `adaptation` law (1 = the paper's, 2 = robust).
+fn started_with_adaptation(
+    law: i32,
+    adaptation: i32,
+    reals: &[(u32, f64)],
+    omega: f64,
+    v: f64,
+) -> Pfc {
     let mut i = instance();
     assert_eq!(i.setup_experiment(None, 0.0, None), Status::Ok);
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     assert_eq!(i.set_integer(&[vr::law], &[law]), Status::Ok);
+    assert_eq!(i.set_integer(&[vr::adaptation], &[adaptation]), Status::Ok);
     for (r, x) in reals {
         assert_eq!(i.set_real(&[*r], &[*x]), Status::Ok);
     }
@@ -185,6 +197,8 @@ fn xml_start_values_are_the_controller_defaults() {
     assert_eq!(p.law, d.law);
     assert_eq!(p.aero_torque_model, d.aero_torque_model);
     assert_eq!(p.consistent_reference, d.consistent_reference);
+    assert_eq!(p.braking_limits, d.braking_limits);
+    assert_eq!(p.adaptation, d.adaptation);
     let pairs = [
         ("rho", p.rho, d.rho),
         ("R", p.radius, d.radius),
@@ -208,6 +222,24 @@ fn xml_start_values_are_the_controller_defaults() {
         ("T_g_max", p.t_g_max, d.t_g_max),
         ("T_g_rate_max", p.t_g_rate_max, d.t_g_rate_max),
         ("tolerance", p.rtol, d.rtol),
+        ("P_rated", p.p_rated, d.p_rated),
+        ("omega_rated", p.omega_rated, d.omega_rated),
+        ("omega_cut_in", p.omega_cut_in, d.omega_cut_in),
+        ("K_reduction", p.k_reduction, d.k_reduction),
+        ("vs_omega_n", p.vs_omega_n, d.vs_omega_n),
+        ("vs_zeta", p.vs_zeta, d.vs_zeta),
+        ("beta_min", p.beta_min, d.beta_min),
+        ("beta_max", p.beta_max, d.beta_max),
+        ("beta_rate_max", p.beta_rate_max, d.beta_rate_max),
+        ("tau_beta", p.tau_beta, d.tau_beta),
+        ("pitch_omega_n", p.pitch_omega_n, d.pitch_omega_n),
+        ("pitch_zeta", p.pitch_zeta, d.pitch_zeta),
+        ("feedforward_max", p.feedforward_max, d.feedforward_max),
+        ("torque_floor_fraction", p.torque_floor_fraction, d.torque_floor_fraction),
+        ("sigma", p.sigma, d.sigma),
+        ("dead_zone", p.dead_zone, d.dead_zone),
+        ("pe_time_constant", p.pe_time_constant, d.pe_time_constant),
+        ("pe_threshold", p.pe_threshold, d.pe_threshold),
     ];
     for (name, xml, rust) in pairs {
         assert_eq!(xml.to_bits(), rust.to_bits(), "{name}: XML {xml} vs {rust}");
@@ -238,6 +270,12 @@ fn xml_start_values_are_the_controller_defaults() {
         ("H", Output, "J"),
         ("dH_dt", Output, "W"),
         ("K_opt_used", CalculatedParameter, "N.m.s2/rad2"),
+        ("beta", Output, "rad"),
+        ("P_rated", Parameter, "W"),
+        ("omega_rated", Parameter, "rad/s"),
+        ("beta_min", Parameter, "rad"),
+        ("beta_max", Parameter, "rad"),
+        ("beta_rate_max", Parameter, "rad/s"),
     ];
     for (name, causality, unit) in expect {
         let info = Vars::variables()
@@ -297,7 +335,9 @@ fn a_law_change_to_2_gives_hsspfc_behaviour() {
     let isc_run = cosim(&mut isc, &ramp_wind, w0, 80.0, 0.01, &mut no_change);
     let isc_error = max_abs_error(&isc_run);
     // ... against ISC until the ramp starts, then law 2 (tunable) from t = 20 s.
-    let mut switched = started(1, &fast_estimator, w0, 6.0);
+    // (The paper's adaptation law: the robust one's dead zone of 0.02 rad/s
+    // would hold the estimates through this well-tracked ramp.)
+    let mut switched = started_with_adaptation(1, 1, &fast_estimator, w0, 6.0);
     let mut switch = |t: f64, i: &mut Pfc| {
         if (t - 20.0).abs() < 1e-9 {
             assert_eq!(i.set_integer(&[vr::law], &[2]), Status::Ok);
@@ -398,8 +438,13 @@ fn a_tunable_gain_change_takes_effect_at_the_next_step() {
 #[test]
 fn invalid_parameters_are_refused_by_name() {
     type Edit = fn(&mut Vars);
-    let cases: [(&str, Edit); 12] = [
-        ("law", |v| v.law = 3),
+    let cases: [(&str, Edit); 17] = [
+        ("law", |v| v.law = 5),
+        ("adaptation", |v| v.adaptation = 3),
+        ("beta_min", |v| v.beta_min = v.beta_max),
+        ("tau_beta", |v| v.tau_beta = 0.0),
+        ("torque_floor_fraction", |v| v.torque_floor_fraction = 1.0),
+        ("P_rated", |v| v.P_rated = -1.0),
         ("law", |v| v.law = 0),
         ("aero_torque_model", |v| v.aero_torque_model = 5),
         ("tau_v", |v| v.tau_v = 0.0),
@@ -425,7 +470,7 @@ fn invalid_parameters_are_refused_by_name() {
     // Through the state machine: exit refuses and the instance is in Error.
     let mut i = instance();
     i.enter_initialization_mode();
-    assert_eq!(i.set_integer(&[vr::law], &[3]), Status::Ok);
+    assert_eq!(i.set_integer(&[vr::law], &[5]), Status::Ok);
     let mut out = [0.0];
     assert_eq!(i.get_real(&[vr::T_g], &mut out), Status::Error);
     assert_eq!(i.exit_initialization_mode(), Status::Error);
