@@ -11,7 +11,9 @@ use std::{
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::model::{suggest, Causality, ModelDescription, VarType, Variability, Variable};
+use crate::model::{
+    escape_control, suggest, Causality, ModelDescription, VarType, Variability, Variable,
+};
 
 /// One problem found in a description file, with its location.
 #[derive(Debug, Clone, PartialEq)]
@@ -27,14 +29,15 @@ pub struct Problem {
 
 impl fmt::Display for Problem {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file.display())?;
+        // Names come from description files and FMUs: no terminal escape codes pass.
+        write!(f, "{}", escape_control(&self.file.display().to_string()))?;
         if let Some(l) = self.line {
             write!(f, ":{l}")?;
         }
         if !self.entry.is_empty() {
-            write!(f, ": {}", self.entry)?;
+            write!(f, ": {}", escape_control(&self.entry))?;
         }
-        write!(f, ": {}", self.message)
+        write!(f, ": {}", escape_control(&self.message))
     }
 }
 
@@ -305,11 +308,11 @@ impl Validator<'_> {
             let f = f.into_inner();
             let name = f.name.get_ref().clone();
             let entry = format!("[[fmu]] #{} \"{}\"", i + 1, name);
-            if name.is_empty() || name.contains('.') || name.contains(',') {
+            if name.is_empty() || name.contains(['.', ',']) || name.contains(char::is_control) {
                 self.report(
                     f.name.span(),
                     &entry,
-                    "an FMU name must be non-empty and contain no '.' or ','".into(),
+                    "an FMU name must be non-empty and contain no '.', ',', NUL or other control character".into(),
                 );
             }
             if let Some(&j) = names.get(&name) {
@@ -330,54 +333,16 @@ impl Validator<'_> {
                 );
                 None
             } else {
-                match ModelDescription::from_fmu(&path) {
+                // The same archive checks as loading, short of extracting and dlopen.
+                match crate::import::Archive::open(&path).and_then(|mut archive| {
+                    archive.check_loadable()?;
+                    Ok(archive.model().clone())
+                }) {
                     Err(msg) => {
                         self.report(f.path.span(), &entry, format!("{}: {msg}", path.display()));
                         None
                     }
-                    Ok((md, files)) => {
-                        let mut ok = true;
-                        if md.fmi_version != "2.0" && !md.fmi_version.starts_with("2.0.") {
-                            self.report(
-                                f.path.span(),
-                                &entry,
-                                format!(
-                                    "{}: fmiVersion is \"{}\"; only FMI 2.0 is supported",
-                                    path.display(),
-                                    md.fmi_version
-                                ),
-                            );
-                            ok = false;
-                        } else if md.cs_model_identifier.is_none() {
-                            self.report(
-                                f.path.span(),
-                                &entry,
-                                format!(
-                                    "{}: not a Co-Simulation FMU (no <CoSimulation> element{})",
-                                    path.display(),
-                                    if md.has_model_exchange {
-                                        "; it is Model Exchange only"
-                                    } else {
-                                        ""
-                                    }
-                                ),
-                            );
-                            ok = false;
-                        } else if let Some(bin) = md.binary_path() {
-                            if !files.contains(&bin) {
-                                self.report(
-                                    f.path.span(),
-                                    &entry,
-                                    format!(
-                                        "{}: no binary for this platform ({bin} is missing)",
-                                        path.display()
-                                    ),
-                                );
-                                ok = false;
-                            }
-                        }
-                        ok.then_some(md)
-                    }
+                    Ok(md) => Some(md),
                 }
             };
             let parameters = match &model {

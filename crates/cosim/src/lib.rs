@@ -1,6 +1,6 @@
 //! # cosim: a fixed-step FMI 2.0 Co-Simulation master
 //!
-//! Loads any FMI 2.0 Co-Simulation `.fmu` through the [`fmi`] crate's importer, wires FMUs
+//! Loads any FMI 2.0 Co-Simulation `.fmu` through its own importer ([`import`]), wires FMUs
 //! from a TOML description file, steps them with a fixed communication step and records
 //! chosen signals to CSV (and to an in-memory [`Table`]).
 //!
@@ -68,19 +68,21 @@
 //!
 //! ## Logging
 //!
-//! FMU log messages arrive through the `fmi` crate's logger callback and are forwarded to the
-//! [`log`] crate, with the instance name as target (fmi2OK → info, fmi2Warning → warn,
-//! fmi2Error/fmi2Fatal → error). The `cosim` binary prints them on stderr (`COSIM_LOG`
+//! FMU log messages arrive through the importer's logger callback ([`import::logger`]) and
+//! are forwarded to the [`log`] crate, with the instance name as target (fmi2OK and
+//! fmi2Pending → info, fmi2Warning, fmi2Discard and unknown values → warn,
+//! fmi2Error/fmi2Fatal → error); messages are cut at 4 KiB and control characters escaped. The `cosim` binary prints them on stderr (`COSIM_LOG`
 //! sets the level, default `info`).
 
 pub mod description;
+pub mod import;
 pub mod model;
 pub mod system;
 
 pub use description::{ConnectionSpec, Experiment, FmuSpec, Plan, Problem, Value, VarRef};
-pub use fmi;
+pub use import::{FmuState, Instance, Library, Status};
 pub use model::{Causality, ModelDescription, VarType, Variability, Variable};
-pub use system::{explain_plan, write_csv_file, Error, Fmu, RunSummary, System, Table};
+pub use system::{csv_field, explain_plan, write_csv_file, Error, Fmu, RunSummary, System, Table};
 
 /// How the master steps and where feedback loops are broken (the text `cosim --explain`
 /// prints before the schedule of a particular description).

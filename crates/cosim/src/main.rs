@@ -182,7 +182,10 @@ fn main() -> ExitCode {
                     ExitCode::SUCCESS
                 }
                 Err(err) => {
-                    eprintln!("cosim: error: {err}");
+                    eprintln!(
+                        "cosim: error: {}",
+                        cosim::model::escape_control(&err.to_string())
+                    );
                     ExitCode::FAILURE
                 }
             }
@@ -193,30 +196,40 @@ fn main() -> ExitCode {
                 ExitCode::SUCCESS
             }
             Err(msg) => {
-                eprintln!("{}: {msg}", fmu.display());
+                eprintln!(
+                    "{}",
+                    cosim::model::escape_control(&format!("{}: {msg}", fmu.display()))
+                );
                 ExitCode::FAILURE
             }
         },
     }
 }
 
+/// Longest name column in `info`; longer names overflow it (a name may be 64 KiB or more).
+const INFO_NAME_COLUMN: usize = 40;
+
 fn print_info(md: &ModelDescription) {
+    use cosim::model::escape_control as esc;
     use std::fmt::Write as _;
     let mut s = String::new();
-    let _ = writeln!(s, "model      {}", md.model_name);
-    let _ = writeln!(s, "fmiVersion {}", md.fmi_version);
-    let _ = writeln!(s, "guid       {}", md.guid);
+    let _ = writeln!(s, "model      {}", esc(&md.model_name));
+    let _ = writeln!(s, "fmiVersion {}", esc(&md.fmi_version));
+    let _ = writeln!(s, "guid       {}", esc(&md.guid));
     if let Some(d) = &md.description {
-        let _ = writeln!(s, "about      {d}");
+        let _ = writeln!(s, "about      {}", esc(d));
     }
-    let _ =
-        match &md.cs_model_identifier {
-            Some(id) => writeln!(s,
-            "CoSimulation modelIdentifier={id} variableStep={} getSetState={} serializeState={}",
-            md.can_handle_variable_step, md.can_get_and_set_fmu_state, md.can_serialize_fmu_state
+    let _ = match &md.cs_model_identifier {
+        Some(id) => writeln!(
+            s,
+            "CoSimulation modelIdentifier={} variableStep={} getSetState={} serializeState={}",
+            esc(id),
+            md.can_handle_variable_step,
+            md.can_get_and_set_fmu_state,
+            md.can_serialize_fmu_state
         ),
-            None => writeln!(s, "no CoSimulation interface"),
-        };
+        None => writeln!(s, "no CoSimulation interface"),
+    };
     if md.default_stop.is_some() || md.default_step.is_some() {
         let _ = writeln!(
             s,
@@ -227,10 +240,10 @@ fn print_info(md: &ModelDescription) {
     let w = md
         .variables
         .iter()
-        .map(|v| v.name.len())
+        .map(|v| esc(&v.name).chars().count())
         .max()
         .unwrap_or(4)
-        .max(4);
+        .clamp(4, INFO_NAME_COLUMN);
     let _ = writeln!(
         s,
         "\n{:<w$}  {:>5}  {:<19}  {:<11}  {:<11}  {:<10}  {:<12}  description",
@@ -240,14 +253,14 @@ fn print_info(md: &ModelDescription) {
         let _ = writeln!(
             s,
             "{:<w$}  {:>5}  {:<19}  {:<11}  {:<11}  {:<10}  {:<12}  {}",
-            v.name,
+            esc(&v.name),
             v.value_reference,
             v.causality.to_string(),
             v.variability.to_string(),
             v.var_type.to_string(),
-            v.unit.as_deref().unwrap_or(""),
-            v.start.as_deref().unwrap_or(""),
-            v.description.as_deref().unwrap_or("")
+            esc(v.unit.as_deref().unwrap_or("")),
+            esc(v.start.as_deref().unwrap_or("")),
+            esc(v.description.as_deref().unwrap_or(""))
         );
     }
     // Ignore a closed pipe (`cosim info x.fmu | head`).

@@ -1,13 +1,26 @@
-//! The parts of an FMI 2.0 `modelDescription.xml` a master needs: variables by name with
-//! value reference, type, causality, variability, unit, start and description.
+//! The one reader of FMI 2.0 `modelDescription.xml`, used by `info`, `check` and `run`.
 //!
-//! `fmi-schema` 0.8 (used by the `fmi` importer) does not keep `unit` nor String start values,
-//! so the variable table is read here with `quick-xml`; the importer still parses the file for
-//! its own use when the FMU is instantiated.
+//! It accepts every element and attribute of the FMI 2.0 schema (`fmi2ModelDescription.xsd`
+//! and the files it includes), attributes of other namespaces (`xmlns:xsi`,
+//! `xsi:noNamespaceSchemaLocation`, ...), a UTF-8 byte order mark, comments, processing
+//! instructions and any content inside `<Tool>` annotations. It refuses what the schema
+//! refuses — a missing required attribute, an unknown element or attribute, a value that is
+//! not of its type or not one of its enumeration, elements out of the schema's order — and
+//! what the standard's text forbids and a master relies on: duplicate variable names, a
+//! `declaredType` that does not exist or has another type, indices in `<ModelStructure>` or
+//! `derivative` outside the variable list. Each error names the line, the element and the
+//! reason.
+//!
+//! Only what a master needs is kept (variables by name with value reference, type,
+//! causality, variability, unit, start and description; the capability flags of
+//! `<CoSimulation>`; `<DefaultExperiment>`).
 
-use std::{collections::HashMap, fmt, io::Read, path::Path};
+use std::{collections::HashMap, fmt, path::Path};
 
-use quick_xml::{events::BytesStart, events::Event, Reader};
+use quick_xml::{
+    events::{BytesStart, Event},
+    Reader,
+};
 
 /// The type of a scalar variable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -17,6 +30,19 @@ pub enum VarType {
     Boolean,
     String,
     Enumeration,
+}
+
+impl VarType {
+    fn from_tag(tag: &str) -> Option<Self> {
+        Some(match tag {
+            "Real" => VarType::Real,
+            "Integer" => VarType::Integer,
+            "Boolean" => VarType::Boolean,
+            "String" => VarType::String,
+            "Enumeration" => VarType::Enumeration,
+            _ => return None,
+        })
+    }
 }
 
 impl fmt::Display for VarType {
@@ -42,16 +68,25 @@ pub enum Causality {
     Independent,
 }
 
+const CAUSALITIES: &[&str] = &[
+    "parameter",
+    "calculatedParameter",
+    "input",
+    "output",
+    "local",
+    "independent",
+];
+
 impl Causality {
-    fn parse(s: &str) -> Result<Self, String> {
-        Ok(match s {
+    fn parse(s: &str) -> Option<Self> {
+        Some(match s {
             "parameter" => Self::Parameter,
             "calculatedParameter" => Self::CalculatedParameter,
             "input" => Self::Input,
             "output" => Self::Output,
             "local" => Self::Local,
             "independent" => Self::Independent,
-            _ => return Err(format!("invalid causality \"{s}\"")),
+            _ => return None,
         })
     }
 }
@@ -79,15 +114,17 @@ pub enum Variability {
     Continuous,
 }
 
+const VARIABILITIES: &[&str] = &["constant", "fixed", "tunable", "discrete", "continuous"];
+
 impl Variability {
-    fn parse(s: &str) -> Result<Self, String> {
-        Ok(match s {
+    fn parse(s: &str) -> Option<Self> {
+        Some(match s {
             "constant" => Self::Constant,
             "fixed" => Self::Fixed,
             "tunable" => Self::Tunable,
             "discrete" => Self::Discrete,
             "continuous" => Self::Continuous,
-            _ => return Err(format!("invalid variability \"{s}\"")),
+            _ => return None,
         })
     }
 }
@@ -136,6 +173,8 @@ pub struct ModelDescription {
     pub can_handle_variable_step: bool,
     pub can_get_and_set_fmu_state: bool,
     pub can_serialize_fmu_state: bool,
+    /// `canBeInstantiatedOnlyOncePerProcess` of `<CoSimulation>`.
+    pub can_be_instantiated_only_once_per_process: bool,
     pub default_start: Option<f64>,
     pub default_stop: Option<f64>,
     pub default_step: Option<f64>,
@@ -144,238 +183,833 @@ pub struct ModelDescription {
     by_name: HashMap<String, usize>,
 }
 
+/// Elements nested deeper than this (outside `<Tool>` content, which is skipped) are refused;
+/// the schema's deepest element is at depth 5.
+const MAX_DEPTH: usize = 16;
+
+/// Longest excerpt of a value or name quoted in an error message.
+const MAX_QUOTED_CHARS: usize = 80;
+
+/// `s` made safe to print on a terminal: control characters (C0, DEL, C1, so also terminal
+/// escape sequences) become `\u{..}` escapes, `\n` `\r` `\t` become `\n` `\r` `\t`. Nothing
+/// else changes.
+pub fn escape_control(s: &str) -> std::borrow::Cow<'_, str> {
+    if !s.chars().any(char::is_control) {
+        return std::borrow::Cow::Borrowed(s);
+    }
+    let mut out = String::with_capacity(s.len() + 8);
+    for c in s.chars() {
+        match c {
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            c if c.is_control() => out.push_str(&format!("\\u{{{:x}}}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    std::borrow::Cow::Owned(out)
+}
+
+/// `s` quoted for an error message: control characters escaped, at most
+/// [`MAX_QUOTED_CHARS`] characters (then `...`).
+pub fn quote(s: &str) -> String {
+    let mut excerpt: String = s.chars().take(MAX_QUOTED_CHARS).collect();
+    if excerpt.len() < s.len() {
+        excerpt.push_str("...");
+    }
+    format!("\"{}\"", escape_control(&excerpt))
+}
+
+/// One element of the document (the content of `<Tool>` is not kept).
+struct Element {
+    name: String,
+    /// Attributes without a namespace prefix (prefixed ones and `xmlns` are dropped).
+    attrs: Vec<(String, String)>,
+    children: Vec<Element>,
+    /// Byte offset of the `<` of its start tag.
+    offset: usize,
+}
+
+impl Element {
+    fn get(&self, key: &str) -> Option<&str> {
+        self.attrs
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v.as_str())
+    }
+}
+
+/// The type an attribute's value must have (XML Schema built-in types and the FMI enums).
+#[derive(Clone, Copy)]
+enum Kind {
+    /// xs:string, xs:normalizedString, xs:dateTime (kept as text).
+    Text,
+    Boolean,
+    Int,
+    UnsignedInt,
+    Double,
+    OneOf(&'static [&'static str]),
+    /// A whitespace-separated list of xs:unsignedInt.
+    UnsignedInts,
+    /// A whitespace-separated list of enumeration values.
+    ListOf(&'static [&'static str]),
+}
+
+/// An attribute an element may have.
+struct Attr {
+    name: &'static str,
+    kind: Kind,
+    required: bool,
+}
+
+const fn opt(name: &'static str, kind: Kind) -> Attr {
+    Attr {
+        name,
+        kind,
+        required: false,
+    }
+}
+
+const fn req(name: &'static str, kind: Kind) -> Attr {
+    Attr {
+        name,
+        kind,
+        required: true,
+    }
+}
+
+use Kind::{Boolean, Double, Int, Text, UnsignedInt};
+
+const ROOT_ATTRS: &[Attr] = &[
+    req("fmiVersion", Text),
+    req("modelName", Text),
+    req("guid", Text),
+    opt("description", Text),
+    opt("author", Text),
+    opt("version", Text),
+    opt("copyright", Text),
+    opt("license", Text),
+    opt("generationTool", Text),
+    opt("generationDateAndTime", Text),
+    opt(
+        "variableNamingConvention",
+        Kind::OneOf(&["flat", "structured"]),
+    ),
+    opt("numberOfEventIndicators", UnsignedInt),
+];
+
+const ME_ATTRS: &[Attr] = &[
+    req("modelIdentifier", Text),
+    opt("needsExecutionTool", Boolean),
+    opt("completedIntegratorStepNotNeeded", Boolean),
+    opt("canBeInstantiatedOnlyOncePerProcess", Boolean),
+    opt("canNotUseMemoryManagementFunctions", Boolean),
+    opt("canGetAndSetFMUstate", Boolean),
+    opt("canSerializeFMUstate", Boolean),
+    opt("providesDirectionalDerivative", Boolean),
+];
+
+const CS_ATTRS: &[Attr] = &[
+    req("modelIdentifier", Text),
+    opt("needsExecutionTool", Boolean),
+    opt("canHandleVariableCommunicationStepSize", Boolean),
+    opt("canInterpolateInputs", Boolean),
+    opt("maxOutputDerivativeOrder", UnsignedInt),
+    opt("canRunAsynchronuously", Boolean),
+    opt("canBeInstantiatedOnlyOncePerProcess", Boolean),
+    opt("canNotUseMemoryManagementFunctions", Boolean),
+    opt("canGetAndSetFMUstate", Boolean),
+    opt("canSerializeFMUstate", Boolean),
+    opt("providesDirectionalDerivative", Boolean),
+];
+
+const BASE_UNIT_ATTRS: &[Attr] = &[
+    opt("kg", Int),
+    opt("m", Int),
+    opt("s", Int),
+    opt("A", Int),
+    opt("K", Int),
+    opt("mol", Int),
+    opt("cd", Int),
+    opt("rad", Int),
+    opt("factor", Double),
+    opt("offset", Double),
+];
+
+const DISPLAY_UNIT_ATTRS: &[Attr] = &[
+    req("name", Text),
+    opt("factor", Double),
+    opt("offset", Double),
+];
+
+const NAME_ONLY: &[Attr] = &[req("name", Text)];
+const NAME_AND_DESCRIPTION: &[Attr] = &[req("name", Text), opt("description", Text)];
+const NO_ATTRS: &[Attr] = &[];
+
+const DEFAULT_EXPERIMENT_ATTRS: &[Attr] = &[
+    opt("startTime", Double),
+    opt("stopTime", Double),
+    opt("tolerance", Double),
+    opt("stepSize", Double),
+];
+
+const SCALAR_VARIABLE_ATTRS: &[Attr] = &[
+    req("name", Text),
+    req("valueReference", UnsignedInt),
+    opt("description", Text),
+    opt("causality", Kind::OneOf(CAUSALITIES)),
+    opt("variability", Kind::OneOf(VARIABILITIES)),
+    opt("initial", Kind::OneOf(&["exact", "approx", "calculated"])),
+    opt("canHandleMultipleSetPerTimeInstant", Boolean),
+];
+
+/// The attributes of a type element: in a `<SimpleType>` (`in_variable = false`) or a
+/// `<ScalarVariable>` (which adds `declaredType`, `start` and for Real `derivative`, `reinit`).
+fn type_attrs(var_type: VarType, in_variable: bool) -> Vec<Attr> {
+    let mut attrs = match var_type {
+        VarType::Real => vec![
+            opt("quantity", Text),
+            opt("unit", Text),
+            opt("displayUnit", Text),
+            opt("relativeQuantity", Boolean),
+            opt("min", Double),
+            opt("max", Double),
+            opt("nominal", Double),
+            opt("unbounded", Boolean),
+        ],
+        VarType::Integer => vec![opt("quantity", Text), opt("min", Int), opt("max", Int)],
+        VarType::Boolean | VarType::String => vec![],
+        VarType::Enumeration if in_variable => {
+            vec![opt("quantity", Text), opt("min", Int), opt("max", Int)]
+        }
+        VarType::Enumeration => vec![opt("quantity", Text)],
+    };
+    if in_variable {
+        // Enumeration variables must name their type (fmi2ScalarVariable.xsd).
+        attrs.push(Attr {
+            name: "declaredType",
+            kind: Text,
+            required: var_type == VarType::Enumeration,
+        });
+        attrs.push(opt(
+            "start",
+            match var_type {
+                VarType::Real => Double,
+                VarType::Integer | VarType::Enumeration => Int,
+                VarType::Boolean => Boolean,
+                VarType::String => Text,
+            },
+        ));
+        if var_type == VarType::Real {
+            attrs.push(opt("derivative", UnsignedInt));
+            attrs.push(opt("reinit", Boolean));
+        }
+    }
+    attrs
+}
+
+const UNKNOWN_ATTRS: &[Attr] = &[
+    req("index", UnsignedInt),
+    opt("dependencies", Kind::UnsignedInts),
+    opt(
+        "dependenciesKind",
+        Kind::ListOf(&["dependent", "constant", "fixed", "tunable", "discrete"]),
+    ),
+];
+
+/// The children of `<fmiModelDescription>`, in the order the schema's sequence requires.
+const ROOT_CHILDREN: &[&str] = &[
+    "ModelExchange",
+    "CoSimulation",
+    "UnitDefinitions",
+    "TypeDefinitions",
+    "LogCategories",
+    "DefaultExperiment",
+    "VendorAnnotations",
+    "ModelVariables",
+    "ModelStructure",
+];
+
+fn parse_bool(s: &str) -> Option<bool> {
+    match s.trim() {
+        "true" | "1" => Some(true),
+        "false" | "0" => Some(false),
+        _ => None,
+    }
+}
+
+/// xs:double: a decimal or scientific number, `INF`, `-INF`, `+INF` or `NaN`
+/// (Rust's "inf", "nan", "infinity" are not XML Schema).
+fn parse_double(s: &str) -> Option<f64> {
+    let s = s.trim();
+    match s {
+        "INF" | "+INF" => return Some(f64::INFINITY),
+        "-INF" => return Some(f64::NEG_INFINITY),
+        "NaN" => return Some(f64::NAN),
+        _ => {}
+    }
+    if s.bytes()
+        .all(|b| b.is_ascii_digit() || matches!(b, b'+' | b'-' | b'.' | b'e' | b'E'))
+    {
+        s.parse().ok()
+    } else {
+        None
+    }
+}
+
+fn value_ok(kind: Kind, value: &str) -> Result<(), String> {
+    let ok = match kind {
+        Text => true,
+        Boolean => parse_bool(value).is_some(),
+        Int => value.trim().parse::<i32>().is_ok(),
+        UnsignedInt => value.trim().parse::<u32>().is_ok(),
+        Double => parse_double(value).is_some(),
+        Kind::OneOf(values) => values.contains(&value.trim()),
+        Kind::UnsignedInts => value.split_whitespace().all(|v| v.parse::<u32>().is_ok()),
+        Kind::ListOf(values) => value.split_whitespace().all(|v| values.contains(&v)),
+    };
+    if ok {
+        return Ok(());
+    }
+    Err(match kind {
+        Text => "not text".into(),
+        Boolean => "not a boolean (true, false, 1 or 0)".into(),
+        Int => "not a 32-bit integer".into(),
+        UnsignedInt => "not an unsigned 32-bit integer".into(),
+        Double => "not a number".into(),
+        Kind::OneOf(values) | Kind::ListOf(values) => format!("not one of {}", values.join(", ")),
+        Kind::UnsignedInts => "not a list of unsigned integers".into(),
+    })
+}
+
+/// Build the element tree. `<Tool>` content is skipped (any XML is allowed there).
+fn parse_tree(xml: &str) -> Result<Element, (usize, String)> {
+    let mut reader = Reader::from_str(xml);
+    reader.config_mut().trim_text(true);
+    let mut stack: Vec<Element> = Vec::new();
+    let mut root: Option<Element> = None;
+    // Depth inside a <Tool> element whose content is skipped (0: not inside one).
+    let mut skipping = 0usize;
+    loop {
+        let before = reader.buffer_position() as usize;
+        let event = reader.read_event().map_err(|e| {
+            (
+                reader.error_position() as usize,
+                format!("not well-formed XML: {e}"),
+            )
+        })?;
+        let after = (reader.buffer_position() as usize).min(xml.len());
+        // The `<` of this tag: the last one before its end.
+        let offset = xml[before.min(after)..after]
+            .rfind('<')
+            .map_or(before, |i| before + i);
+        let (start, is_empty) = match &event {
+            Event::Start(e) => (e, false),
+            Event::Empty(e) => (e, true),
+            Event::End(_) => {
+                if skipping > 0 {
+                    skipping -= 1;
+                    if skipping > 0 {
+                        continue;
+                    }
+                }
+                let Some(done) = stack.pop() else {
+                    return Err((offset, "end tag without start tag".into()));
+                };
+                match stack.last_mut() {
+                    Some(parent) => parent.children.push(done),
+                    None => root = Some(done),
+                }
+                continue;
+            }
+            Event::Decl(d) => {
+                if let Some(Ok(enc)) = d.encoding() {
+                    let enc = String::from_utf8_lossy(&enc).to_ascii_uppercase();
+                    if enc != "UTF-8" && enc != "UTF8" {
+                        return Err((
+                            offset,
+                            format!(
+                                "encoding {} is not supported; FMI 2.0 requires UTF-8",
+                                quote(&enc)
+                            ),
+                        ));
+                    }
+                }
+                continue;
+            }
+            Event::Eof => break,
+            // Text, CDATA, comments, processing instructions, DOCTYPE.
+            _ => continue,
+        };
+        if skipping > 0 {
+            if !is_empty {
+                skipping += 1;
+            }
+            continue;
+        }
+        if root.is_some() {
+            return Err((offset, "content after the root element".into()));
+        }
+        let element = element_of(start, offset)?;
+        if stack.len() >= MAX_DEPTH {
+            return Err((offset, format!("elements nested deeper than {MAX_DEPTH}")));
+        }
+        let is_tool = element.name == "Tool";
+        if is_empty {
+            match stack.last_mut() {
+                Some(parent) => parent.children.push(element),
+                None => root = Some(element),
+            }
+        } else {
+            stack.push(element);
+            if is_tool {
+                skipping = 1;
+            }
+        }
+    }
+    if let Some(open) = stack.last() {
+        return Err((
+            xml.len(),
+            format!("<{}> is not closed", escape_control(&open.name)),
+        ));
+    }
+    root.ok_or((0, "no root element".into()))
+}
+
+fn element_of(e: &BytesStart, offset: usize) -> Result<Element, (usize, String)> {
+    let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+    let mut attrs = Vec::new();
+    for a in e.attributes() {
+        let a = a.map_err(|err| {
+            (
+                offset,
+                format!("<{}>: bad attribute: {err}", quote_bare(&name)),
+            )
+        })?;
+        let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
+        // Namespace declarations and attributes of other namespaces (xsi:..., xml:...)
+        // are allowed on any element by XML Schema; none carries FMI content.
+        if key == "xmlns" || key.contains(':') {
+            continue;
+        }
+        let value = a
+            .unescape_value()
+            .map_err(|err| {
+                (
+                    offset,
+                    format!("<{}>: bad value of {key}: {err}", quote_bare(&name)),
+                )
+            })?
+            .into_owned();
+        attrs.push((key, value));
+    }
+    Ok(Element {
+        name,
+        attrs,
+        children: Vec::new(),
+        offset,
+    })
+}
+
+/// A name for an error message without the quotes of [`quote`].
+fn quote_bare(s: &str) -> String {
+    let q = quote(s);
+    q[1..q.len() - 1].to_owned()
+}
+
+/// Validation of the tree against the schema, with line numbers from the text.
+struct Checker<'a> {
+    xml: &'a str,
+}
+
+impl Checker<'_> {
+    fn line(&self, offset: usize) -> usize {
+        let end = offset.min(self.xml.len());
+        self.xml.as_bytes()[..end]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            + 1
+    }
+
+    /// `line N: <Element name="...">: message`.
+    fn error(&self, el: &Element, message: impl fmt::Display) -> String {
+        let which = el
+            .get("name")
+            .map(|n| format!(" name={}", quote(n)))
+            .unwrap_or_default();
+        format!(
+            "line {}: <{}{which}>: {message}",
+            self.line(el.offset),
+            quote_bare(&el.name)
+        )
+    }
+
+    /// Check the attributes of `el` against `allowed`.
+    fn attrs(&self, el: &Element, allowed: &[Attr]) -> Result<(), String> {
+        for (key, value) in &el.attrs {
+            let Some(attr) = allowed.iter().find(|a| a.name == key) else {
+                return Err(self.error(
+                    el,
+                    format!("attribute {} is not in the FMI 2.0 schema", quote(key)),
+                ));
+            };
+            value_ok(attr.kind, value)
+                .map_err(|why| self.error(el, format!("{key}={}: {why}", quote(value))))?;
+        }
+        for attr in allowed.iter().filter(|a| a.required) {
+            if el.get(attr.name).is_none() {
+                return Err(self.error(
+                    el,
+                    format!("the required attribute {} is missing", attr.name),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Refuse any child of `el` whose name is not in `allowed`.
+    fn only_children(&self, el: &Element, allowed: &[&str]) -> Result<(), String> {
+        for c in &el.children {
+            if !allowed.contains(&c.name.as_str()) {
+                return Err(self.error(
+                    c,
+                    format!(
+                        "element not allowed inside <{}>{}",
+                        el.name,
+                        if allowed.is_empty() {
+                            String::new()
+                        } else {
+                            format!(" (allowed: {})", allowed.join(", "))
+                        }
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Children `name` of `el`, each with attributes `attrs` and no children of its own;
+    /// at least `min` of them.
+    fn leaf_list(
+        &self,
+        el: &Element,
+        name: &str,
+        attrs: &[Attr],
+        min: usize,
+    ) -> Result<(), String> {
+        self.only_children(el, &[name])?;
+        if el.children.len() < min {
+            return Err(self.error(el, format!("needs at least {min} <{name}> element(s)")));
+        }
+        for c in &el.children {
+            self.attrs(c, attrs)?;
+            self.only_children(c, &[])?;
+        }
+        Ok(())
+    }
+
+    /// `<Annotations>` / `<VendorAnnotations>`: `<Tool name="...">` elements with any content.
+    fn annotations(&self, el: &Element, min: usize) -> Result<(), String> {
+        self.attrs(el, NO_ATTRS)?;
+        self.only_children(el, &["Tool"])?;
+        if el.children.len() < min {
+            return Err(self.error(el, "needs at least one <Tool> element"));
+        }
+        for tool in &el.children {
+            self.attrs(tool, NAME_ONLY)?;
+        }
+        Ok(())
+    }
+
+    fn interface(&self, el: &Element, attrs: &[Attr]) -> Result<(), String> {
+        self.attrs(el, attrs)?;
+        self.only_children(el, &["SourceFiles"])?;
+        if el.children.len() > 1 {
+            return Err(self.error(&el.children[1], "more than one <SourceFiles>"));
+        }
+        for files in &el.children {
+            self.attrs(files, NO_ATTRS)?;
+            self.leaf_list(files, "File", NAME_ONLY, 1)?;
+        }
+        Ok(())
+    }
+
+    fn unit_definitions(&self, el: &Element) -> Result<(), String> {
+        self.attrs(el, NO_ATTRS)?;
+        self.only_children(el, &["Unit"])?;
+        if el.children.is_empty() {
+            return Err(self.error(el, "needs at least one <Unit>"));
+        }
+        for unit in &el.children {
+            self.attrs(unit, NAME_ONLY)?;
+            self.only_children(unit, &["BaseUnit", "DisplayUnit"])?;
+            let mut seen_display = false;
+            let mut base_units = 0;
+            for c in &unit.children {
+                if c.name == "BaseUnit" {
+                    base_units += 1;
+                    if seen_display || base_units > 1 {
+                        return Err(self.error(
+                            c,
+                            "at most one <BaseUnit>, before the <DisplayUnit> elements",
+                        ));
+                    }
+                    self.attrs(c, BASE_UNIT_ATTRS)?;
+                } else {
+                    seen_display = true;
+                    self.attrs(c, DISPLAY_UNIT_ATTRS)?;
+                }
+                self.only_children(c, &[])?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The single type element of a `<SimpleType>` or `<ScalarVariable>`.
+    fn type_element(&self, el: &Element, in_variable: bool) -> Result<VarType, String> {
+        let var_type = VarType::from_tag(&el.name).ok_or_else(|| {
+            self.error(
+                el,
+                "expected a type element (Real, Integer, Boolean, String or Enumeration)",
+            )
+        })?;
+        self.attrs(el, &type_attrs(var_type, in_variable))?;
+        if var_type == VarType::Enumeration && !in_variable {
+            self.only_children(el, &["Item"])?;
+            if el.children.is_empty() {
+                return Err(self.error(el, "needs at least one <Item>"));
+            }
+            for item in &el.children {
+                self.attrs(
+                    item,
+                    &[
+                        req("name", Text),
+                        req("value", Int),
+                        opt("description", Text),
+                    ],
+                )?;
+                self.only_children(item, &[])?;
+            }
+        } else {
+            self.only_children(el, &[])?;
+        }
+        Ok(var_type)
+    }
+
+    fn type_definitions(
+        &self,
+        el: &Element,
+        types: &mut HashMap<String, SimpleType>,
+    ) -> Result<(), String> {
+        self.attrs(el, NO_ATTRS)?;
+        self.only_children(el, &["SimpleType"])?;
+        if el.children.is_empty() {
+            return Err(self.error(el, "needs at least one <SimpleType>"));
+        }
+        for st in &el.children {
+            self.attrs(st, NAME_AND_DESCRIPTION)?;
+            let [type_el] = st.children.as_slice() else {
+                return Err(self.error(st, "needs exactly one type element"));
+            };
+            let var_type = self.type_element(type_el, false)?;
+            let name = st.get("name").unwrap_or_default().to_owned();
+            let unit = type_el.get("unit").map(str::to_owned);
+            if types.insert(name, SimpleType { var_type, unit }).is_some() {
+                return Err(self.error(st, "duplicate SimpleType name"));
+            }
+        }
+        Ok(())
+    }
+
+    fn model_structure(&self, el: &Element, n_variables: usize) -> Result<(), String> {
+        self.attrs(el, NO_ATTRS)?;
+        const ORDER: &[&str] = &["Outputs", "Derivatives", "InitialUnknowns"];
+        self.only_children(el, ORDER)?;
+        let mut last = None;
+        for list in &el.children {
+            let pos = ORDER.iter().position(|o| *o == list.name);
+            if pos <= last {
+                return Err(self.error(
+                    list,
+                    "out of order or repeated (the order is Outputs, Derivatives, InitialUnknowns)",
+                ));
+            }
+            last = pos;
+            self.attrs(list, NO_ATTRS)?;
+            self.leaf_list(list, "Unknown", UNKNOWN_ATTRS, 1)?;
+            for unknown in &list.children {
+                let in_range = |i: &str| {
+                    i.parse::<usize>()
+                        .is_ok_and(|i| (1..=n_variables).contains(&i))
+                };
+                let index = unknown.get("index").unwrap_or_default().trim();
+                if !in_range(index) {
+                    return Err(self.error(
+                        unknown,
+                        format!("index {index} is not a variable (there are {n_variables})"),
+                    ));
+                }
+                let dependencies: Vec<&str> = unknown
+                    .get("dependencies")
+                    .unwrap_or_default()
+                    .split_whitespace()
+                    .collect();
+                if let Some(bad) = dependencies.iter().find(|d| !in_range(d)) {
+                    return Err(self.error(
+                        unknown,
+                        format!("dependency {bad} is not a variable (there are {n_variables})"),
+                    ));
+                }
+                if let Some(kinds) = unknown.get("dependenciesKind") {
+                    let n_kinds = kinds.split_whitespace().count();
+                    if n_kinds != dependencies.len() {
+                        return Err(self.error(
+                            unknown,
+                            format!(
+                                "{n_kinds} dependenciesKind for {} dependencies",
+                                dependencies.len()
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn variable(
+        &self,
+        sv: &Element,
+        types: &HashMap<String, SimpleType>,
+        n_variables: usize,
+    ) -> Result<Variable, String> {
+        self.attrs(sv, SCALAR_VARIABLE_ATTRS)?;
+        let Some(type_el) = sv.children.first() else {
+            return Err(self.error(
+                sv,
+                "no type element (Real, Integer, Boolean, String or Enumeration)",
+            ));
+        };
+        let var_type = self.type_element(type_el, true)?;
+        match &sv.children[1..] {
+            [] => {}
+            [annotations] if annotations.name == "Annotations" => {
+                self.annotations(annotations, 1)?
+            }
+            [other, ..] => {
+                return Err(self.error(
+                    other,
+                    "not allowed here: a <ScalarVariable> holds one type element and then at most one <Annotations>",
+                ))
+            }
+        }
+        let declared = match type_el.get("declaredType") {
+            None => None,
+            Some(t) => {
+                let st = types.get(t).ok_or_else(|| {
+                    self.error(
+                        type_el,
+                        format!("declaredType {} is not a SimpleType", quote(t)),
+                    )
+                })?;
+                if st.var_type != var_type {
+                    return Err(self.error(
+                        type_el,
+                        format!(
+                            "declaredType {} is {}, not {var_type}",
+                            quote(t),
+                            st.var_type
+                        ),
+                    ));
+                }
+                Some(st)
+            }
+        };
+        if let Some(d) = type_el.get("derivative") {
+            let ok = d
+                .trim()
+                .parse::<usize>()
+                .is_ok_and(|i| (1..=n_variables).contains(&i));
+            if !ok {
+                return Err(self.error(
+                    type_el,
+                    format!(
+                        "derivative {} is not a variable (there are {n_variables})",
+                        d.trim()
+                    ),
+                ));
+            }
+        }
+        let attr = |k: &str| sv.get(k).map(|s| s.trim());
+        Ok(Variable {
+            name: sv.get("name").unwrap_or_default().to_owned(),
+            value_reference: attr("valueReference")
+                .and_then(|v| v.parse().ok())
+                .unwrap_or_default(),
+            var_type,
+            causality: attr("causality")
+                .and_then(Causality::parse)
+                .unwrap_or(Causality::Local),
+            variability: attr("variability")
+                .and_then(Variability::parse)
+                .unwrap_or(Variability::Continuous),
+            initial: attr("initial").map(str::to_owned),
+            unit: type_el
+                .get("unit")
+                .map(str::to_owned)
+                .or_else(|| declared.and_then(|t| t.unit.clone())),
+            display_unit: type_el.get("displayUnit").map(str::to_owned),
+            start: type_el.get("start").map(str::to_owned),
+            description: sv.get("description").map(str::to_owned),
+        })
+    }
+}
+
 struct SimpleType {
     var_type: VarType,
     unit: Option<String>,
 }
 
-fn attr_map(e: &BytesStart) -> Result<Vec<(String, String)>, String> {
-    let mut out = Vec::new();
-    for a in e.attributes() {
-        let a = a.map_err(|e| format!("bad XML attribute: {e}"))?;
-        let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
-        let value = a
-            .unescape_value()
-            .map_err(|e| format!("bad XML attribute value: {e}"))?
-            .into_owned();
-        out.push((key, value));
-    }
-    Ok(out)
-}
-
-fn get<'a>(attrs: &'a [(String, String)], key: &str) -> Option<&'a str> {
-    attrs
-        .iter()
-        .find(|(k, _)| k == key)
-        .map(|(_, v)| v.as_str())
-}
-
-fn type_of(tag: &[u8]) -> Option<VarType> {
-    Some(match tag {
-        b"Real" => VarType::Real,
-        b"Integer" => VarType::Integer,
-        b"Boolean" => VarType::Boolean,
-        b"String" => VarType::String,
-        b"Enumeration" => VarType::Enumeration,
-        _ => return None,
-    })
-}
-
-fn flag(attrs: &[(String, String)], key: &str) -> bool {
-    matches!(get(attrs, key), Some("true") | Some("1"))
-}
-
-fn opt_f64(attrs: &[(String, String)], key: &str) -> Option<f64> {
-    get(attrs, key).and_then(|s| s.trim().parse().ok())
-}
-
-struct Pending {
-    attrs: Vec<(String, String)>,
-    elem: Option<(VarType, Vec<(String, String)>)>,
-}
-
 impl ModelDescription {
-    /// Parse `modelDescription.xml` text.
+    /// Parse and validate `modelDescription.xml` text (a leading byte order mark is allowed).
+    /// The error names the line, the element and the reason.
     pub fn from_xml(xml: &str) -> Result<Self, String> {
-        let mut reader = Reader::from_str(xml);
-        reader.config_mut().trim_text(true);
-        let mut md = ModelDescription::default();
-        let mut types: HashMap<String, SimpleType> = HashMap::new();
-        let mut pending_vars: Vec<Pending> = Vec::new();
-        let mut current: Option<Pending> = None;
-        let mut simple_type: Option<(String, Option<SimpleType>)> = None;
-        let mut saw_root = false;
-        loop {
-            let ev = reader
-                .read_event()
-                .map_err(|e| format!("XML error at byte {}: {e}", reader.buffer_position()))?;
-            let (e, is_empty) = match &ev {
-                Event::Start(e) => (e, false),
-                Event::Empty(e) => (e, true),
-                Event::End(e) => {
-                    match e.name().as_ref() {
-                        b"ScalarVariable" => {
-                            if let Some(p) = current.take() {
-                                pending_vars.push(p);
-                            }
-                        }
-                        b"SimpleType" => {
-                            if let Some((name, Some(t))) = simple_type.take() {
-                                types.insert(name, t);
-                            }
-                        }
-                        _ => {}
-                    }
-                    continue;
-                }
-                Event::Eof => break,
-                _ => continue,
-            };
-            let name = e.name();
-            let tag = name.as_ref();
-            match tag {
-                b"fmiModelDescription" => {
-                    saw_root = true;
-                    let a = attr_map(e)?;
-                    md.fmi_version = get(&a, "fmiVersion").unwrap_or("").to_owned();
-                    md.model_name = get(&a, "modelName").unwrap_or("").to_owned();
-                    md.guid = get(&a, "guid").unwrap_or("").to_owned();
-                    md.description = get(&a, "description").map(str::to_owned);
-                }
-                b"CoSimulation" => {
-                    let a = attr_map(e)?;
-                    md.cs_model_identifier = Some(
-                        get(&a, "modelIdentifier")
-                            .ok_or("<CoSimulation> without modelIdentifier")?
-                            .to_owned(),
-                    );
-                    md.can_handle_variable_step =
-                        flag(&a, "canHandleVariableCommunicationStepSize");
-                    md.can_get_and_set_fmu_state = flag(&a, "canGetAndSetFMUstate");
-                    md.can_serialize_fmu_state = flag(&a, "canSerializeFMUstate");
-                }
-                b"ModelExchange" => md.has_model_exchange = true,
-                b"DefaultExperiment" => {
-                    let a = attr_map(e)?;
-                    md.default_start = opt_f64(&a, "startTime");
-                    md.default_stop = opt_f64(&a, "stopTime");
-                    md.default_step = opt_f64(&a, "stepSize");
-                    md.default_tolerance = opt_f64(&a, "tolerance");
-                }
-                b"SimpleType" => {
-                    let a = attr_map(e)?;
-                    let n = get(&a, "name").unwrap_or("").to_owned();
-                    if is_empty {
-                        simple_type = None;
-                    } else {
-                        simple_type = Some((n, None));
-                    }
-                }
-                b"ScalarVariable" => {
-                    let p = Pending {
-                        attrs: attr_map(e)?,
-                        elem: None,
-                    };
-                    if is_empty {
-                        pending_vars.push(p);
-                    } else {
-                        current = Some(p);
-                    }
-                }
-                _ => {
-                    if let Some(t) = type_of(tag) {
-                        if let Some(p) = current.as_mut() {
-                            p.elem = Some((t, attr_map(e)?));
-                        } else if let Some((_, st)) = simple_type.as_mut() {
-                            let a = attr_map(e)?;
-                            *st = Some(SimpleType {
-                                var_type: t,
-                                unit: get(&a, "unit").map(str::to_owned),
-                            });
-                        }
-                    }
-                }
-            }
-        }
-        if !saw_root {
-            return Err("no <fmiModelDescription> root element".into());
-        }
-        for (i, p) in pending_vars.into_iter().enumerate() {
-            let a = &p.attrs;
-            let name = get(a, "name")
-                .ok_or_else(|| format!("ScalarVariable #{} has no name", i + 1))?
-                .to_owned();
-            let vr: u32 = get(a, "valueReference")
-                .and_then(|s| s.trim().parse().ok())
-                .ok_or_else(|| format!("variable \"{name}\": missing or bad valueReference"))?;
-            let causality = Causality::parse(get(a, "causality").unwrap_or("local"))
-                .map_err(|e| format!("variable \"{name}\": {e}"))?;
-            let variability = Variability::parse(get(a, "variability").unwrap_or("continuous"))
-                .map_err(|e| format!("variable \"{name}\": {e}"))?;
-            let (var_type, ea) = p
-                .elem
-                .ok_or_else(|| format!("variable \"{name}\" has no type element"))?;
-            let declared = get(&ea, "declaredType").and_then(|t| types.get(t));
-            let unit = get(&ea, "unit")
-                .map(str::to_owned)
-                .or_else(|| declared.and_then(|t| t.unit.clone()));
-            if let Some(t) = declared {
-                if t.var_type != var_type {
-                    return Err(format!(
-                        "variable \"{name}\" is {var_type} but its declaredType is {}",
-                        t.var_type
-                    ));
-                }
-            }
-            md.by_name.insert(name.clone(), md.variables.len());
-            md.variables.push(Variable {
-                name,
-                value_reference: vr,
-                var_type,
-                causality,
-                variability,
-                initial: get(a, "initial").map(str::to_owned),
-                unit,
-                display_unit: get(&ea, "displayUnit").map(str::to_owned),
-                start: get(&ea, "start").map(str::to_owned),
-                description: get(a, "description").map(str::to_owned),
-            });
-        }
-        Ok(md)
+        let xml = xml.strip_prefix('\u{feff}').unwrap_or(xml);
+        let checker = Checker { xml };
+        let root = parse_tree(xml)
+            .map_err(|(offset, message)| format!("line {}: {message}", checker.line(offset)))?;
+        checker.model_description(&root)
     }
 
-    /// Read `modelDescription.xml` out of an `.fmu` archive (without extracting or loading
-    /// anything). Also checks that the archive has the binary for this platform when the FMU
-    /// declares Co-Simulation; see [`ModelDescription::binary_path`].
+    /// Parse `modelDescription.xml` bytes: UTF-8 is required (FMI 2.0).
+    pub fn from_bytes(xml: &[u8]) -> Result<Self, String> {
+        let text = std::str::from_utf8(xml).map_err(|e| {
+            let line = xml[..e.valid_up_to()]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count()
+                + 1;
+            format!("line {line}: not UTF-8 text")
+        })?;
+        Self::from_xml(text)
+    }
+
+    /// Read `modelDescription.xml` out of an `.fmu` archive (nothing is extracted or loaded),
+    /// with the archive checks of [`crate::import::Archive::open`]; also returns the entry names.
     pub fn from_fmu(path: &Path) -> Result<(Self, Vec<String>), String> {
-        let file = std::fs::File::open(path).map_err(|e| format!("cannot open: {e}"))?;
-        let mut archive =
-            zip::ZipArchive::new(file).map_err(|e| format!("not a zip archive: {e}"))?;
-        let mut xml = String::new();
-        archive
-            .by_name("modelDescription.xml")
-            .map_err(|_| "the archive has no modelDescription.xml".to_string())?
-            .read_to_string(&mut xml)
-            .map_err(|e| format!("cannot read modelDescription.xml: {e}"))?;
-        let md = Self::from_xml(&xml).map_err(|e| format!("modelDescription.xml: {e}"))?;
-        let names = archive.file_names().map(str::to_owned).collect();
-        Ok((md, names))
+        let archive = crate::import::Archive::open(path)?;
+        Ok((archive.model().clone(), archive.entry_names().to_vec()))
     }
 
-    /// Path of this platform's shared library inside the archive (FMI 2.0 layout).
+    /// Path of this platform's shared library inside the archive (FMI 2.0 layout), if the
+    /// FMU has a Co-Simulation interface and this platform has an FMI 2.0 folder name.
     pub fn binary_path(&self) -> Option<String> {
         let id = self.cs_model_identifier.as_ref()?;
-        let folder = match (std::env::consts::OS, std::env::consts::ARCH) {
-            ("linux", "x86_64") | ("linux", "aarch64") => "linux64",
-            ("linux", "x86") => "linux32",
-            ("windows", "x86_64") => "win64",
-            ("windows", "x86") => "win32",
-            ("macos", _) => "darwin64",
-            _ => return None,
-        };
+        let folder = crate::import::PLATFORM_FOLDER?;
         Some(format!(
             "binaries/{folder}/{id}{}",
-            std::env::consts::DLL_SUFFIX
+            crate::import::LIBRARY_SUFFIX
         ))
     }
 
@@ -387,6 +1021,114 @@ impl ModelDescription {
     /// Up to three variable names close to `name` (edit distance, case, substrings).
     pub fn suggest(&self, name: &str) -> Vec<&str> {
         suggest(name, self.variables.iter().map(|v| v.name.as_str()))
+    }
+}
+
+impl Checker<'_> {
+    fn model_description(&self, root: &Element) -> Result<ModelDescription, String> {
+        if root.name != "fmiModelDescription" {
+            return Err(self.error(root, "the root element must be <fmiModelDescription>"));
+        }
+        // The version first: another version's attributes are not FMI 2.0's.
+        let version = root.get("fmiVersion").unwrap_or_default();
+        if root.get("fmiVersion").is_some() && version != "2.0" {
+            return Err(self.error(
+                root,
+                format!(
+                    "fmiVersion is {}; only FMI 2.0 is supported",
+                    quote(version)
+                ),
+            ));
+        }
+        self.attrs(root, ROOT_ATTRS)?;
+        self.only_children(root, ROOT_CHILDREN)?;
+        let mut last = None;
+        for c in &root.children {
+            let pos = ROOT_CHILDREN.iter().position(|n| *n == c.name);
+            if pos <= last {
+                return Err(self.error(
+                    c,
+                    format!(
+                        "out of order or repeated (the schema's order is {})",
+                        ROOT_CHILDREN.join(", ")
+                    ),
+                ));
+            }
+            last = pos;
+        }
+        let child = |name: &str| root.children.iter().find(|c| c.name == name);
+        let mut md = ModelDescription {
+            fmi_version: version.to_owned(),
+            model_name: root.get("modelName").unwrap_or_default().to_owned(),
+            guid: root.get("guid").unwrap_or_default().to_owned(),
+            description: root.get("description").map(str::to_owned),
+            ..ModelDescription::default()
+        };
+        let flag = |el: &Element, key: &str| el.get(key).and_then(parse_bool).unwrap_or(false);
+        if let Some(me) = child("ModelExchange") {
+            self.interface(me, ME_ATTRS)?;
+            md.has_model_exchange = true;
+        }
+        if let Some(cs) = child("CoSimulation") {
+            self.interface(cs, CS_ATTRS)?;
+            md.cs_model_identifier = cs.get("modelIdentifier").map(str::to_owned);
+            md.can_handle_variable_step = flag(cs, "canHandleVariableCommunicationStepSize");
+            md.can_get_and_set_fmu_state = flag(cs, "canGetAndSetFMUstate");
+            md.can_serialize_fmu_state = flag(cs, "canSerializeFMUstate");
+            md.can_be_instantiated_only_once_per_process =
+                flag(cs, "canBeInstantiatedOnlyOncePerProcess");
+        }
+        if !md.has_model_exchange && md.cs_model_identifier.is_none() {
+            return Err(self.error(
+                root,
+                "neither <ModelExchange> nor <CoSimulation> is present",
+            ));
+        }
+        if let Some(units) = child("UnitDefinitions") {
+            self.unit_definitions(units)?;
+        }
+        let mut types = HashMap::new();
+        if let Some(defs) = child("TypeDefinitions") {
+            self.type_definitions(defs, &mut types)?;
+        }
+        if let Some(categories) = child("LogCategories") {
+            self.attrs(categories, NO_ATTRS)?;
+            self.leaf_list(categories, "Category", NAME_AND_DESCRIPTION, 1)?;
+        }
+        if let Some(de) = child("DefaultExperiment") {
+            self.attrs(de, DEFAULT_EXPERIMENT_ATTRS)?;
+            self.only_children(de, &[])?;
+            let num = |key: &str| de.get(key).and_then(parse_double);
+            md.default_start = num("startTime");
+            md.default_stop = num("stopTime");
+            md.default_step = num("stepSize");
+            md.default_tolerance = num("tolerance");
+        }
+        if let Some(vendor) = child("VendorAnnotations") {
+            self.annotations(vendor, 0)?;
+        }
+        let Some(variables) = child("ModelVariables") else {
+            return Err(self.error(root, "the required element <ModelVariables> is missing"));
+        };
+        self.attrs(variables, NO_ATTRS)?;
+        self.only_children(variables, &["ScalarVariable"])?;
+        let n_variables = variables.children.len();
+        for sv in &variables.children {
+            let v = self.variable(sv, &types, n_variables)?;
+            if md
+                .by_name
+                .insert(v.name.clone(), md.variables.len())
+                .is_some()
+            {
+                return Err(self.error(sv, "duplicate variable name"));
+            }
+            md.variables.push(v);
+        }
+        let Some(structure) = child("ModelStructure") else {
+            return Err(self.error(root, "the required element <ModelStructure> is missing"));
+        };
+        self.model_structure(structure, n_variables)?;
+        Ok(md)
     }
 }
 

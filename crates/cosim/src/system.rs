@@ -1,24 +1,18 @@
 //! Loaded FMUs and the fixed-step Gauss–Seidel master loop.
 
 use std::{
+    collections::HashMap,
     ffi::CString,
     fmt,
     io::Write,
     path::{Path, PathBuf},
+    sync::Arc,
     time::{Duration, Instant},
-};
-
-use fmi::{
-    fmi2::{
-        import::Fmi2Import,
-        instance::{CoSimulation, Common, InstanceCS},
-        Fmi2Error,
-    },
-    traits::FmiImport,
 };
 
 use crate::{
     description::{Plan, Problem, Value, VarRef},
+    import::{Instance, Library, Status},
     model::{ModelDescription, VarType},
 };
 
@@ -31,7 +25,7 @@ pub enum Error {
         fmu: String,
         call: &'static str,
         time: f64,
-        status: Fmi2Error,
+        status: Status,
     },
     /// Writing the CSV failed.
     Io {
@@ -56,38 +50,37 @@ impl fmt::Display for Error {
 
 impl std::error::Error for Error {}
 
-/// One FMU loaded through the `fmi` importer and instantiated for Co-Simulation.
+/// One FMU loaded through [`crate::import`] and instantiated for Co-Simulation.
 pub struct Fmu {
     pub name: String,
     pub model: ModelDescription,
-    /// Dropped before `import` (whose temporary directory holds the shared library).
-    pub instance: InstanceCS,
-    pub import: Fmi2Import,
+    /// The instance; it keeps its [`Library`] (and the extracted folder) alive.
+    pub instance: Instance,
 }
 
 impl Fmu {
     /// Extract, load and instantiate an FMU (`instance_name` is passed to fmi2Instantiate).
     pub fn load(path: &Path, instance_name: &str, logging_on: bool) -> Result<Fmu, String> {
-        let (model, _) = ModelDescription::from_fmu(path)?;
-        if model.cs_model_identifier.is_none() {
-            return Err("not a Co-Simulation FMU".into());
-        }
-        let import: Fmi2Import =
-            fmi::import::from_path(path).map_err(|e| format!("the fmi importer: {e}"))?;
-        let instance = import
-            .instantiate_cs(instance_name, false, logging_on)
-            .map_err(|e| format!("fmi2Instantiate failed: {e} (see the FMU's log above)"))?;
+        Self::instantiate(&Library::load(path)?, instance_name, logging_on)
+    }
+
+    /// A new instance of an already loaded FMU.
+    pub fn instantiate(
+        library: &Arc<Library>,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Result<Fmu, String> {
+        let instance = library.instantiate(instance_name, false, logging_on)?;
         Ok(Fmu {
             name: instance_name.to_owned(),
-            model,
+            model: library.model().clone(),
             instance,
-            import,
         })
     }
 
     /// Path of the extracted FMU on disk.
     pub fn extracted_dir(&self) -> &Path {
-        self.import.archive_path()
+        self.instance.library().extracted_dir()
     }
 }
 
@@ -130,7 +123,9 @@ impl Table {
 
     /// Write as CSV with full precision (shortest representation that round-trips).
     pub fn write_csv(&self, w: &mut impl Write) -> std::io::Result<()> {
-        writeln!(w, "{}", self.columns.join(","))?;
+        let header: Vec<std::borrow::Cow<str>> =
+            self.columns.iter().map(|c| csv_field(c)).collect();
+        writeln!(w, "{}", header.join(","))?;
         for r in 0..self.n_rows() {
             for (j, x) in self.row(r).iter().enumerate() {
                 if j > 0 {
@@ -141,6 +136,16 @@ impl Table {
             w.write_all(b"\n")?;
         }
         Ok(())
+    }
+}
+
+/// A CSV field per RFC 4180: quoted (with `"` doubled) if it holds a comma, a quote or a
+/// line break.
+pub fn csv_field(field: &str) -> std::borrow::Cow<'_, str> {
+    if field.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", field.replace('"', "\"\"")).into()
+    } else {
+        field.into()
     }
 }
 
@@ -240,7 +245,7 @@ pub struct System {
     timing: bool,
 }
 
-fn fmi_err<'a>(fmu: &'a str, call: &'static str, time: f64) -> impl Fn(Fmi2Error) -> Error + 'a {
+fn fmi_err<'a>(fmu: &'a str, call: &'static str, time: f64) -> impl Fn(Status) -> Error + 'a {
     move |status| Error::Fmi {
         fmu: fmu.to_owned(),
         call,
@@ -293,8 +298,18 @@ impl System {
     pub fn from_plan(plan: Plan) -> Result<System, Vec<Problem>> {
         let mut fmus = Vec::new();
         let mut problems = Vec::new();
+        // One extraction and one loaded library per archive, whatever the number of
+        // [[fmu]] entries naming it; each entry gets its own instance.
+        let mut libraries: HashMap<PathBuf, Arc<Library>> = HashMap::new();
         for (i, spec) in plan.fmus.iter().enumerate() {
-            match Fmu::load(&spec.path, &spec.name, spec.logging) {
+            let key = std::fs::canonicalize(&spec.path).unwrap_or_else(|_| spec.path.clone());
+            let library = match libraries.get(&key) {
+                Some(l) => Ok(Arc::clone(l)),
+                None => Library::load(&spec.path).inspect(|l| {
+                    libraries.insert(key, Arc::clone(l));
+                }),
+            };
+            match library.and_then(|l| Fmu::instantiate(&l, &spec.name, spec.logging)) {
                 Ok(f) => fmus.push(f),
                 Err(message) => problems.push(Problem {
                     file: plan.file.clone(),
@@ -411,13 +426,14 @@ impl System {
             for (idx, value) in &spec.parameters {
                 let vr = [spec.model.variables[*idx].value_reference];
                 let r = match value {
-                    Value::Real(x) => f.instance.set_real(&vr, &[*x]).map(|_| ()),
-                    Value::Integer(i) => f.instance.set_integer(&vr, &[*i]).map(|_| ()),
-                    Value::Boolean(b) => f.instance.set_boolean(&vr, &[*b as i32]).map(|_| ()),
-                    Value::String(s) => {
-                        let c = CString::new(s.as_str()).expect("validated: no NUL");
-                        f.instance.set_string(&vr, &[c])
-                    }
+                    Value::Real(x) => f.instance.set_real(&vr, &[*x]),
+                    Value::Integer(i) => f.instance.set_integer(&vr, &[*i]),
+                    Value::Boolean(b) => f.instance.set_boolean(&vr, &[*b as i32]),
+                    // Validation refuses NUL in strings; refused here too, never a panic.
+                    Value::String(s) => match CString::new(s.as_str()) {
+                        Ok(c) => f.instance.set_string(&vr, &[c]),
+                        Err(_) => Err(Status::Invalid(-1)),
+                    },
                 };
                 r.map_err(fmi_err(&f.name, "fmi2Set* (parameter)", t0))?;
             }
@@ -540,16 +556,13 @@ impl System {
                     let r = match *l {
                         Link::Real { to, .. } => f
                             .instance
-                            .set_real(&io.in_real_vr[to..=to], &io.in_real[to..=to])
-                            .map(|_| ()),
+                            .set_real(&io.in_real_vr[to..=to], &io.in_real[to..=to]),
                         Link::Int { to, .. } => f
                             .instance
-                            .set_integer(&io.in_int_vr[to..=to], &io.in_int[to..=to])
-                            .map(|_| ()),
+                            .set_integer(&io.in_int_vr[to..=to], &io.in_int[to..=to]),
                         Link::Bool { to, .. } => f
                             .instance
-                            .set_boolean(&io.in_bool_vr[to..=to], &io.in_bool[to..=to])
-                            .map(|_| ()),
+                            .set_boolean(&io.in_bool_vr[to..=to], &io.in_bool[to..=to]),
                     };
                     r.map_err(fmi_err(&f.name, "fmi2Set* (initialization)", e.start))?;
                 }

@@ -1,4 +1,4 @@
-//! Hardening of the bundled FMUs through the `fmi` importer and the master:
+//! Hardening of the bundled FMUs through the master's importer and the master:
 //! memory over many instantiate/free cycles (RSS and valgrind), threads, and
 //! long and extreme runs. Needs `cargo xtask bundle` (target/fmu/*.fmu); an FMU
 //! whose bundle is missing is skipped with a message (OmibUpfc is built if needed).
@@ -10,16 +10,11 @@
 mod common;
 
 use common::{lit, omib_fmu, workspace_root, write_description};
-use cosim::{
-    fmi::fmi2::{
-        import::Fmi2Import,
-        instance::{CoSimulation, Common},
-    },
-    Fmu, System,
-};
+use cosim::{Fmu, Library, System};
 use std::{
     path::PathBuf,
     process::Command,
+    sync::Arc,
     sync::{Mutex, Once},
     time::Instant,
 };
@@ -111,10 +106,10 @@ fn rss_kb() -> u64 {
 }
 
 /// instantiate, setup, initialize, 10 doSteps, free: `n` times on one import.
-fn cycles(import: &Fmi2Import, n: usize, h: f64) {
+fn cycles(library: &Arc<Library>, n: usize, h: f64) {
     for k in 0..n {
-        let mut inst = import
-            .instantiate_cs(&format!("cycle{}", k % 7), false, false)
+        let mut inst = library
+            .instantiate(&format!("cycle{}", k % 7), false, false)
             .expect("fmi2Instantiate");
         inst.setup_experiment(None, 0.0, None).unwrap();
         inst.enter_initialization_mode().unwrap();
@@ -144,7 +139,7 @@ fn child_instance_cycles() {
         let Some(path) = fmu_path(model) else {
             continue;
         };
-        let import: Fmi2Import = cosim::fmi::import::from_path(&path).unwrap();
+        let import = Library::load(&path).unwrap();
         let h = Fmu::load(&path, "probe", false)
             .map(|f| default_step(&f))
             .unwrap();

@@ -3,13 +3,7 @@
 mod common;
 
 use common::{lit, omib_fmu, write_description};
-use cosim::{
-    fmi::{
-        fmi2::instance::{CoSimulation, Common},
-        traits::FmiStatus,
-    },
-    Causality, Fmu, System, VarType,
-};
+use cosim::{Causality, Fmu, System, VarType};
 
 fn delta_s() -> f64 {
     (1.1f64 / (1.075 / 0.85)).asin()

@@ -38,17 +38,17 @@ fn e_every_problem_class_is_reported_with_its_location() {
     let fmi3 = fake_fmu(
         dir.path(),
         "v3.fmu",
-        r#"<?xml version="1.0"?><fmiModelDescription fmiVersion="3.0" modelName="M" instantiationToken="x"><CoSimulation modelIdentifier="M"/><ModelVariables/></fmiModelDescription>"#,
+        r#"<?xml version="1.0"?><fmiModelDescription fmiVersion="3.0" modelName="M" instantiationToken="x"><CoSimulation modelIdentifier="M"/><ModelVariables/><ModelStructure/></fmiModelDescription>"#,
     );
     let me = fake_fmu(
         dir.path(),
         "me.fmu",
-        r#"<?xml version="1.0"?><fmiModelDescription fmiVersion="2.0" modelName="M" guid="x"><ModelExchange modelIdentifier="M"/><ModelVariables/></fmiModelDescription>"#,
+        r#"<?xml version="1.0"?><fmiModelDescription fmiVersion="2.0" modelName="M" guid="x"><ModelExchange modelIdentifier="M"/><ModelVariables/><ModelStructure/></fmiModelDescription>"#,
     );
     let nobin = fake_fmu(
         dir.path(),
         "nobin.fmu",
-        r#"<?xml version="1.0"?><fmiModelDescription fmiVersion="2.0" modelName="M" guid="x"><CoSimulation modelIdentifier="M"/><ModelVariables/></fmiModelDescription>"#,
+        r#"<?xml version="1.0"?><fmiModelDescription fmiVersion="2.0" modelName="M" guid="x"><CoSimulation modelIdentifier="M"/><ModelVariables/><ModelStructure/></fmiModelDescription>"#,
     );
     let fmu = lit(&omib_fmu());
     let text = format!(

@@ -1,0 +1,797 @@
+//! The master's own FMI 2.0 Co-Simulation importer: the archive checks, a bounded
+//! extraction, the shared library with its 34 functions, and instances.
+//!
+//! - [`Archive::open`] reads an `.fmu` without extracting it: every entry is checked (no
+//!   symlink, no `..`, no absolute path, at most [`MAX_ARCHIVE_ENTRIES`]), and
+//!   `modelDescription.xml` is read through a limit of [`MAX_MODEL_DESCRIPTION_BYTES`] and
+//!   parsed by [`ModelDescription::from_bytes`]. [`Archive::check_loadable`] adds what loading
+//!   needs (Co-Simulation, a `modelIdentifier` that is a C identifier, this platform's binary,
+//!   at most [`MAX_EXTRACTED_BYTES`] to extract). `cosim check` runs both, so it refuses
+//!   exactly the archives `run` would refuse short of loading the library.
+//! - [`Library::load`] extracts only `modelDescription.xml`, `binaries/<platform>/` and
+//!   `resources/` into a temporary folder (removed when the last user is dropped), loads the
+//!   library and resolves all 34 functions, naming the missing ones.
+//! - [`Library::instantiate`] makes an [`Instance`]; the FMU gets the extracted `resources`
+//!   folder as a percent-encoded `file:` URI and a logger that forwards to the `log` crate
+//!   (see [`logger`]).
+
+mod api;
+pub mod logger;
+
+use std::{
+    ffi::{c_char, c_void, CString},
+    fmt,
+    fs::File,
+    io::Read,
+    path::{Component, Path, PathBuf},
+    sync::{
+        atomic::{AtomicUsize, Ordering},
+        Arc,
+    },
+};
+
+pub use api::FMI2_CS_FUNCTIONS;
+use api::{Api, CallbackFunctions, Pointer};
+
+use crate::model::{quote, ModelDescription};
+
+/// Largest `modelDescription.xml` read (64 MiB; the largest real ones are a few MiB).
+pub const MAX_MODEL_DESCRIPTION_BYTES: u64 = 64 << 20;
+/// Largest total of the extracted entries (4 GiB), counted as they are written.
+pub const MAX_EXTRACTED_BYTES: u64 = 4 << 30;
+/// Most entries an archive may have.
+pub const MAX_ARCHIVE_ENTRIES: usize = 100_000;
+/// Longest `modelIdentifier` (it becomes a file name and a C symbol prefix).
+pub const MAX_MODEL_IDENTIFIER_CHARS: usize = 200;
+
+/// The FMI 2.0 folder under `binaries/` for this platform.
+pub const PLATFORM_FOLDER: Option<&str> = if cfg!(all(target_os = "linux", target_arch = "x86_64"))
+{
+    Some("linux64")
+} else if cfg!(all(target_os = "linux", target_arch = "x86")) {
+    Some("linux32")
+} else if cfg!(all(target_os = "windows", target_arch = "x86_64")) {
+    Some("win64")
+} else if cfg!(all(target_os = "windows", target_arch = "x86")) {
+    Some("win32")
+} else if cfg!(target_os = "macos") {
+    Some("darwin64")
+} else {
+    None
+};
+
+/// The shared library suffix of this platform (`.so`, `.dll`, `.dylib`).
+pub const LIBRARY_SUFFIX: &str = std::env::consts::DLL_SUFFIX;
+
+/// fmi2Type: fmi2CoSimulation.
+const FMI2_COSIMULATION: api::Fmi2Enum = 1;
+
+/// An `.fmu` archive whose entries and model description have been checked.
+pub struct Archive {
+    zip: zip::ZipArchive<File>,
+    model: ModelDescription,
+    names: Vec<String>,
+}
+
+/// Why an entry name is refused: `..`, absolute, a drive or a NUL.
+fn entry_name_problem(name: &str) -> Option<&'static str> {
+    if name.contains('\0') {
+        return Some("contains NUL");
+    }
+    if name.starts_with('/') || name.starts_with('\\') {
+        return Some("is an absolute path");
+    }
+    // Both separators: an archive written on Windows may use backslashes.
+    let mut parts = name.split(['/', '\\']);
+    if parts.clone().any(|p| p == "..") {
+        return Some("contains ..");
+    }
+    if parts.next().is_some_and(|first| first.contains(':')) {
+        return Some("starts with a drive or a scheme");
+    }
+    None
+}
+
+/// Is `s` a C identifier (`[A-Za-z_][A-Za-z0-9_]*`), as FMI 2.0 requires of
+/// `modelIdentifier`?
+pub fn is_c_identifier(s: &str) -> bool {
+    let mut bytes = s.bytes();
+    bytes
+        .next()
+        .is_some_and(|b| b.is_ascii_alphabetic() || b == b'_')
+        && bytes.all(|b| b.is_ascii_alphanumeric() || b == b'_')
+}
+
+impl Archive {
+    /// Open and check an archive and parse its model description.
+    pub fn open(path: &Path) -> Result<Archive, String> {
+        let file = File::open(path).map_err(|e| format!("cannot open: {e}"))?;
+        let mut zip = zip::ZipArchive::new(file).map_err(|e| format!("not a zip archive: {e}"))?;
+        if zip.len() > MAX_ARCHIVE_ENTRIES {
+            return Err(format!(
+                "{} entries; at most {MAX_ARCHIVE_ENTRIES} are accepted",
+                zip.len()
+            ));
+        }
+        let mut names = Vec::with_capacity(zip.len());
+        for i in 0..zip.len() {
+            let entry = zip
+                .by_index_raw(i)
+                .map_err(|e| format!("entry #{}: {e}", i + 1))?;
+            let name = entry.name().to_owned();
+            if let Some(why) = entry_name_problem(&name) {
+                return Err(format!("refused: the entry {} {why}", quote(&name)));
+            }
+            if entry.is_symlink() {
+                return Err(format!(
+                    "refused: the entry {} is a symbolic link",
+                    quote(&name)
+                ));
+            }
+            names.push(name);
+        }
+        let xml = {
+            let entry = zip
+                .by_name("modelDescription.xml")
+                .map_err(|_| "the archive has no modelDescription.xml".to_string())?;
+            if entry.size() > MAX_MODEL_DESCRIPTION_BYTES {
+                return Err(format!(
+                    "modelDescription.xml is {} bytes; at most {MAX_MODEL_DESCRIPTION_BYTES} are accepted",
+                    entry.size()
+                ));
+            }
+            // Through a limit: the size in the archive's directory may lie.
+            let mut xml = Vec::new();
+            entry
+                .take(MAX_MODEL_DESCRIPTION_BYTES + 1)
+                .read_to_end(&mut xml)
+                .map_err(|e| format!("cannot read modelDescription.xml: {e}"))?;
+            if xml.len() as u64 > MAX_MODEL_DESCRIPTION_BYTES {
+                return Err(format!(
+                    "modelDescription.xml is larger than {MAX_MODEL_DESCRIPTION_BYTES} bytes"
+                ));
+            }
+            xml
+        };
+        let model =
+            ModelDescription::from_bytes(&xml).map_err(|e| format!("modelDescription.xml: {e}"))?;
+        Ok(Archive { zip, model, names })
+    }
+
+    pub fn model(&self) -> &ModelDescription {
+        &self.model
+    }
+
+    /// The names of all entries, in archive order.
+    pub fn entry_names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Is this entry extracted for loading (the model description, this platform's
+    /// binaries, the resources)?
+    fn needed(name: &str) -> bool {
+        name == "modelDescription.xml"
+            || name.starts_with("resources/")
+            || PLATFORM_FOLDER.is_some_and(|p| {
+                name.strip_prefix("binaries/")
+                    .and_then(|rest| rest.strip_prefix(p))
+                    .is_some_and(|rest| rest.starts_with('/'))
+            })
+    }
+
+    /// Everything loading checks before extracting: a Co-Simulation interface whose
+    /// `modelIdentifier` is a C identifier, this platform's binary, and at most
+    /// [`MAX_EXTRACTED_BYTES`] to extract. Returns the binary's entry name.
+    pub fn check_loadable(&mut self) -> Result<String, String> {
+        let md = &self.model;
+        let Some(id) = &md.cs_model_identifier else {
+            return Err(format!(
+                "not a Co-Simulation FMU (no <CoSimulation> element{})",
+                if md.has_model_exchange {
+                    "; it is Model Exchange only"
+                } else {
+                    ""
+                }
+            ));
+        };
+        if !is_c_identifier(id) || id.chars().count() > MAX_MODEL_IDENTIFIER_CHARS {
+            return Err(format!(
+                "modelIdentifier {} is not a C identifier of at most {MAX_MODEL_IDENTIFIER_CHARS} characters",
+                quote(id)
+            ));
+        }
+        let Some(binary) = md.binary_path() else {
+            return Err("this platform has no FMI 2.0 binaries folder".into());
+        };
+        if !self.names.contains(&binary) {
+            return Err(format!("no binary for this platform ({binary} is missing)"));
+        }
+        let mut total = 0u64;
+        for i in 0..self.zip.len() {
+            let entry = self.zip.by_index_raw(i).map_err(|e| e.to_string())?;
+            if Self::needed(entry.name()) {
+                total = total.saturating_add(entry.size());
+            }
+        }
+        if total > MAX_EXTRACTED_BYTES {
+            return Err(format!(
+                "{total} bytes to extract; at most {MAX_EXTRACTED_BYTES} are accepted"
+            ));
+        }
+        Ok(binary)
+    }
+
+    /// Extract the needed entries into `dir`, counting the bytes actually written.
+    fn extract(&mut self, dir: &Path) -> Result<(), String> {
+        let mut total = 0u64;
+        for i in 0..self.zip.len() {
+            let mut entry = self.zip.by_index(i).map_err(|e| e.to_string())?;
+            let name = entry.name().to_owned();
+            if !Self::needed(&name) {
+                continue;
+            }
+            // Names were checked in `open`; the path is built from plain components only.
+            let mut target = dir.to_path_buf();
+            for part in name.split(['/', '\\']) {
+                if !(part.is_empty() || part == ".") {
+                    target.push(part);
+                }
+            }
+            let write_error = |e: std::io::Error| format!("extracting {}: {e}", quote(&name));
+            if entry.is_dir() || name.ends_with('/') {
+                std::fs::create_dir_all(&target).map_err(write_error)?;
+                continue;
+            }
+            if let Some(parent) = target.parent() {
+                std::fs::create_dir_all(parent).map_err(write_error)?;
+            }
+            let mut out = File::create(&target).map_err(write_error)?;
+            let budget = MAX_EXTRACTED_BYTES - total;
+            let written =
+                std::io::copy(&mut (&mut entry).take(budget + 1), &mut out).map_err(write_error)?;
+            total += written;
+            if written > budget {
+                return Err(format!(
+                    "more than {MAX_EXTRACTED_BYTES} bytes to extract; refused"
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `path` as a `file:` URI: `file:///tmp/x/resources`, `file:///C:/x/resources`; every byte
+/// other than ASCII letters, digits, `-._~/` (and the drive's `:`) is percent-encoded.
+pub fn file_uri(path: &Path) -> String {
+    let mut text = path.to_string_lossy().into_owned();
+    if cfg!(windows) {
+        // \\?\C:\x (a canonical path) -> C:\x; separators become '/'.
+        if let Some(rest) = text.strip_prefix(r"\\?\") {
+            text = rest.to_owned();
+        }
+        text = text.replace('\\', "/");
+    }
+    let mut uri = String::from("file://");
+    if !text.starts_with('/') {
+        uri.push('/');
+    }
+    for (i, b) in text.bytes().enumerate() {
+        let drive_colon = i == 1 && b == b':' && text.as_bytes()[0].is_ascii_alphabetic();
+        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) || drive_colon {
+            uri.push(b as char);
+        } else {
+            uri.push_str(&format!("%{b:02X}"));
+        }
+    }
+    uri
+}
+
+/// An FMU extracted into a temporary folder with its library loaded. Shared (`Arc`) by its
+/// instances; the folder is removed when the last one is dropped.
+pub struct Library {
+    model: ModelDescription,
+    api: Api,
+    guid: CString,
+    resource_uri: CString,
+    archive_path: PathBuf,
+    live_instances: AtomicUsize,
+    // Dropped in this order: the library is unloaded before its folder is removed. It is
+    // only held: `api` holds the function pointers into it.
+    _library: libloading::Library,
+    dir: tempfile::TempDir,
+}
+
+fn load_shared_library(path: &Path) -> Result<libloading::Library, libloading::Error> {
+    #[cfg(windows)]
+    {
+        // Dependencies next to the DLL are found (LOAD_WITH_ALTERED_SEARCH_PATH).
+        // SAFETY: loading runs the library's initializers: trusting the FMU's code is
+        // what loading an FMU means.
+        unsafe {
+            libloading::os::windows::Library::load_with_flags(
+                path,
+                libloading::os::windows::LOAD_WITH_ALTERED_SEARCH_PATH,
+            )
+        }
+        .map(libloading::Library::from)
+    }
+    #[cfg(not(windows))]
+    {
+        // SAFETY: as above, loading runs the FMU's initializers.
+        unsafe { libloading::Library::new(path) }
+    }
+}
+
+impl Library {
+    /// Check, extract and load the FMU at `path`.
+    pub fn load(path: &Path) -> Result<Arc<Library>, String> {
+        let mut archive = Archive::open(path)?;
+        let binary = archive.check_loadable()?;
+        let dir = tempfile::Builder::new()
+            .prefix("cosim-fmu-")
+            .tempdir()
+            .map_err(|e| format!("cannot create a temporary folder: {e}"))?;
+        archive.extract(dir.path())?;
+        let resources = dir.path().join("resources");
+        std::fs::create_dir_all(&resources)
+            .map_err(|e| format!("cannot create {}: {e}", resources.display()))?;
+        let library_path: PathBuf = binary
+            .split('/')
+            .fold(dir.path().to_path_buf(), |p, c| p.join(c));
+        debug_assert!(library_path
+            .components()
+            .all(|c| !matches!(c, Component::ParentDir)));
+        let library =
+            load_shared_library(&library_path).map_err(|e| format!("cannot load {binary}: {e}"))?;
+        let api = Api::resolve(&library).map_err(|missing| {
+            format!(
+                "{binary} lacks {} of the {} FMI 2.0 Co-Simulation functions: {}",
+                missing.len(),
+                FMI2_CS_FUNCTIONS.len(),
+                missing.join(", ")
+            )
+        })?;
+        let model = archive.model;
+        let guid =
+            CString::new(model.guid.as_str()).map_err(|_| "the guid contains NUL".to_string())?;
+        let resource_uri = CString::new(file_uri(&resources))
+            .map_err(|_| "the temporary folder's path contains NUL".to_string())?;
+        Ok(Arc::new(Library {
+            model,
+            api,
+            guid,
+            resource_uri,
+            archive_path: path.to_owned(),
+            live_instances: AtomicUsize::new(0),
+            _library: library,
+            dir,
+        }))
+    }
+
+    pub fn model(&self) -> &ModelDescription {
+        &self.model
+    }
+
+    /// The temporary folder the FMU was extracted into.
+    pub fn extracted_dir(&self) -> &Path {
+        self.dir.path()
+    }
+
+    /// The `file:` URI of the extracted `resources` folder given to fmi2Instantiate.
+    pub fn resource_uri(&self) -> &str {
+        self.resource_uri.to_str().unwrap_or_default()
+    }
+
+    /// Instantiate for Co-Simulation (`fmi2Instantiate`).
+    pub fn instantiate(
+        self: &Arc<Self>,
+        instance_name: &str,
+        visible: bool,
+        logging_on: bool,
+    ) -> Result<Instance, String> {
+        let c_name = CString::new(instance_name)
+            .map_err(|_| format!("the instance name {} contains NUL", quote(instance_name)))?;
+        let previous = self.live_instances.fetch_add(1, Ordering::SeqCst);
+        // From here on the count is given back by Instance's Drop or below.
+        let refuse = |message: String| {
+            self.live_instances.fetch_sub(1, Ordering::SeqCst);
+            Err(message)
+        };
+        if previous > 0 && self.model.can_be_instantiated_only_once_per_process {
+            return refuse(format!(
+                "{} declares canBeInstantiatedOnlyOncePerProcess and already has an instance; \
+                 a second one is refused",
+                self.archive_path.display()
+            ));
+        }
+        let environment = Box::new(logger::Environment {
+            instance_name: instance_name.to_owned(),
+        });
+        let callbacks = Box::new(CallbackFunctions {
+            logger: Some(logger::logger_callback()),
+            allocate_memory: Some(calloc),
+            free_memory: Some(free),
+            step_finished: None,
+            component_environment: &*environment as *const logger::Environment as *mut c_void,
+        });
+        // SAFETY: all pointers are valid C strings or live boxes that the Instance keeps as
+        // long as the component exists.
+        let component = unsafe {
+            (self.api.instantiate)(
+                c_name.as_ptr(),
+                FMI2_COSIMULATION,
+                self.guid.as_ptr(),
+                self.resource_uri.as_ptr(),
+                &*callbacks,
+                visible as api::Fmi2Boolean,
+                logging_on as api::Fmi2Boolean,
+            )
+        };
+        if component.is_null() {
+            return refuse(
+                "fmi2Instantiate failed (returned NULL; see the FMU's log above)".into(),
+            );
+        }
+        Ok(Instance {
+            component,
+            library: Arc::clone(self),
+            states: Vec::new(),
+            _callbacks: callbacks,
+            environment,
+        })
+    }
+}
+
+extern "C" {
+    // The C library's allocator, which FMI 2.0's allocateMemory and freeMemory mirror.
+    fn calloc(count: usize, size: usize) -> *mut c_void;
+    fn free(pointer: *mut c_void);
+}
+
+/// An fmi2Status other than fmi2OK and fmi2Warning, or an invalid value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    Discard,
+    Error,
+    Fatal,
+    Pending,
+    /// Not an fmi2Status at all; also used for calls refused before reaching the FMU
+    /// (mismatched lengths, a state from another instance).
+    Invalid(i32),
+}
+
+impl fmt::Display for Status {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Status::Discard => f.write_str("fmi2Discard"),
+            Status::Error => f.write_str("fmi2Error"),
+            Status::Fatal => f.write_str("fmi2Fatal"),
+            Status::Pending => f.write_str("fmi2Pending"),
+            Status::Invalid(v) => write!(f, "an invalid status ({v})"),
+        }
+    }
+}
+
+impl std::error::Error for Status {}
+
+/// Ok for fmi2OK and fmi2Warning.
+fn check(status: api::Fmi2Status) -> Result<(), Status> {
+    match status {
+        0 | 1 => Ok(()),
+        2 => Err(Status::Discard),
+        3 => Err(Status::Error),
+        4 => Err(Status::Fatal),
+        5 => Err(Status::Pending),
+        other => Err(Status::Invalid(other)),
+    }
+}
+
+/// A call refused before it reaches the FMU.
+const REFUSED: Status = Status::Invalid(-1);
+
+/// A saved FMU state (`fmi2FMUstate`) of one [`Instance`]; freed with it or by
+/// [`Instance::free_fmu_state`].
+#[derive(Debug)]
+pub struct FmuState {
+    pointer: Pointer,
+    owner: *const logger::Environment,
+}
+
+/// One Co-Simulation instance. Dropping it frees its FMU states and the instance.
+pub struct Instance {
+    component: Pointer,
+    library: Arc<Library>,
+    /// States handed out and not freed yet.
+    states: Vec<Pointer>,
+    _callbacks: Box<CallbackFunctions>,
+    environment: Box<logger::Environment>,
+}
+
+// SAFETY: FMI 2.0 allows an instance to be used from another thread as long as calls
+// are not concurrent, which `&mut self` on every call guarantees.
+unsafe impl Send for Instance {}
+
+macro_rules! get_set {
+    ($get:ident, $set:ident, $t:ty) => {
+        /// fmi2Get...: `values[i]` of `vrs[i]` (equal lengths or refused).
+        pub fn $get(&mut self, vrs: &[u32], values: &mut [$t]) -> Result<(), Status> {
+            if vrs.len() != values.len() {
+                return Err(REFUSED);
+            }
+            // SAFETY: both buffers hold vrs.len() elements.
+            check(unsafe {
+                (self.library.api.$get)(
+                    self.component,
+                    vrs.as_ptr(),
+                    vrs.len(),
+                    values.as_mut_ptr(),
+                )
+            })
+        }
+
+        /// fmi2Set...: `vrs[i]` to `values[i]` (equal lengths or refused).
+        pub fn $set(&mut self, vrs: &[u32], values: &[$t]) -> Result<(), Status> {
+            if vrs.len() != values.len() {
+                return Err(REFUSED);
+            }
+            // SAFETY: both buffers hold vrs.len() elements.
+            check(unsafe {
+                (self.library.api.$set)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+            })
+        }
+    };
+}
+
+impl Instance {
+    pub fn name(&self) -> &str {
+        &self.environment.instance_name
+    }
+
+    pub fn library(&self) -> &Arc<Library> {
+        &self.library
+    }
+
+    /// fmi2SetupExperiment.
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Result<(), Status> {
+        // SAFETY: plain values.
+        check(unsafe {
+            (self.library.api.setup_experiment)(
+                self.component,
+                tolerance.is_some() as api::Fmi2Boolean,
+                tolerance.unwrap_or(0.0),
+                start,
+                stop.is_some() as api::Fmi2Boolean,
+                stop.unwrap_or(0.0),
+            )
+        })
+    }
+
+    /// fmi2EnterInitializationMode.
+    pub fn enter_initialization_mode(&mut self) -> Result<(), Status> {
+        // SAFETY: a live component.
+        check(unsafe { (self.library.api.enter_initialization_mode)(self.component) })
+    }
+
+    /// fmi2ExitInitializationMode.
+    pub fn exit_initialization_mode(&mut self) -> Result<(), Status> {
+        // SAFETY: a live component.
+        check(unsafe { (self.library.api.exit_initialization_mode)(self.component) })
+    }
+
+    /// fmi2Terminate.
+    pub fn terminate(&mut self) -> Result<(), Status> {
+        // SAFETY: a live component.
+        check(unsafe { (self.library.api.terminate)(self.component) })
+    }
+
+    /// fmi2Reset.
+    pub fn reset(&mut self) -> Result<(), Status> {
+        // SAFETY: a live component.
+        check(unsafe { (self.library.api.reset)(self.component) })
+    }
+
+    /// fmi2DoStep from `t` over `h`.
+    pub fn do_step(&mut self, t: f64, h: f64, no_set_fmu_state_prior: bool) -> Result<(), Status> {
+        // SAFETY: plain values.
+        check(unsafe {
+            (self.library.api.do_step)(
+                self.component,
+                t,
+                h,
+                no_set_fmu_state_prior as api::Fmi2Boolean,
+            )
+        })
+    }
+
+    get_set!(get_real, set_real, f64);
+    get_set!(get_integer, set_integer, i32);
+    get_set!(get_boolean, set_boolean, i32);
+
+    /// fmi2SetString.
+    pub fn set_string(&mut self, vrs: &[u32], values: &[CString]) -> Result<(), Status> {
+        if vrs.len() != values.len() {
+            return Err(REFUSED);
+        }
+        let pointers: Vec<*const c_char> = values.iter().map(|s| s.as_ptr()).collect();
+        // SAFETY: both buffers hold vrs.len() elements; the strings outlive the call.
+        check(unsafe {
+            (self.library.api.set_string)(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                pointers.as_ptr(),
+            )
+        })
+    }
+
+    /// fmi2GetString, copied (each value at most 1 MiB, then cut).
+    pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, Status> {
+        let mut pointers: Vec<*const c_char> = vec![std::ptr::null(); vrs.len()];
+        // SAFETY: both buffers hold vrs.len() elements.
+        check(unsafe {
+            (self.library.api.get_string)(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                pointers.as_mut_ptr(),
+            )
+        })?;
+        Ok(pointers
+            .iter()
+            .map(|&p| {
+                if p.is_null() {
+                    return String::new();
+                }
+                // SAFETY: the FMU returned C strings valid until its next call.
+                let s = unsafe { std::ffi::CStr::from_ptr(p) }.to_bytes();
+                String::from_utf8_lossy(&s[..s.len().min(1 << 20)]).into_owned()
+            })
+            .collect())
+    }
+
+    /// fmi2GetFMUstate: a new saved state.
+    pub fn get_fmu_state(&mut self) -> Result<FmuState, Status> {
+        let mut state: Pointer = std::ptr::null_mut();
+        // SAFETY: a NULL state asks the FMU for a new one.
+        check(unsafe { (self.library.api.get_fmu_state)(self.component, &mut state) })?;
+        self.adopt(state)
+    }
+
+    fn adopt(&mut self, state: Pointer) -> Result<FmuState, Status> {
+        if state.is_null() {
+            return Err(Status::Error);
+        }
+        self.states.push(state);
+        Ok(FmuState {
+            pointer: state,
+            owner: &*self.environment,
+        })
+    }
+
+    fn owns(&self, state: &FmuState) -> bool {
+        std::ptr::eq(state.owner, &*self.environment) && self.states.contains(&state.pointer)
+    }
+
+    /// fmi2SetFMUstate (a state of this instance only).
+    pub fn set_fmu_state(&mut self, state: &FmuState) -> Result<(), Status> {
+        if !self.owns(state) {
+            return Err(REFUSED);
+        }
+        // SAFETY: a live state of this component.
+        check(unsafe { (self.library.api.set_fmu_state)(self.component, state.pointer) })
+    }
+
+    /// fmi2FreeFMUstate.
+    pub fn free_fmu_state(&mut self, state: FmuState) -> Result<(), Status> {
+        if !self.owns(&state) {
+            return Err(REFUSED);
+        }
+        self.states.retain(|&s| s != state.pointer);
+        let mut pointer = state.pointer;
+        // SAFETY: a live state of this component, freed once.
+        check(unsafe { (self.library.api.free_fmu_state)(self.component, &mut pointer) })
+    }
+
+    /// fmi2SerializedFMUstateSize and fmi2SerializeFMUstate.
+    pub fn serialize_fmu_state(&mut self, state: &FmuState) -> Result<Vec<u8>, Status> {
+        if !self.owns(state) {
+            return Err(REFUSED);
+        }
+        let mut size = 0usize;
+        // SAFETY: a live state of this component.
+        check(unsafe {
+            (self.library.api.serialized_fmu_state_size)(self.component, state.pointer, &mut size)
+        })?;
+        let mut bytes = Vec::new();
+        bytes.try_reserve_exact(size).map_err(|_| Status::Error)?;
+        bytes.resize(size, 0u8);
+        // SAFETY: the buffer holds `size` bytes.
+        check(unsafe {
+            (self.library.api.serialize_fmu_state)(
+                self.component,
+                state.pointer,
+                bytes.as_mut_ptr() as *mut c_char,
+                size,
+            )
+        })?;
+        Ok(bytes)
+    }
+
+    /// fmi2DeSerializeFMUstate: a new state of this instance.
+    pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Result<FmuState, Status> {
+        let mut state: Pointer = std::ptr::null_mut();
+        // SAFETY: the buffer holds bytes.len() bytes.
+        check(unsafe {
+            (self.library.api.deserialize_fmu_state)(
+                self.component,
+                bytes.as_ptr() as *const c_char,
+                bytes.len(),
+                &mut state,
+            )
+        })?;
+        self.adopt(state)
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        for mut state in std::mem::take(&mut self.states) {
+            // SAFETY: live states of this component, each freed once.
+            let _ = unsafe { (self.library.api.free_fmu_state)(self.component, &mut state) };
+        }
+        // SAFETY: the component is freed once; the callbacks and environment outlive it.
+        unsafe { (self.library.api.free_instance)(self.component) };
+        self.library.live_instances.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
+impl fmt::Debug for Instance {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Instance")
+            .field("name", &self.name())
+            .field("model", &self.library.model.model_name)
+            .finish()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn entry_names() {
+        assert_eq!(entry_name_problem("resources/a.txt"), None);
+        assert!(entry_name_problem("../x").is_some());
+        assert!(entry_name_problem("resources/../../x").is_some());
+        assert!(entry_name_problem("resources\\..\\x").is_some());
+        assert!(entry_name_problem("/etc/passwd").is_some());
+        assert!(entry_name_problem("C:/x").is_some());
+    }
+
+    #[test]
+    fn c_identifiers() {
+        assert!(is_c_identifier("OmibUpfc"));
+        assert!(is_c_identifier("_a1"));
+        assert!(!is_c_identifier(""));
+        assert!(!is_c_identifier("1a"));
+        assert!(!is_c_identifier("/usr/lib/x"));
+        assert!(!is_c_identifier("a-b"));
+    }
+
+    #[test]
+    fn file_uris_are_percent_encoded() {
+        if cfg!(windows) {
+            assert_eq!(file_uri(Path::new(r"C:\a b\r")), "file:///C:/a%20b/r");
+        } else {
+            assert_eq!(
+                file_uri(Path::new("/tmp/a b/ü%")),
+                "file:///tmp/a%20b/%C3%BC%25"
+            );
+        }
+    }
+}
