@@ -9,13 +9,17 @@
 //! Co-Simulation functions of the standard with its state machine, argument
 //! and value-reference checks, logging through the master's callback for
 //! enabled categories, FMU-state get/set and a checked serialization format,
-//! and a panic barrier on every entry point. No global state: instances are
-//! independent and may live in different threads.
+//! a panic barrier on every entry point, and the bounded reading of file
+//! parameters ([`file_param`]) and fallible allocation ([`memory`]) the models
+//! use. No global state: instances are independent and may live in different
+//! threads.
 
 pub mod api;
 pub mod ffi;
+pub mod file_param;
 pub mod instance;
 pub mod logger;
+pub mod memory;
 pub mod model;
 pub mod state;
 #[cfg(feature = "testing")]
@@ -23,6 +27,7 @@ pub mod testing;
 
 pub use instance::{Instance, MachineState};
 pub use logger::Logger;
+pub use file_param::{excerpt, read_text_file, FileError};
 pub use model::{
     resolve_resource_file, Causality, Environment, Model, Report, VarInfo, VarTable, VarType,
     Variability,

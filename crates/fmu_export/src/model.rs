@@ -1,7 +1,7 @@
 //! What an FMU crate provides: its generated variable table and its physics.
 
 use crate::state::{StateError, StateReader, StateWriter};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VarType {
@@ -72,25 +72,8 @@ pub struct Environment {
     pub stop_time: Option<f64>,
 }
 
-/// Resolves a file-valued parameter: an absolute path as given, a relative one
-/// against the FMU's unpacked `resources/` folder (the master's fmuResourceLocation).
-pub fn resolve_resource_file(
-    parameter: &str,
-    value: &str,
-    resource_dir: Option<&Path>,
-) -> Result<PathBuf, String> {
-    let path = Path::new(value);
-    if path.is_absolute() {
-        return Ok(path.to_path_buf());
-    }
-    match resource_dir {
-        Some(dir) => Ok(dir.join(path)),
-        None => Err(format!(
-            "parameter {parameter} {value:?} is a relative path, but the master gave no usable \
-             resource location to resolve it against; give an absolute path"
-        )),
-    }
-}
+/// Kept here for the paths that named it in this module.
+pub use crate::file_param::resolve_resource_file;
 
 /// Channel for a model to report non-fatal conditions while it runs.
 pub trait Report {

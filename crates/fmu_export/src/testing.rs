@@ -1,4 +1,6 @@
-//! Test support for FMU crates (feature `testing`, dev-dependencies only).
+//! Test support for FMU crates (feature `testing`, dev-dependencies only):
+//! an allocator that counts allocations and can refuse large ones, and a
+//! temporary folder.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -17,6 +19,9 @@ pub struct CountingAlloc;
 unsafe impl GlobalAlloc for CountingAlloc {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        if LIMIT.try_with(|l| layout.size() > l.get()).unwrap_or(false) {
+            return std::ptr::null_mut();
+        }
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -54,4 +59,23 @@ impl Drop for TempDir {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.0);
     }
+}
+
+thread_local! {
+    static LIMIT: Cell<usize> = const { Cell::new(usize::MAX) };
+}
+
+/// Runs `f` with every single allocation of more than `bytes` bytes on this
+/// thread failing (under [`CountingAlloc`]), as on a host short of memory:
+/// shows that a large buffer is taken with `try_reserve` (an error) and not
+/// with an infallible allocation (an abort of the process).
+pub fn with_allocation_limit<T>(bytes: usize, f: impl FnOnce() -> T) -> T {
+    struct Restore(usize);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            let _ = LIMIT.try_with(|l| l.set(self.0));
+        }
+    }
+    let _restore = Restore(LIMIT.with(|l| l.replace(bytes)));
+    f()
 }

@@ -8,6 +8,7 @@
 //! by one inverse FFT.
 
 use crate::record::{mean_and_std, WindRecord};
+use fmu_export::memory::{try_collect, try_vec, try_with_capacity};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 use rustfft::num_complex::Complex64;
@@ -17,10 +18,15 @@ use std::f64::consts::PI;
 /// Default synthesis time step \[s\] (20 Hz, Nyquist 10 Hz).
 pub const DEFAULT_DT: f64 = 0.05;
 
-/// Largest number of grid points a synthesis may use (2^24, ~0.4 GB of
-/// complex work space). Keeps a mistyped `T_record` or `dt` from exhausting
-/// memory.
-pub const MAX_POINTS: usize = 1 << 24;
+/// Largest number of grid points a synthesis may use: 2^22 = 4,194,304
+/// (58.25 h of record at the default 0.05 s step). The synthesis needs about
+/// 100 bytes per point for a grid the FFT factorises well and up to about
+/// 250 bytes per point for one it does not (a large prime factor), so at most
+/// about 1 GB. Keeps a mistyped `T_record` or `dt_synthesis` from exhausting
+/// the host's memory; the record repeats periodically beyond `T_record`, so a
+/// longer run does not need a longer record. Every large buffer is allocated
+/// fallibly: below this cap, too little memory is an error, not an abort.
+pub const MAX_POINTS: usize = 1 << 22;
 
 /// Smallest number of grid points a synthesis may use.
 pub const MIN_POINTS: usize = 4;
@@ -133,14 +139,18 @@ impl NtmParams {
 /// per frequency in increasing order. The top 53 bits of each `u64` map to a
 /// uniform value in [0, 1) exactly (`(x >> 11) * 2^-53`), so the phases are
 /// bit-identical on every platform.
-pub(crate) fn random_phases(seed: u64, count: usize) -> Vec<f64> {
+fn phase_stream(seed: u64) -> impl Iterator<Item = f64> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    (0..count)
-        .map(|_| {
-            let unit = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
-            2.0 * PI * unit
-        })
-        .collect()
+    std::iter::repeat_with(move || {
+        let unit = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+        2.0 * PI * unit
+    })
+}
+
+/// The first `count` phases of [`phase_stream`].
+#[cfg(test)]
+pub(crate) fn random_phases(seed: u64, count: usize) -> Vec<f64> {
+    phase_stream(seed).take(count).collect()
 }
 
 /// Unscaled synthesis on the grid: fluctuation [m/s] and its derivative
@@ -161,41 +171,55 @@ pub(crate) fn frequency_count(n: usize) -> usize {
 }
 
 /// `v'(t_n) = sum_k A_k cos(2 pi f_k t_n + phi_k)` and its exact time
-/// derivative, both by inverse FFT, for validated parameters.
-pub(crate) fn synthesize_raw(p: &NtmParams, n: usize) -> RawSynthesis {
+/// derivative, both by inverse FFT, for validated parameters. Every buffer
+/// of the grid's size is allocated fallibly (the FFT's own plan excepted).
+pub(crate) fn synthesize_raw(p: &NtmParams, n: usize) -> Result<RawSynthesis, String> {
     let dt = p.t_record / n as f64;
     let df = 1.0 / p.t_record;
     let sigma = sigma_1(p.v_hub, p.i_ref);
     let length = kaimal_length(p.z_hub);
     let count = frequency_count(n);
-    let phases = random_phases(p.seed, count);
 
     // rustfft's inverse transform is x_n = sum_k X_k exp(+i 2 pi k n / N)
     // (unnormalised). With X_k = A_k/2 e^{i phi_k} and X_{N-k} = conj(X_k),
     // x_n = sum_k A_k cos(2 pi f_k t_n + phi_k). The derivative multiplies
     // X_k by i 2 pi f_k (and X_{N-k} by -i 2 pi f_k, keeping it Hermitian).
     let zero = Complex64::new(0.0, 0.0);
-    let mut values = vec![zero; n];
-    let mut slopes = vec![zero; n];
-    for (index, phase) in phases.iter().enumerate() {
+    let mut values = try_vec("the synthesis' spectrum", zero, n)?;
+    let mut slopes = try_vec("the synthesis' derivative spectrum", zero, n)?;
+    for (index, phase) in phase_stream(p.seed).take(count).enumerate() {
         let k = index + 1;
         let f = k as f64 * df;
         let amplitude = (2.0 * kaimal_spectrum(f, sigma, length, p.v_hub) * df).sqrt();
-        let half = Complex64::from_polar(0.5 * amplitude, *phase);
+        let half = Complex64::from_polar(0.5 * amplitude, phase);
         let omega = 2.0 * PI * f;
         values[k] = half;
         values[n - k] = half.conj();
         slopes[k] = half * Complex64::new(0.0, omega);
         slopes[n - k] = slopes[k].conj();
     }
+    // The FFT's plan (twiddle factors, and for a grid with a large prime
+    // factor the padded inner transform) is allocated by rustfft, infallibly:
+    // first make sure that much memory can be had (about 6 complex numbers per
+    // point for the worst plan), then release it for the planner.
+    drop(try_with_capacity::<Complex64>("the FFT's plan", 6 * n)?);
     let inverse = FftPlanner::<f64>::new().plan_fft_inverse(n);
-    inverse.process(&mut values);
-    inverse.process(&mut slopes);
-    RawSynthesis {
-        fluctuation: values.iter().map(|c| c.re).collect(),
-        derivative: slopes.iter().map(|c| c.re).collect(),
+    let mut scratch = try_vec(
+        "the FFT's work space",
+        zero,
+        inverse.get_inplace_scratch_len(),
+    )?;
+    inverse.process_with_scratch(&mut values, &mut scratch);
+    inverse.process_with_scratch(&mut slopes, &mut scratch);
+    drop(scratch);
+    let fluctuation = try_collect("the wind record's speeds", values.iter().map(|c| c.re))?;
+    drop(values);
+    let derivative = try_collect("the wind record's slopes", slopes.iter().map(|c| c.re))?;
+    Ok(RawSynthesis {
+        fluctuation,
+        derivative,
         dt,
-    }
+    })
 }
 
 /// Synthesises an IEC 61400-1 NTM hub-height longitudinal wind record.
@@ -223,7 +247,7 @@ pub(crate) fn synthesize_raw(p: &NtmParams, n: usize) -> RawSynthesis {
 /// wraps around, smoothly in value and derivative.
 pub fn synthesize(p: &NtmParams) -> Result<WindRecord, String> {
     let n = p.validate()?;
-    let raw = synthesize_raw(p, n);
+    let mut raw = synthesize_raw(p, n)?;
     let target_sigma = sigma_1(p.v_hub, p.i_ref);
     let (_, realised_sigma) = mean_and_std(&raw.fluctuation);
     let scale = if realised_sigma > 0.0 {
@@ -231,13 +255,14 @@ pub fn synthesize(p: &NtmParams) -> Result<WindRecord, String> {
     } else {
         0.0 // I_ref = 0: no turbulence, a constant V_hub.
     };
-    let speeds = raw
-        .fluctuation
-        .iter()
-        .map(|x| p.v_hub + scale * x)
-        .collect();
-    let slopes = raw.derivative.iter().map(|x| scale * x).collect();
-    WindRecord::periodic_uniform(0.0, raw.dt, speeds, slopes)
+    // In place: the fluctuation becomes the speeds, its derivative the slopes.
+    for x in &mut raw.fluctuation {
+        *x = p.v_hub + scale * *x;
+    }
+    for x in &mut raw.derivative {
+        *x *= scale;
+    }
+    WindRecord::periodic_uniform(0.0, raw.dt, raw.fluctuation, raw.derivative)
 }
 
 #[cfg(test)]
@@ -384,7 +409,7 @@ mod tests {
                 seed: 5,
                 ..NtmParams::default()
             };
-            let raw = synthesize_raw(&p, n);
+            let raw = synthesize_raw(&p, n).unwrap();
             let df = 1.0 / p.t_record;
             let sigma = sigma_1(p.v_hub, p.i_ref);
             let length = kaimal_length(p.z_hub);
@@ -421,7 +446,7 @@ mod tests {
             .map(|k| kaimal_spectrum(k as f64 * df, sigma, length, p.v_hub) * df)
             .sum();
         for seed in [1, 2, 3] {
-            let raw = synthesize_raw(&NtmParams { seed, ..p }, n);
+            let raw = synthesize_raw(&NtmParams { seed, ..p }, n).unwrap();
             let (mean, std) = mean_and_std(&raw.fluctuation);
             assert!(mean.abs() < 1e-12);
             assert!((std * std / discrete - 1.0).abs() < 1e-10);
@@ -634,7 +659,7 @@ mod tests {
         let p = NtmParams::default();
         let n = p.validate().unwrap();
         let record = synthesize(&p).unwrap();
-        let raw = synthesize_raw(&p, n);
+        let raw = synthesize_raw(&p, n).unwrap();
         let scale = sigma_1(p.v_hub, p.i_ref) / mean_and_std(&raw.fluctuation).1;
         let mut buffer: Vec<Complex64> = record
             .node_speeds()

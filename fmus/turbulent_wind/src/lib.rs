@@ -30,8 +30,9 @@ pub use variables::{vr, Vars};
 enum Source {
     /// Synthesised from the NTM parameters.
     Synthesis(NtmParams),
-    /// Played back from this file (resolved path).
-    File(PathBuf),
+    /// Played back from a file: `param` is the `wind_file` value as given,
+    /// `path` what it resolved to (against the resources folder if relative).
+    File { param: String, path: PathBuf },
 }
 
 /// The record in use, shared between clones (FMU states) of an instance.
@@ -115,8 +116,17 @@ impl TurbulentWind {
                 dt: v.dt_synthesis,
             }));
         }
-        fmu_export::resolve_resource_file("wind_file", file, self.resource_dir.as_deref())
-            .map(Source::File)
+        self.file_source(file)
+    }
+
+    /// The source of a `wind_file` value: resolved as at initialization.
+    fn file_source(&self, file: &str) -> Result<Source, String> {
+        fmu_export::resolve_resource_file("wind_file", file, self.resource_dir.as_deref()).map(
+            |path| Source::File {
+                param: file.to_owned(),
+                path,
+            },
+        )
     }
 
     fn build(source: Source) -> Result<Built, String> {
@@ -128,9 +138,14 @@ impl TurbulentWind {
                         p.t_record, p.dt
                     )
                 })?;
-                kaimal::synthesize(p).map_err(|e| format!("NTM synthesis failed: {e}"))?
+                kaimal::synthesize(p).map_err(|e| {
+                    format!(
+                        "NTM synthesis of T_record = {} s at dt_synthesis = {} s failed: {e}",
+                        p.t_record, p.dt
+                    )
+                })?
             }
-            Source::File(path) => {
+            Source::File { path, .. } => {
                 wind_file::load_wind_file(path).map_err(|e| format!("wind_file refused: {e}"))?
             }
         };
@@ -174,7 +189,7 @@ impl TurbulentWind {
                  aperiodic series",
                 self.v.T_record
             )),
-            (Source::File(path), Continuation::Held) => report.warning(&format!(
+            (Source::File { path, .. }, Continuation::Held) => report.warning(&format!(
                 "the run [{start}, {stop}] s reaches beyond the samples of {} [{first}, {last}] s: \
                  the first / last wind speed is held there with dv_dt = 0",
                 path.display()
@@ -215,7 +230,7 @@ impl Model for TurbulentWind {
                 let (mean, std) = r.mean_and_std();
                 let what = match &built.source {
                     Source::Synthesis(p) => format!("IEC 61400-1 NTM record, seed {}", p.seed),
-                    Source::File(path) => format!("wind file {}", path.display()),
+                    Source::File { path, .. } => format!("wind file {}", path.display()),
                 };
                 report.event(&format!(
                     "{what}: {} nodes over [{}, {}] s, mean {mean:.6} m/s, standard deviation {std:.6} m/s",
@@ -263,19 +278,30 @@ impl Model for TurbulentWind {
                     w.f64s(&[p.v_hub, p.z_hub, p.i_ref, p.t_record, p.dt]);
                     w.u64(p.seed);
                 }
-                Source::File(path) => {
+                // The parameter as given: a restored state resolves it against
+                // the resources folder of the instance it is restored into.
+                Source::File { param, .. } => {
                     w.bool(&false);
-                    w.str(&path.to_string_lossy());
+                    w.str(param);
                 }
             }
         }
     }
 
-    /// Rebuilds the record from the saved source: re-synthesises it
-    /// (deterministic per seed) or reloads the wind file, which must be the
-    /// one the state was saved with.
+    /// Rebuilds the record from the saved source, with the checks of
+    /// initialization: the synthesis parameters are validated again (and its
+    /// buffers allocated fallibly), a wind file is resolved against this
+    /// instance's resources folder and read as at initialization (a regular
+    /// file within the size limit; see [`wind_file::load_wind_file`]) and must
+    /// be the one the state was saved with. The restored time must be finite.
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
-        self.time = r.f64()?;
+        let time = r.f64()?;
+        if !time.is_finite() {
+            return Err(StateError::Invalid(format!(
+                "the model's time {time} s is not finite"
+            )));
+        }
+        self.time = time;
         self.warned_coverage = r.bool()?;
         let initialized = r.bool()?;
         let saved_fingerprint = r.u64()?;
@@ -284,20 +310,29 @@ impl Model for TurbulentWind {
             let source = if r.bool()? {
                 let [v_hub, z_hub, i_ref, t_record, dt] = r.f64s::<5>()?;
                 let seed = r.u64()?;
-                Source::Synthesis(NtmParams {
+                Ok(Source::Synthesis(NtmParams {
                     v_hub,
                     z_hub,
                     i_ref,
                     seed,
                     t_record,
                     dt,
-                })
+                }))
             } else {
-                Source::File(PathBuf::from(r.string()?))
+                let file = r.string()?;
+                if file.trim() != file || file.is_empty() {
+                    return Err(StateError::Invalid(format!(
+                        "wind_file {} is not a value the model was built from",
+                        fmu_export::excerpt(&file)
+                    )));
+                }
+                self.file_source(&file)
             };
-            let rebuild = |_m: &Self| -> Result<Built, String> {
-                let built = Self::build(source)?;
-                if let Source::File(path) = &built.source {
+            let rebuild = || -> Result<Built, String> {
+                let built = Self::build(source?)?;
+                // (A synthesis is not compared: its last bits may differ
+                // between machines with different FFT instruction sets.)
+                if let Source::File { path, .. } = &built.source {
                     if built.fingerprint != saved_fingerprint {
                         return Err(format!(
                             "wind file {} differs from the one the state was saved with",
@@ -307,7 +342,7 @@ impl Model for TurbulentWind {
                 }
                 Ok(built)
             };
-            let built = rebuild(self)
+            let built = rebuild()
                 .map_err(|e| StateError::Invalid(format!("cannot rebuild the wind record: {e}")))?;
             self.built = Some(built);
         }

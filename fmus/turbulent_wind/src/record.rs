@@ -128,7 +128,8 @@ impl WindRecord {
                 times[i]
             ));
         }
-        let slopes = pchip_slopes(&times, &speeds);
+        let mut slopes = fmu_export::memory::try_vec("the wind record's slopes", 0.0, times.len())?;
+        pchip_fill(&times, &speeds, &mut slopes);
         Ok(Self {
             layout: Layout::Held { times },
             speeds,
@@ -306,6 +307,14 @@ pub fn pchip_slopes(times: &[f64], speeds: &[f64]) -> Vec<f64> {
         return Vec::new();
     }
     let mut slopes = vec![0.0; n];
+    pchip_fill(times, speeds, &mut slopes);
+    slopes
+}
+
+/// The PCHIP slopes of [`pchip_slopes`] written into `slopes` (zeroed, of the
+/// samples' length; checked by the caller).
+fn pchip_fill(times: &[f64], speeds: &[f64], slopes: &mut [f64]) {
+    let n = times.len();
     for k in 1..n.saturating_sub(1) {
         let h_prev = times[k] - times[k - 1];
         let h_next = times[k + 1] - times[k];
@@ -317,7 +326,6 @@ pub fn pchip_slopes(times: &[f64], speeds: &[f64]) -> Vec<f64> {
             slopes[k] = (w1 + w2) / (w1 / d_prev + w2 / d_next);
         }
     }
-    slopes
 }
 
 #[cfg(test)]

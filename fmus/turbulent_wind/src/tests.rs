@@ -494,3 +494,159 @@ fn a_state_taken_after_an_invalid_parameter_in_initialization_mode_restores() {
         "the invalid mean wind is refused"
     );
 }
+
+/// Runs `f` on another thread and fails (instead of hanging) after 10 s.
+fn within_10_s<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(f());
+    });
+    rx.recv_timeout(std::time::Duration::from_secs(10))
+        .expect("the call hung for 10 s")
+}
+
+#[cfg(unix)]
+fn mkfifo(path: &std::path::Path) {
+    let st = std::process::Command::new("mkfifo")
+        .arg(path)
+        .status()
+        .unwrap();
+    assert!(st.success(), "mkfifo {}", path.display());
+}
+
+#[cfg(unix)]
+#[test]
+fn a_fifo_as_wind_file_fails_initialization_at_once() {
+    let dir = TempDir::new("fifo");
+    mkfifo(&dir.0.join("wind.csv"));
+    let env = env_with(Some(dir.0.clone()), None);
+    let (status, state) = within_10_s(move || {
+        let mut i = instance(env);
+        assert_eq!(i.set_string(&[vr::wind_file], &["wind.csv"]), Status::Ok);
+        assert_eq!(i.enter_initialization_mode(), Status::Ok);
+        (i.exit_initialization_mode(), i.machine_state())
+    });
+    assert_eq!((status, state), (Status::Error, MachineState::Error));
+    let e = try_model(&env_with(Some(dir.0.clone()), None), |v| {
+        v.wind_file = "wind.csv".into()
+    })
+    .unwrap_err();
+    assert!(
+        e.contains("wind_file refused") && e.contains("FIFO") && e.contains("wind.csv"),
+        "{e}"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn devices_and_folders_as_wind_file_are_refused_unread() {
+    for file in ["/dev/zero", "/dev/urandom", "/dev/null", "/"] {
+        let e = within_10_s(move || {
+            try_model(&Environment::default(), |v| v.wind_file = file.into()).unwrap_err()
+        });
+        assert!(e.contains("not a regular file"), "{file}: {e}");
+    }
+}
+
+#[test]
+fn a_wind_file_above_the_size_limit_is_refused() {
+    let dir = TempDir::new("big");
+    let f = std::fs::File::create(dir.0.join("big.csv")).unwrap();
+    f.set_len(3 << 29).unwrap(); // 1.5 GiB, sparse
+    drop(f);
+    let env = env_with(Some(dir.0.clone()), None);
+    let e = within_10_s(move || try_model(&env, |v| v.wind_file = "big.csv".into()).unwrap_err());
+    assert!(
+        e.contains("big.csv") && e.contains("above the limit of"),
+        "{e}"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn etc_passwd_as_wind_file_is_not_quoted_in_the_error() {
+    let Ok(text) = std::fs::read_to_string("/etc/passwd") else {
+        return;
+    };
+    let e = try_model(&Environment::default(), |v| {
+        v.wind_file = "/etc/passwd".into()
+    })
+    .unwrap_err();
+    assert!(e.contains("/etc/passwd:1:"), "{e}");
+    for line in text.lines().filter(|l| !l.is_empty()) {
+        assert!(!e.contains(line), "{e:?} quotes {line:?}");
+        let user = line.split(':').next().unwrap_or("");
+        assert!(user.len() < 4 || !e.contains(&format!("{user}:")), "{e:?}");
+    }
+}
+
+#[test]
+fn a_huge_record_is_refused_or_an_error_never_an_abort() {
+    // The audit's record: 1e6 s at 0.06 s (16.7 million points, 3.3 GB) was
+    // accepted; it is above the documented cap now.
+    let e = try_model(&Environment::default(), |v| {
+        v.T_record = 1e6;
+        v.dt_synthesis = 0.06;
+    })
+    .unwrap_err();
+    assert!(
+        e.contains("T_record") && e.contains("at most 4194304"),
+        "{e}"
+    );
+    // Under the cap, on a host short of memory (every allocation above 16 MB
+    // fails): fmi2Error with the reason, not an abort of the process.
+    let mut i = instance(Environment::default());
+    assert_eq!(
+        i.set_real(&[vr::T_record, vr::dt_synthesis], &[1e5, 0.025]),
+        Status::Ok
+    );
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    let status =
+        fmu_export::testing::with_allocation_limit(16 << 20, || i.exit_initialization_mode());
+    assert_eq!(status, Status::Error);
+    assert_eq!(i.machine_state(), MachineState::Error);
+    let e = fmu_export::testing::with_allocation_limit(16 << 20, || {
+        try_model(&Environment::default(), |v| {
+            v.T_record = 1e5;
+            v.dt_synthesis = 0.025;
+        })
+        .unwrap_err()
+    });
+    assert!(
+        e.contains("T_record = 100000 s")
+            && e.contains("cannot allocate")
+            && e.contains("out of memory"),
+        "{e}"
+    );
+    // The same record builds when the memory is there.
+    let m = try_model(&Environment::default(), |v| {
+        v.T_record = 1e5;
+        v.dt_synthesis = 0.025;
+    })
+    .unwrap();
+    assert_eq!(m.built.unwrap().record.len(), 4_000_000);
+}
+
+#[test]
+fn a_long_wind_file_is_an_error_when_memory_is_short() {
+    let dir = TempDir::new("long");
+    let text: String = (0..200_000).map(|k| format!("{k},7\n")).collect();
+    dir.write("long.csv", &text);
+    let env = env_with(Some(dir.0.clone()), None);
+    let e = fmu_export::testing::with_allocation_limit(1 << 20, || {
+        try_model(&env, |v| v.wind_file = "long.csv".into()).unwrap_err()
+    });
+    assert!(
+        e.contains("long.csv") && e.contains("cannot allocate"),
+        "{e}"
+    );
+    assert_eq!(
+        try_model(&env, |v| v.wind_file = "long.csv".into())
+            .unwrap()
+            .built
+            .unwrap()
+            .record
+            .len(),
+        200_000
+    );
+}

@@ -18,6 +18,9 @@
 //! the first / last speed held before / after the file's time span.
 
 use crate::record::WindRecord;
+use fmu_export::excerpt;
+use fmu_export::file_param::MAX_FIELDS_PER_LINE;
+use fmu_export::memory::try_with_capacity;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -75,31 +78,32 @@ impl Format {
 /// Loads a hub-height wind file (format by extension, see the module
 /// documentation) into a held [`WindRecord`].
 ///
-/// Refuses, with the 1-based line where there is one: a missing or
-/// unreadable file (with the OS error), text that is not UTF-8, no data or
-/// fewer than 2 samples, fewer than 2 columns, non-numeric time or speed,
-/// NaN or infinite values, a negative speed, and times that are not
-/// strictly increasing.
+/// The file is read with [`fmu_export::read_text_file`]: a regular file of at
+/// most 64 MiB ([`fmu_export::file_param::MAX_FILE_BYTES`]), lines of at most
+/// 64 KiB, no NUL bytes, UTF-8; a FIFO, a device or a folder is refused
+/// without being read. Refuses, with the 1-based line where there is one: a
+/// missing or unreadable file (with the OS error), no data or fewer than 2
+/// samples, more than [`MAX_SAMPLES`] samples, fewer than 2 or more than
+/// 4096 columns, non-numeric time or speed, NaN or infinite values, a
+/// negative speed, and times that are not strictly increasing. An error
+/// quotes the file only after its first data row (a file that has none may
+/// not be a wind file at all), and then a short escaped excerpt.
 pub fn load_wind_file(path: &Path) -> Result<WindRecord, WindFileError> {
     let error = |line: Option<usize>, reason: String| WindFileError {
         path: path.to_path_buf(),
         line,
         reason,
     };
-    let bytes = std::fs::read(path).map_err(|e| error(None, format!("cannot read file: {e}")))?;
-    let text = std::str::from_utf8(&bytes).map_err(|e| {
-        let line = bytes[..e.valid_up_to()]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count()
-            + 1;
-        error(Some(line), "not valid UTF-8 text".to_string())
-    })?;
+    let text = fmu_export::read_text_file(path).map_err(|e| error(e.line, e.reason))?;
     let format = Format::for_path(path);
     let (times, speeds) =
-        parse_samples(text, format).map_err(|(line, reason)| error(line, reason))?;
+        parse_samples(&text, format).map_err(|(line, reason)| error(line, reason))?;
     WindRecord::held_samples(times, speeds).map_err(|reason| error(None, reason))
 }
+
+/// Most samples a wind file may hold: 2^22 (58 h at 20 Hz), as many as the
+/// largest synthesised record ([`crate::kaimal::MAX_POINTS`]).
+pub const MAX_SAMPLES: usize = 1 << 22;
 
 /// Plausibility bounds of a hub-height wind record; beyond them the file is not
 /// one (and the playback's slopes would overflow).
@@ -114,8 +118,11 @@ type ParseError = (Option<usize>, String);
 /// validating every row.
 fn parse_samples(text: &str, format: Format) -> Result<(Vec<f64>, Vec<f64>), ParseError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut times = Vec::new();
-    let mut speeds = Vec::new();
+    // Every sample is a line: reserve for them up front, fallibly.
+    let rows = text.lines().count().min(MAX_SAMPLES);
+    let mut times =
+        try_with_capacity("the wind file's sample times", rows).map_err(|e| (None, e))?;
+    let mut speeds = try_with_capacity("the wind file's speeds", rows).map_err(|e| (None, e))?;
     let mut previous_line = 0;
     let mut seen_content = false;
     for (index, raw_line) in text.lines().enumerate() {
@@ -130,21 +137,33 @@ fn parse_samples(text: &str, format: Format) -> Result<(Vec<f64>, Vec<f64>), Par
         let first_content = !seen_content;
         seen_content = true;
         let fields = split_fields(content, format);
+        let fail = |reason: String| Err((Some(line_number), reason));
+        if fields.len() > MAX_FIELDS_PER_LINE {
+            return fail(format!(
+                "more than {MAX_FIELDS_PER_LINE} columns: not a wind file"
+            ));
+        }
         if format == Format::Csv && first_content && is_header(&fields) {
             continue;
         }
-        let fail = |reason: String| Err((Some(line_number), reason));
+        // Quote the file only once it has shown to be a wind file.
+        let quote = !times.is_empty();
         if fields.len() < 2 {
             return fail(format!(
-                "expected at least 2 columns (time, wind speed), found {} in {:?}{}",
+                "expected at least 2 columns (time, wind speed), found {}{}{}",
                 fields.len(),
-                content,
+                shown(content, quote),
                 separator_hint(content, format)
             ));
         }
-        let time =
-            parse_number(fields[0], "time", content, format).map_err(|r| (Some(line_number), r))?;
-        let speed = parse_number(fields[1], "wind speed", content, format)
+        if times.len() == MAX_SAMPLES {
+            return fail(format!(
+                "more than {MAX_SAMPLES} samples: beyond the longest wind record this FMU plays back"
+            ));
+        }
+        let time = parse_number(fields[0], "time", content, format, quote)
+            .map_err(|r| (Some(line_number), r))?;
+        let speed = parse_number(fields[1], "wind speed", content, format, quote)
             .map_err(|r| (Some(line_number), r))?;
         if speed < 0.0 {
             return fail(format!("wind speed {speed} m/s is negative"));
@@ -190,11 +209,31 @@ fn parse_samples(text: &str, format: Format) -> Result<(Vec<f64>, Vec<f64>), Par
 
 /// Splits a content line into fields: whitespace for InflowWind; commas or
 /// semicolons (if present, each field trimmed) else whitespace for CSV.
+/// At most `MAX_FIELDS_PER_LINE + 1` fields are split off (one more tells
+/// the line has too many).
 fn split_fields(content: &str, format: Format) -> Vec<&str> {
+    let most = MAX_FIELDS_PER_LINE + 1;
     if format == Format::Csv && content.contains([',', ';']) {
-        content.split([',', ';']).map(str::trim).collect()
+        content
+            .split([',', ';'])
+            .map(str::trim)
+            .take(most)
+            .collect()
     } else {
-        content.split_whitespace().collect()
+        content.split_whitespace().take(most).collect()
+    }
+}
+
+/// What an error shows of a line: a short escaped excerpt once the file has
+/// yielded a data row, else only its length.
+fn shown(content: &str, quote: bool) -> String {
+    if quote {
+        format!(" in {}", excerpt(content))
+    } else {
+        format!(
+            " in a line of {} characters (not shown: the file has no data row before it)",
+            content.chars().count()
+        )
     }
 }
 
@@ -215,16 +254,28 @@ fn separator_hint(content: &str, format: Format) -> &'static str {
     }
 }
 
-/// Parses one numeric field, refusing text, NaN and infinities.
-fn parse_number(field: &str, what: &str, content: &str, format: Format) -> Result<f64, String> {
+/// Parses one numeric field, refusing text, NaN and infinities; `quote`
+/// allows an excerpt of the field in the message.
+fn parse_number(
+    field: &str,
+    what: &str,
+    content: &str,
+    format: Format,
+    quote: bool,
+) -> Result<f64, String> {
     if field.is_empty() {
         return Err(format!("{what} field is empty"));
     }
     match field.parse::<f64>() {
         Ok(value) if value.is_finite() => Ok(value),
         Ok(value) => Err(format!("{what} {value} is not a finite number")),
+        Err(_) if quote => Err(format!(
+            "{what} {} is not a number{}",
+            excerpt(field),
+            separator_hint(content, format)
+        )),
         Err(_) => Err(format!(
-            "{what} {field:?} is not a number{}",
+            "{what} field is not a number{}",
             separator_hint(content, format)
         )),
     }
@@ -420,12 +471,13 @@ mod tests {
             Some(2),
             &["by less than 1e-6 s"],
         );
-        // A second header-like line in a CSV is an error, not a header.
+        // A second header-like line in a CSV is an error, not a header; it
+        // comes before any data row, so its text is not quoted.
         expect_error(
             "two_headers.csv",
             "t,v\nunit,unit\n0,1\n",
             Some(2),
-            &["time \"unit\""],
+            &["time field is not a number"],
         );
     }
 
@@ -470,5 +522,139 @@ mod tests {
         let err = load_wind_file(&file.0).unwrap_err();
         assert_eq!(err.line, Some(3), "{err}");
         assert!(err.reason.contains("UTF-8"));
+    }
+
+    /// Runs `f` on another thread and fails (instead of hanging) after 10 s.
+    fn within_10_s<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let _ = tx.send(f());
+        });
+        rx.recv_timeout(std::time::Duration::from_secs(10))
+            .expect("loading the wind file hung for 10 s")
+    }
+
+    fn refused(path: &Path) -> WindFileError {
+        let p = path.to_path_buf();
+        within_10_s(move || load_wind_file(&p)).expect_err("the file should be refused")
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_fifo_is_refused_at_once() {
+        let file = TempFile::new("fifo.csv", b"");
+        std::fs::remove_file(&file.0).unwrap();
+        let st = std::process::Command::new("mkfifo")
+            .arg(&file.0)
+            .status()
+            .unwrap();
+        assert!(st.success());
+        let err = refused(&file.0);
+        assert!(
+            err.reason.contains("FIFO (named pipe), not a regular file"),
+            "{err}"
+        );
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn dev_zero_and_dev_urandom_are_refused_unread() {
+        for dev in ["/dev/zero", "/dev/urandom"] {
+            let err = refused(Path::new(dev));
+            assert!(
+                err.reason.contains("character device, not a regular file"),
+                "{err}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_folder_is_refused() {
+        let err = refused(&std::env::temp_dir());
+        assert!(err.reason.contains("a folder, not a regular file"), "{err}");
+    }
+
+    #[test]
+    fn a_file_above_the_size_limit_is_refused_unread() {
+        // 1.5 GiB, sparse: no disk space, no reading.
+        let file = TempFile::new("big.wnd", b"");
+        std::fs::File::options()
+            .write(true)
+            .open(&file.0)
+            .unwrap()
+            .set_len(3 << 29)
+            .unwrap();
+        let err = refused(&file.0);
+        assert!(err.reason.contains("1.5 GiB), above the limit of"), "{err}");
+    }
+
+    #[test]
+    fn a_256_mb_line_of_nul_bytes_gives_a_short_message() {
+        // The line of the audit, as a sparse file (a hole reads as NUL bytes).
+        let file = TempFile::new("nul.csv", b"0,7\n");
+        let f = std::fs::File::options().write(true).open(&file.0).unwrap();
+        f.set_len(256 << 20).unwrap();
+        drop(f);
+        let err = refused(&file.0);
+        assert!(
+            err.to_string().len() < 300,
+            "{} bytes",
+            err.to_string().len()
+        );
+        // Under the size limit, the line limit and the NUL check refuse it.
+        let file = TempFile::new("nul2.csv", &[&b"0,7\n"[..], &vec![0; 8 << 20]].concat());
+        let err = refused(&file.0);
+        assert_eq!(err.line, Some(2), "{err}");
+        assert!(
+            err.reason
+                .contains("above the limit of 65536 bytes per line"),
+            "{err}"
+        );
+        assert!(err.to_string().len() < 300, "{err}");
+        let file = TempFile::new("nul3.csv", &[&b"0,7\n1,8\n"[..], &[0; 1000]].concat());
+        let err = refused(&file.0);
+        assert_eq!(err.line, Some(3), "{err}");
+        assert!(err.reason.contains("NUL byte"), "{err}");
+    }
+
+    #[test]
+    fn a_file_that_is_no_wind_file_is_not_quoted() {
+        let passwd = "root:x:0:0:root:/root:/bin/bash\n\
+                      daemon:x:1:1:daemon:/usr/sbin:/usr/sbin/nologin\n\
+                      secret:x:1000:1000:Secret User,,,:/home/secret:/bin/sh\n";
+        for name in ["passwd", "passwd.csv"] {
+            let err = load(name, passwd).unwrap_err();
+            let shown = err.to_string();
+            for line in passwd.lines() {
+                for part in line.split(':').filter(|p| p.len() >= 4) {
+                    assert!(!shown.contains(part), "{name}: {shown:?} quotes {part:?}");
+                }
+            }
+        }
+        // The system's own file, where there is one.
+        let etc = Path::new("/etc/passwd");
+        if let Ok(text) = std::fs::read_to_string(etc) {
+            let shown = load_wind_file(etc).unwrap_err().to_string();
+            for line in text.lines() {
+                let name = line.split(':').next().unwrap_or("");
+                assert!(
+                    name.len() < 4 || !shown.contains(name),
+                    "{shown:?} quotes /etc/passwd"
+                );
+                assert!(line.is_empty() || !shown.contains(line), "{shown:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn quotes_after_the_first_data_row_are_short_and_escaped() {
+        let long = format!("0 7\n1 {}\x1b[2J\n", "9".repeat(30) + &"x".repeat(10_000));
+        let err = load("long.wnd", &long).unwrap_err();
+        assert_eq!(err.line, Some(2));
+        assert!(err.reason.len() < 200, "{err}");
+        assert!(!err.reason.contains('\x1b'), "{err:?}");
+        assert!(err.reason.contains("\"..."), "{err}");
+        let err = load("fields.wnd", &format!("0 7\n{}\n", "1 ".repeat(5000))).unwrap_err();
+        assert!(err.reason.contains("more than 4096 columns"), "{err}");
     }
 }

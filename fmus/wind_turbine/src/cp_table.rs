@@ -39,6 +39,9 @@
 //! entry exactly. Outside the table's range each coordinate is clamped to it,
 //! i.e. the edge value is held (the slope across the edge becomes zero).
 
+use fmu_export::excerpt;
+use fmu_export::file_param::MAX_FIELDS_PER_LINE;
+use fmu_export::memory::{alloc_error, try_vec};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -95,16 +98,30 @@ impl std::error::Error for CpTableError {
     }
 }
 
+/// Most entries (TSR values times pitch angles) of a table: 2^20, e.g. 1024
+/// by 1024; a ROSCO table has a few thousand.
+pub const MAX_TABLE_ENTRIES: usize = 1 << 20;
+
 /// Reads a ROSCO `Cp_Ct_Cq.<turbine>.txt` file (see the module docs for the format).
+///
+/// The file is read with [`fmu_export::read_text_file`]: a regular file of at
+/// most 64 MiB, lines of at most 64 KiB, no NUL bytes, UTF-8; a FIFO, a
+/// device or a folder is refused without being read. A line holds at most
+/// 4096 numbers and the table at most [`MAX_TABLE_ENTRIES`] entries. An error
+/// quotes at most a short escaped excerpt of an entry.
 pub fn load_cp_table(path: impl AsRef<Path>) -> Result<CpTable, CpTableError> {
     let path = path.as_ref();
-    match std::fs::read_to_string(path) {
+    match fmu_export::read_text_file(path) {
         Ok(text) => parse_cp_table(&text, path),
         Err(e) => Err(CpTableError {
             path: path.to_path_buf(),
-            line: 0,
-            reason: format!("cannot read the Cp table: {e}"),
-            io: Some(e),
+            line: e.line.unwrap_or(0),
+            reason: if e.io.is_some() {
+                format!("cannot read the Cp table: {}", e.reason)
+            } else {
+                e.reason
+            },
+            io: e.io,
         }),
     }
 }
@@ -229,12 +246,22 @@ pub fn parse_cp_table(text: &str, origin: &Path) -> Result<CpTable, CpTableError
         };
         let mut values = Vec::new();
         for token in line.split_whitespace() {
+            if values.len() == MAX_FIELDS_PER_LINE {
+                return Err(fail(
+                    line_no,
+                    format!(
+                        "more than {MAX_FIELDS_PER_LINE} entries on one line of the {}",
+                        sec.name()
+                    ),
+                ));
+            }
             match token.parse::<f64>() {
                 Ok(v) if v.is_finite() && v.abs() > sec.plausible_magnitude() => {
                     return Err(fail(
                         line_no,
                         format!(
-                            "implausible entry '{token}' in the {} (beyond ±{:e})",
+                            "implausible entry {} in the {} (beyond ±{:e})",
+                            excerpt(token),
                             sec.name(),
                             sec.plausible_magnitude()
                         ),
@@ -244,13 +271,13 @@ pub fn parse_cp_table(text: &str, origin: &Path) -> Result<CpTable, CpTableError
                 Ok(_) => {
                     return Err(fail(
                         line_no,
-                        format!("non-finite entry '{token}' in the {}", sec.name()),
+                        format!("non-finite entry {} in the {}", excerpt(token), sec.name()),
                     ))
                 }
                 Err(_) => {
                     return Err(fail(
                         line_no,
-                        format!("non-numeric entry '{token}' in the {}", sec.name()),
+                        format!("non-numeric entry {} in the {}", excerpt(token), sec.name()),
                     ))
                 }
             }
@@ -280,6 +307,15 @@ pub fn parse_cp_table(text: &str, origin: &Path) -> Result<CpTable, CpTableError
                         ),
                     ));
                 }
+                if n_pitch.saturating_mul(n_tsr) > MAX_TABLE_ENTRIES {
+                    return Err(fail(
+                        line_no,
+                        format!(
+                            "{n_tsr} TSR values by {n_pitch} pitch angles are more than \
+                             {MAX_TABLE_ENTRIES} table entries"
+                        ),
+                    ));
+                }
                 if values.len() != n_pitch {
                     return Err(fail(
                         line_no,
@@ -304,6 +340,15 @@ pub fn parse_cp_table(text: &str, origin: &Path) -> Result<CpTable, CpTableError
             }
         }
         rows[i] += 1;
+        data[i].try_reserve(values.len()).map_err(|_| {
+            fail(
+                line_no,
+                alloc_error(
+                    &format!("the {}", sec.name()),
+                    (data[i].len() + values.len()) * 8,
+                ),
+            )
+        })?;
         data[i].extend_from_slice(&values);
     }
     let eof = last_line.max(1);
@@ -316,7 +361,7 @@ pub fn parse_cp_table(text: &str, origin: &Path) -> Result<CpTable, CpTableError
     let [pitch_deg, tsr, wind, cp, ct, cq] = data;
     let pitch_rad = pitch_deg.iter().map(|d| d.to_radians()).collect();
     let opt = |v: Vec<f64>| (!v.is_empty()).then_some(v);
-    Ok(CpTable::build(tsr, pitch_rad, wind, cp, opt(ct), opt(cq)))
+    CpTable::build(tsr, pitch_rad, wind, cp, opt(ct), opt(cq)).map_err(|e| fail(0, e))
 }
 
 /// Validates an axis vector; returns the reason on failure.
@@ -454,12 +499,12 @@ impl CpTable {
         cp: Vec<f64>,
         ct: Option<Vec<f64>>,
         cq: Option<Vec<f64>>,
-    ) -> Self {
+    ) -> Result<Self, String> {
         let (n_tsr, n_pitch) = (tsr.len(), pitch_rad.len());
         let at = |m: &[f64], i: usize, j: usize| m[i * n_pitch + j];
-        let mut dcp_dtsr = vec![0.0; cp.len()];
-        let mut dcp_dpitch = vec![0.0; cp.len()];
-        let mut dcp_cross = vec![0.0; cp.len()];
+        let mut dcp_dtsr = try_vec("the C_P table's slopes", 0.0, cp.len())?;
+        let mut dcp_dpitch = try_vec("the C_P table's slopes", 0.0, cp.len())?;
+        let mut dcp_cross = try_vec("the C_P table's slopes", 0.0, cp.len())?;
         for i in 0..n_tsr {
             let s = spline_slopes(&pitch_rad, |j| at(&cp, i, j));
             dcp_dpitch[i * n_pitch..(i + 1) * n_pitch].copy_from_slice(&s);
@@ -472,7 +517,7 @@ impl CpTable {
                 dcp_cross[i * n_pitch + j] = c[i];
             }
         }
-        Self {
+        Ok(Self {
             tsr,
             pitch_rad,
             wind_speeds,
@@ -482,7 +527,7 @@ impl CpTable {
             dcp_cross,
             ct,
             cq,
-        }
+        })
     }
 
     /// A table from a grid: tip-speed ratios `tsr` (strictly increasing, >= 0,
@@ -506,14 +551,21 @@ impl CpTable {
                 pitch_rad.len()
             ));
         }
-        Ok(Self::build(
+        if tsr.len().saturating_mul(pitch_rad.len()) > MAX_TABLE_ENTRIES {
+            return Err(format!(
+                "{} TSR values by {} pitch angles are more than {MAX_TABLE_ENTRIES} table entries",
+                tsr.len(),
+                pitch_rad.len()
+            ));
+        }
+        Self::build(
             tsr.to_vec(),
             pitch_rad.to_vec(),
             Vec::new(),
             cp.concat(),
             None,
             None,
-        ))
+        )
     }
 
     /// Power coefficient at tip-speed ratio `lambda` \[-\] and pitch `beta_rad`
@@ -842,17 +894,17 @@ mod tests {
             (
                 GOOD.replace("0.30   0.10\n", "0.3O   0.10\n"),
                 12,
-                "non-numeric entry '0.3O'",
+                "non-numeric entry \"0.3O\"",
             ),
             (
                 GOOD.replace("0.8   0.6", "0.8   NaN"),
                 17,
-                "non-finite entry 'NaN'",
+                "non-finite entry \"NaN\"",
             ),
             (
                 GOOD.replace("0.30   0.10\n", "1.7e308   0.10\n"),
                 12,
-                "implausible entry '1.7e308'",
+                "implausible entry \"1.7e308\"",
             ),
             (
                 GOOD.replace("2.0   6.0", "2.0   2.0000000001"),
@@ -925,5 +977,109 @@ mod tests {
         let t = CpTable::from_grid(&[1.0, 2.0, 3.0], &[0.0], &[vec![0.1], vec![0.3], vec![0.2]])
             .unwrap();
         assert_eq!(t.cp(2.0, 0.3), 0.3);
+    }
+
+    /// Loads `path` on another thread; fails (instead of hanging) after 10 s.
+    fn load_within_10_s(path: &Path) -> Result<CpTable, CpTableError> {
+        let p = path.to_path_buf();
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let _ = tx.send(load_cp_table(&p));
+        });
+        rx.recv_timeout(std::time::Duration::from_secs(10))
+            .expect("loading the C_P table hung for 10 s")
+    }
+
+    fn temp_dir(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("cp_table_test_{}_{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_fifo_is_refused_at_once() {
+        let d = temp_dir("fifo");
+        let p = d.join("Cp_Ct_Cq.fifo.txt");
+        assert!(std::process::Command::new("mkfifo")
+            .arg(&p)
+            .status()
+            .unwrap()
+            .success());
+        let e = load_within_10_s(&p).unwrap_err();
+        let _ = std::fs::remove_dir_all(&d);
+        assert!(
+            e.reason.contains("FIFO (named pipe), not a regular file"),
+            "{e}"
+        );
+        assert!(e.to_string().starts_with(&p.display().to_string()), "{e}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn devices_and_folders_are_refused_unread() {
+        for p in ["/dev/zero", "/dev/urandom", "/"] {
+            let e = load_within_10_s(Path::new(p)).unwrap_err();
+            assert!(e.reason.contains("not a regular file"), "{p}: {e}");
+        }
+    }
+
+    #[test]
+    fn a_file_above_the_size_limit_and_a_nul_line_are_refused() {
+        let d = temp_dir("big");
+        let p = d.join("Cp_Ct_Cq.big.txt");
+        // 256 MiB of NUL bytes in one line, sparse.
+        let f = std::fs::File::create(&p).unwrap();
+        f.set_len(256 << 20).unwrap();
+        drop(f);
+        let e = load_within_10_s(&p).unwrap_err();
+        assert!(e.reason.contains("above the limit of"), "{e}");
+        assert!(e.to_string().len() < 300, "{e}");
+        // A long line under the size limit, and a NUL byte.
+        std::fs::write(&p, [GOOD.as_bytes(), &vec![0u8; 1 << 20]].concat()).unwrap();
+        let e = load_within_10_s(&p).unwrap_err();
+        assert!(e.reason.contains("per line"), "{e}");
+        assert!(e.to_string().len() < 300, "{e}");
+        std::fs::write(&p, GOOD.replace("0.30", "0.3\0")).unwrap();
+        let e = load_within_10_s(&p).unwrap_err();
+        assert!(e.reason.contains("NUL byte") && e.line > 0, "{e}");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn etc_passwd_is_not_quoted() {
+        let Ok(text) = std::fs::read_to_string("/etc/passwd") else {
+            return;
+        };
+        let e = load_within_10_s(Path::new("/etc/passwd"))
+            .unwrap_err()
+            .to_string();
+        for line in text.lines().filter(|l| !l.is_empty()) {
+            assert!(!e.contains(line), "{e:?} quotes {line:?}");
+        }
+    }
+
+    #[test]
+    fn entries_are_quoted_short_and_escaped() {
+        let long = format!("{}\x1b[2J", "7".repeat(20) + &"x".repeat(10_000));
+        let e = refusal(&GOOD.replace("0.30   0.10\n", &format!("{long}   0.10\n")));
+        assert!(e.reason.len() < 200, "{e}");
+        assert!(!e.reason.contains('\x1b'), "{e:?}");
+        let e = refusal(&GOOD.replace("2.0   6.0", &"1 ".repeat(5000)));
+        assert!(e.reason.contains("more than 4096 entries"), "{e}");
+    }
+
+    #[test]
+    fn a_table_above_the_entry_limit_is_refused() {
+        let axis = |n: usize| (0..n).map(|k| format!("{k} ")).collect::<String>();
+        let text = format!(
+            "# Pitch angle vector\n{}\n# TSR vector\n{}\n# Power coefficient\n0\n",
+            axis(4000),
+            axis(4000)
+        );
+        let e = refusal(&text);
+        assert!(e.reason.contains("more than 1048576 table entries"), "{e}");
     }
 }

@@ -650,3 +650,41 @@ fn a_state_taken_after_an_invalid_parameter_in_initialization_mode_restores() {
         "the invalid radius is refused"
     );
 }
+
+/// Runs `f` on another thread and fails (instead of hanging) after 10 s.
+fn within_10_s<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(f());
+    });
+    rx.recv_timeout(std::time::Duration::from_secs(10))
+        .expect("the call hung for 10 s")
+}
+
+#[cfg(unix)]
+#[test]
+fn a_fifo_or_a_device_as_cp_table_fails_initialization_at_once() {
+    let dir = TempDir::new("fifo");
+    let fifo = dir.0.join("Cp.txt");
+    assert!(std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let env = env_with(Some(dir.0.clone()));
+    let (status, state) = within_10_s(move || {
+        let mut i = instance(env);
+        assert_eq!(i.set_string(&[vr::cp_table], &["Cp.txt"]), Status::Ok);
+        assert_eq!(i.enter_initialization_mode(), Status::Ok);
+        (i.exit_initialization_mode(), i.machine_state())
+    });
+    assert_eq!((status, state), (Status::Error, MachineState::Error));
+    for table in ["Cp.txt", "/dev/zero", "/dev/urandom"] {
+        let env = env_with(Some(dir.0.clone()));
+        let e = within_10_s(move || try_model(&env, |v| v.cp_table = table.into()).unwrap_err());
+        assert!(
+            e.contains("parameter cp_table refused") && e.contains("not a regular file"),
+            "{table}: {e}"
+        );
+    }
+}
