@@ -72,3 +72,82 @@ pub fn write_description(dir: &Path, name: &str, text: &str) -> PathBuf {
 pub fn lit(p: &Path) -> String {
     format!("{:?}", p.display().to_string())
 }
+
+/// `target/fmu/<model>.fmu` if it has been bundled (`cargo xtask bundle`), else `None`
+/// with a message (OmibUpfc is built if needed).
+pub fn bundled_fmu(model: &str) -> Option<PathBuf> {
+    if model == "OmibUpfc" {
+        return Some(omib_fmu());
+    }
+    let p = workspace_root().join(format!("target/fmu/{model}.fmu"));
+    if p.exists() {
+        Some(p)
+    } else {
+        eprintln!(
+            "skipped {model}: {} is missing (run `cargo xtask bundle`)",
+            p.display()
+        );
+        None
+    }
+}
+
+/// The FMUs of the project.
+pub const MODELS: [&str; 5] = [
+    "Gain",
+    "OmibUpfc",
+    "PowerFlowController",
+    "TurbulentWind",
+    "WindTurbine",
+];
+
+/// Every entry of an archive: (name, bytes).
+pub fn read_entries(fmu: &Path) -> Vec<(String, Vec<u8>)> {
+    use std::io::Read;
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
+    (0..zip.len())
+        .map(|i| {
+            let mut e = zip.by_index(i).unwrap();
+            let mut bytes = Vec::new();
+            e.read_to_end(&mut bytes).unwrap();
+            (e.name().to_owned(), bytes)
+        })
+        .collect()
+}
+
+/// Write an archive of `entries` (deflated).
+pub fn write_fmu(path: &Path, entries: &[(String, Vec<u8>)]) {
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    for (name, bytes) in entries {
+        zip.start_file(name.as_str(), opts).unwrap();
+        zip.write_all(bytes).unwrap();
+    }
+    zip.finish().unwrap();
+}
+
+/// A copy of `fmu` at `path` with its modelDescription.xml replaced by `xml`.
+pub fn with_model_description(fmu: &Path, path: &Path, xml: &[u8]) -> PathBuf {
+    let entries: Vec<(String, Vec<u8>)> = read_entries(fmu)
+        .into_iter()
+        .map(|(n, b)| {
+            if n == "modelDescription.xml" {
+                (n, xml.to_vec())
+            } else {
+                (n, b)
+            }
+        })
+        .collect();
+    write_fmu(path, &entries);
+    path.to_owned()
+}
+
+/// The modelDescription.xml inside an archive, as text.
+pub fn model_description_of(fmu: &Path) -> String {
+    let entries = read_entries(fmu);
+    let (_, xml) = entries
+        .iter()
+        .find(|(n, _)| n == "modelDescription.xml")
+        .expect("modelDescription.xml in the archive");
+    String::from_utf8(xml.clone()).unwrap()
+}
