@@ -4,7 +4,7 @@
 //! |---|---|---|---|
 //! | `linux64`  | `<id>.so`    | `cargo zigbuild --target x86_64-unknown-linux-gnu.2.17` | glibc 2.17 (RHEL 7, Ubuntu 14.04) |
 //! | `win64`    | `<id>.dll`   | `cargo build --target x86_64-pc-windows-gnu`, MinGW-w64 linker | Windows 10 |
-//! | `darwin64` | `<id>.dylib` | `cargo zigbuild --target universal2-apple-darwin` (x86_64 + arm64 in one Mach-O) | macOS 10.12 (x86_64), 11 (arm64) |
+//! | `darwin64` | `<id>.dylib` | `cargo zigbuild rustc` for x86_64- and aarch64-apple-darwin, joined into one universal Mach-O | macOS 10.12 (x86_64), 11 (arm64) |
 //!
 //! zig (PyPI `ziglang`) and `cargo-zigbuild` (PyPI) come into the project venv;
 //! the MinGW-w64 linker is Debian's `gcc-mingw-w64-x86-64`; the Rust targets are
@@ -92,10 +92,7 @@ impl Platform {
             (Platform::Win64, _) => {
                 target.join(format!("{WINDOWS_TARGET}/release/{}.dll", c.crate_name))
             }
-            (Platform::Darwin64, _) => target.join(format!(
-                "universal2-apple-darwin/release/lib{}.dylib",
-                c.crate_name
-            )),
+            (Platform::Darwin64, _) => target.join(format!("darwin64/lib{}.dylib", c.crate_name)),
         }
     }
 
@@ -181,17 +178,42 @@ pub fn build_cross(crates: &[FmuCrate]) -> Result<()> {
     step("win64: cargo build --target x86_64-pc-windows-gnu (MinGW-w64 linker)");
     build_windows(&crates.iter().map(|c| c.crate_name.as_str()).collect::<Vec<_>>())?;
 
-    step("darwin64: cargo zigbuild --target universal2-apple-darwin (x86_64 + arm64, fat LTO)");
-    let mut cmd = Command::new(cargo());
-    cmd.args(["zigbuild", "--release", "--target", "universal2-apple-darwin"])
-        .env("PATH", venv_path())
-        // zig's Mach-O linker ignores -exported_symbols_list; with fat LTO rustc itself
-        // internalizes every symbol that is not exported.
-        .env("CARGO_PROFILE_RELEASE_LTO", "fat")
-        .env("RUSTFLAGS", remap_path_flags())
-        .current_dir(root());
-    fmu_package_args(&mut cmd, crates);
-    run(&mut cmd)
+    step("darwin64: cargo zigbuild rustc for x86_64- and aarch64-apple-darwin (fat LTO), joined into one universal Mach-O");
+    for c in crates {
+        build_darwin_universal(c)?;
+    }
+    Ok(())
+}
+
+const DARWIN_TARGETS: [&str; 2] = ["x86_64-apple-darwin", "aarch64-apple-darwin"];
+
+/// One crate's cdylib for both macOS architectures, joined into `target/darwin64/`.
+///
+/// zig's Mach-O linker ignores the exported-symbols list rustc passes, so the link
+/// is fat LTO, with which rustc itself internalizes every symbol it does not export.
+/// rustc skips LTO for a crate that is also built as an rlib, hence `cargo rustc
+/// --crate-type cdylib` per crate rather than one `cargo zigbuild` of all of them.
+fn build_darwin_universal(c: &FmuCrate) -> Result<()> {
+    let mut fat = fat_macho::FatWriter::new();
+    for target in DARWIN_TARGETS {
+        let mut cmd = Command::new(root().join(".venv/bin/cargo-zigbuild"));
+        cmd.args(["rustc", "--release", "--target", target, "-p", &c.crate_name])
+            .args(["--lib", "--crate-type", "cdylib"])
+            .env("PATH", venv_path())
+            .env("CARGO_PROFILE_RELEASE_LTO", "fat")
+            .env("RUSTFLAGS", remap_path_flags())
+            .current_dir(root());
+        run(&mut cmd)?;
+        let thin = root().join(format!("target/{target}/release/lib{}.dylib", c.crate_name));
+        let bytes = std::fs::read(&thin).map_err(|e| format!("{}: {e}", thin.display()))?;
+        fat.add(bytes)
+            .map_err(|e| format!("{}: not a Mach-O file fat-macho can join: {e}", thin.display()))?;
+    }
+    let out = Platform::Darwin64.built_file(c, Platforms::All);
+    std::fs::create_dir_all(out.parent().unwrap()).map_err(|e| e.to_string())?;
+    let mut file = std::fs::File::create(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    fat.write_to(&mut file)
+        .map_err(|e| format!("{}: {e}", out.display()))
 }
 
 /// Release build of the given packages for x86_64-pc-windows-gnu.
