@@ -29,7 +29,7 @@ fn valid() -> &'static [Vec<u8>] {
 fn edited(data: &[u8], fix_checksum: bool) -> Option<(Vec<u8>, bool)> {
     let (&pick, edits) = data.split_first()?;
     let base = &valid()[pick as usize % valid().len()];
-    let payload = state::unframe(Vars::GUID, base).expect("a valid state");
+    let payload = state::unframe(Vars::GUID, Vars::LAYOUT_HASH, base).expect("a valid state");
     let offset = base.len() - 8 - payload.len();
     let mut buf = base.clone();
     for e in edits.chunks_exact(3) {
@@ -45,7 +45,7 @@ fn edited(data: &[u8], fix_checksum: bool) -> Option<(Vec<u8>, bool)> {
     let changed = buf != *base;
     if fix_checksum {
         let p = buf[offset..offset + payload.len()].to_vec();
-        buf = state::frame(Vars::GUID, &p);
+        buf = state::frame(Vars::GUID, Vars::LAYOUT_HASH, &p);
     }
     Some((buf, changed))
 }
@@ -56,7 +56,7 @@ fuzz_target!(|data: &[u8]| {
     };
     let (bytes, must_refuse) = match mode % 4 {
         0 => (rest.to_vec(), false),
-        1 => (state::frame(Vars::GUID, rest), false),
+        1 => (state::frame(Vars::GUID, Vars::LAYOUT_HASH, rest), false),
         2 => match edited(rest, true) {
             Some((b, _)) => (b, false),
             None => return,

@@ -112,7 +112,7 @@ fn main() {
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("corpus"));
     for (k, s) in omib::valid_states().iter().enumerate() {
-        let payload = state::unframe(Vars::GUID, s).expect("valid state");
+        let payload = state::unframe(Vars::GUID, Vars::LAYOUT_HASH, s).expect("valid state");
         write(
             &dir,
             "state_deserialize",

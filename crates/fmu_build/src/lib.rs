@@ -9,7 +9,9 @@
 //!   start values as `Default`,
 //! - the static `VARIABLES` table and an `fmu_export::VarTable` impl (get/set
 //!   by value reference, state save/load),
-//! - `MODEL_IDENTIFIER`, `GUID` and the log categories.
+//! - `MODEL_IDENTIFIER`, `GUID`, the log categories and `LAYOUT_HASH`, a hash
+//!   of the variable layout (see [`layout_hash`]) that serialized FMU states
+//!   carry, so that a state written by a build with other variables is refused.
 //!
 //! It also checks what a master relies on and a hand-edited XML easily gets
 //! wrong: unique names and value references, start values on inputs and
@@ -315,6 +317,33 @@ fn default_expr(v: &ScalarVariable) -> Result<String, String> {
     })
 }
 
+/// FNV-1a 64 of the variable layout: for every variable in the order of the
+/// XML (the order the generated state save and load follow), its name, type
+/// and value reference. Descriptions, units and start values do not enter it.
+pub fn layout_hash(md: &ModelDescription) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut feed = |bytes: &[u8]| {
+        for b in bytes {
+            h ^= *b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    feed(&(md.variables.len() as u64).to_le_bytes());
+    for v in &md.variables {
+        feed(&(v.name.len() as u64).to_le_bytes());
+        feed(v.name.as_bytes());
+        let ty: u8 = match v.ty {
+            Ty::Real => 1,
+            Ty::Integer => 2,
+            Ty::Boolean => 3,
+            Ty::String => 4,
+        };
+        feed(&[ty]);
+        feed(&v.value_reference.to_le_bytes());
+    }
+    h
+}
+
 /// Writes the Rust source for a parsed model description.
 pub fn render(md: &ModelDescription) -> Result<String, String> {
     let mut o = String::new();
@@ -337,6 +366,12 @@ pub fn render(md: &ModelDescription) -> Result<String, String> {
     )
     .unwrap();
     writeln!(w, "pub const GUID: &str = {:?};", md.guid).unwrap();
+    writeln!(
+        w,
+        "/// Hash of the variable layout (names, types, value references), in every serialized FMU state.\npub const LAYOUT_HASH: u64 = {:#018x};",
+        layout_hash(md)
+    )
+    .unwrap();
     writeln!(
         w,
         "pub const LOG_CATEGORIES: &[&str] = &{:?};",
@@ -426,7 +461,7 @@ pub fn render(md: &ModelDescription) -> Result<String, String> {
     writeln!(w, "];").unwrap();
     // The VarTable impl: lookups are matches on the value reference.
     writeln!(w, "impl fmu_export::VarTable for Vars {{").unwrap();
-    writeln!(w, "    const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;\n    const GUID: &'static str = GUID;\n    const LOG_CATEGORIES: &'static [&'static str] = LOG_CATEGORIES;").unwrap();
+    writeln!(w, "    const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;\n    const GUID: &'static str = GUID;\n    const LAYOUT_HASH: u64 = LAYOUT_HASH;\n    const LOG_CATEGORIES: &'static [&'static str] = LOG_CATEGORIES;").unwrap();
     writeln!(
         w,
         "    fn variables() -> &'static [fmu_export::VarInfo] {{ &VARIABLES }}"
@@ -583,6 +618,32 @@ mod tests {
         let code = render(&md).unwrap();
         assert!(code.contains("pub const u: u32 = 1;"));
         assert!(code.contains("n: 4,"));
+    }
+
+    #[test]
+    fn the_layout_hash_follows_names_types_and_value_references_only() {
+        let base = layout_hash(&parse(GOOD).unwrap());
+        let code = render(&parse(GOOD).unwrap()).unwrap();
+        assert!(code.contains(&format!("pub const LAYOUT_HASH: u64 = {base:#018x};")));
+        assert!(code.contains("const LAYOUT_HASH: u64 = LAYOUT_HASH;"));
+        let same = GOOD
+            .replace("description=\"in\"", "description=\"another text\"")
+            .replace("<Integer start=\"4\"/>", "<Integer start=\"5\"/>");
+        assert_eq!(layout_hash(&parse(&same).unwrap()), base);
+        let renamed = GOOD.replace("name=\"n\"", "name=\"count\"");
+        let retyped = GOOD.replace(
+            "variability=\"fixed\" description=\"count\"><Integer start=\"4\"/>",
+            "variability=\"fixed\" description=\"count\"><Real start=\"4\" unit=\"s\"/>",
+        );
+        let renumbered = GOOD.replace("valueReference=\"3\"", "valueReference=\"7\"");
+        for (what, xml) in [
+            ("name", renamed),
+            ("type", retyped),
+            ("value reference", renumbered),
+        ] {
+            assert_ne!(xml, GOOD, "{what}");
+            assert_ne!(layout_hash(&parse(&xml).unwrap()), base, "{what}");
+        }
     }
 
     #[test]

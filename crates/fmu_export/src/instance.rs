@@ -95,8 +95,46 @@ pub struct Snapshot<M: Model> {
     core: Core<M>,
 }
 
+/// The GUID and the variable layout: two builds of one FMU with different
+/// variables, loaded in one process, do not take each other's states either.
 fn model_tag<M: Model>() -> u64 {
-    state::fnv1a64(<M::Vars as VarTable>::GUID.as_bytes())
+    let v = <M::Vars as VarTable>::GUID.as_bytes();
+    state::fnv1a64(v) ^ <M::Vars as VarTable>::LAYOUT_HASH
+}
+
+/// Checks a restored time and experiment as fmi2SetupExperiment and
+/// fmi2DoStep would have: finite start, positive finite tolerance, stop not
+/// before start, and the time finite and within [start, stop].
+fn check_restored_time(time: f64, env: &Environment) -> Result<(), String> {
+    let start = env.start_time;
+    if !start.is_finite() {
+        return Err(format!("startTime {start} is not finite"));
+    }
+    if let Some(t) = env.tolerance {
+        if !(t > 0.0 && t.is_finite()) {
+            return Err(format!("tolerance {t} must be positive and finite"));
+        }
+    }
+    if let Some(stop) = env.stop_time {
+        if !(stop >= start && stop.is_finite()) {
+            return Err(format!(
+                "stopTime {stop} is not a finite time after startTime {start}"
+            ));
+        }
+    }
+    if !time.is_finite() {
+        return Err(format!("time {time} is not finite"));
+    }
+    let slack = |x: f64| 1e-9 * x.abs().max(1.0);
+    if time < start - slack(start) {
+        return Err(format!("time {time} is before startTime {start}"));
+    }
+    if let Some(stop) = env.stop_time {
+        if time > stop + slack(stop) {
+            return Err(format!("time {time} is after stopTime {stop}"));
+        }
+    }
+    Ok(())
 }
 
 pub struct Instance<M: Model> {
@@ -583,14 +621,22 @@ impl<M: Model> Instance<M> {
         w.f64(&c.env.tolerance.unwrap_or(0.0));
         c.model.vars().save(&mut w);
         c.model.save_state(&mut w);
-        state::frame(<M::Vars as VarTable>::GUID, &w.into_bytes())
+        state::frame(
+            <M::Vars as VarTable>::GUID,
+            <M::Vars as VarTable>::LAYOUT_HASH,
+            &w.into_bytes(),
+        )
     }
 
     pub fn deserialize(&self, bytes: &[u8]) -> Result<Box<Snapshot<M>>, Status> {
         const F: &str = "fmi2DeSerializeFMUstate";
         self.check(F, allowed::ANY_BUT_FATAL)?;
         let parse = || -> Result<Core<M>, StateError> {
-            let payload = state::unframe(<M::Vars as VarTable>::GUID, bytes)?;
+            let payload = state::unframe(
+                <M::Vars as VarTable>::GUID,
+                <M::Vars as VarTable>::LAYOUT_HASH,
+                bytes,
+            )?;
             let mut r = StateReader::new(payload);
             let time = r.f64()?;
             let st = r.u64()?;
@@ -613,6 +659,7 @@ impl<M: Model> Instance<M> {
             let has_tol = r.bool()?;
             let tol = r.f64()?;
             env.tolerance = has_tol.then_some(tol);
+            check_restored_time(time, &env).map_err(StateError::Invalid)?;
             let mut vars = M::Vars::default();
             vars.load(&mut r)?;
             let mut model = M::new(vars, &env);

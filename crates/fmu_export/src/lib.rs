@@ -25,9 +25,9 @@ pub mod state;
 #[cfg(feature = "testing")]
 pub mod testing;
 
+pub use file_param::{excerpt, read_text_file, FileError};
 pub use instance::{Instance, MachineState};
 pub use logger::Logger;
-pub use file_param::{excerpt, read_text_file, FileError};
 pub use model::{
     resolve_resource_file, Causality, Environment, Model, Report, VarInfo, VarTable, VarType,
     Variability,

@@ -2,13 +2,23 @@
 //!
 //! ```text
 //! magic "FMU2STAT" | format version u32 | GUID length u32 | GUID bytes
-//! | payload length u64 | payload | FNV-1a 64 checksum of everything before
+//! | layout hash u64 | payload length u64 | payload
+//! | FNV-1a 64 checksum of everything before
 //! ```
-//! All numbers little-endian. A buffer that is truncated, corrupted, of another
-//! format version or of another model (GUID) is refused with a reason.
+//! All numbers little-endian. The layout hash is the model's
+//! [`VarTable::LAYOUT_HASH`](crate::VarTable::LAYOUT_HASH), a hash of its
+//! variables' names, types and value references generated from the
+//! modelDescription at build time. A buffer that is truncated, corrupted, of
+//! another format version, of another model (GUID) or written by a build with
+//! another variable layout is refused with a reason.
+//!
+//! The checksum catches corruption, not forgery: it has no key. Whatever a
+//! buffer holds is therefore checked as at initialization when it is restored
+//! (`Instance::deserialize` and the models' `load_state`).
 
 const MAGIC: &[u8; 8] = b"FMU2STAT";
-pub const FORMAT_VERSION: u32 = 1;
+/// Version 2 added the layout hash.
+pub const FORMAT_VERSION: u32 = 2;
 
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum StateError {
@@ -16,6 +26,8 @@ pub enum StateError {
     BadMagic,
     Version(u32),
     OtherModel(String),
+    /// Written by a build whose variable layout differs: (the state's, this build's).
+    Layout(u64, u64),
     Checksum,
     Invalid(String),
 }
@@ -32,6 +44,12 @@ impl std::fmt::Display for StateError {
                 )
             }
             Self::OtherModel(g) => write!(f, "the state belongs to another model (GUID {g})"),
+            Self::Layout(saved, this) => write!(
+                f,
+                "the state was written by a build of this FMU with another variable layout \
+                 (layout hash {saved:#018x}, this build's is {this:#018x}): its variables \
+                 cannot be restored here"
+            ),
             Self::Checksum => write!(f, "the checksum does not match: the buffer is corrupted"),
             Self::Invalid(s) => write!(f, "invalid state content: {s}"),
         }
@@ -134,13 +152,14 @@ pub fn fnv1a64(data: &[u8]) -> u64 {
     h
 }
 
-/// Frames a payload with the header and checksum.
-pub fn frame(guid: &str, payload: &[u8]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(payload.len() + guid.len() + 40);
+/// Frames a payload with the header (model GUID, variable layout hash) and checksum.
+pub fn frame(guid: &str, layout: u64, payload: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(payload.len() + guid.len() + 48);
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     out.extend_from_slice(&(guid.len() as u32).to_le_bytes());
     out.extend_from_slice(guid.as_bytes());
+    out.extend_from_slice(&layout.to_le_bytes());
     out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
     out.extend_from_slice(payload);
     let c = fnv1a64(&out);
@@ -149,17 +168,22 @@ pub fn frame(guid: &str, payload: &[u8]) -> Vec<u8> {
 }
 
 /// Checks the header and checksum and returns the payload.
-pub fn unframe<'a>(guid: &str, buf: &'a [u8]) -> Result<&'a [u8], StateError> {
+pub fn unframe<'a>(guid: &str, layout: u64, buf: &'a [u8]) -> Result<&'a [u8], StateError> {
     let mut r = StateReader::new(buf);
     if r.take(8)? != MAGIC {
         return Err(StateError::BadMagic);
     }
     let version = r.u32()?;
+    // Another version's header may be laid out differently: read no further.
+    if version != FORMAT_VERSION {
+        return Err(StateError::Version(version));
+    }
     let glen = r.u32()? as usize;
     if glen > r.buf.len() {
         return Err(StateError::Truncated);
     }
     let g = r.take(glen)?;
+    let saved_layout = r.u64()?;
     let plen = r.u64()?;
     if plen > r.buf.len() as u64 {
         return Err(StateError::Truncated);
@@ -175,13 +199,13 @@ pub fn unframe<'a>(guid: &str, buf: &'a [u8]) -> Result<&'a [u8], StateError> {
     if fnv1a64(&buf[..body_len]) != c {
         return Err(StateError::Checksum);
     }
-    if version != FORMAT_VERSION {
-        return Err(StateError::Version(version));
-    }
     if g != guid.as_bytes() {
-        return Err(StateError::OtherModel(
-            String::from_utf8_lossy(g).into_owned(),
-        ));
+        return Err(StateError::OtherModel(crate::excerpt(
+            &String::from_utf8_lossy(g),
+        )));
+    }
+    if saved_layout != layout {
+        return Err(StateError::Layout(saved_layout, layout));
     }
     Ok(payload)
 }
@@ -201,13 +225,13 @@ mod tests {
         w.f64(&1.5);
         w.str("wind.csv");
         w.bool(&true);
-        frame("{abc}", &w.into_bytes())
+        frame("{abc}", 0x1234, &w.into_bytes())
     }
 
     #[test]
     fn round_trip() {
         let buf = sample();
-        let p = unframe("{abc}", &buf).unwrap();
+        let p = unframe("{abc}", 0x1234, &buf).unwrap();
         let mut r = StateReader::new(p);
         assert_eq!(r.f64().unwrap(), 1.5);
         assert_eq!(r.string().unwrap(), "wind.csv");
@@ -219,20 +243,52 @@ mod tests {
     fn every_truncation_and_every_flipped_byte_is_refused() {
         let buf = sample();
         for n in 0..buf.len() {
-            assert!(unframe("{abc}", &buf[..n]).is_err(), "truncated to {n}");
+            assert!(
+                unframe("{abc}", 0x1234, &buf[..n]).is_err(),
+                "truncated to {n}"
+            );
         }
         for i in 0..buf.len() {
             let mut b = buf.clone();
             b[i] ^= 0x5a;
-            assert!(unframe("{abc}", &b).is_err(), "flipped byte {i}");
+            assert!(unframe("{abc}", 0x1234, &b).is_err(), "flipped byte {i}");
         }
     }
 
     #[test]
     fn another_model_is_refused() {
         assert_eq!(
-            unframe("{xyz}", &sample()),
-            Err(StateError::OtherModel("{abc}".into()))
+            unframe("{xyz}", 0x1234, &sample()),
+            Err(StateError::OtherModel("\"{abc}\"".into()))
         );
+    }
+
+    #[test]
+    fn a_state_of_another_variable_layout_is_refused() {
+        let e = unframe("{abc}", 0x9999, &sample()).unwrap_err();
+        assert_eq!(e, StateError::Layout(0x1234, 0x9999));
+        let shown = e.to_string();
+        assert!(
+            shown.contains("another variable layout")
+                && shown.contains("0x0000000000001234")
+                && shown.contains("0x0000000000009999"),
+            "{shown}"
+        );
+    }
+
+    #[test]
+    fn a_state_of_format_version_1_is_refused_by_its_version() {
+        // Version 1 had no layout hash.
+        let mut v1 = Vec::new();
+        v1.extend_from_slice(MAGIC);
+        v1.extend_from_slice(&1u32.to_le_bytes());
+        v1.extend_from_slice(&5u32.to_le_bytes());
+        v1.extend_from_slice(b"{abc}");
+        v1.extend_from_slice(&0u64.to_le_bytes());
+        let c = fnv1a64(&v1);
+        v1.extend_from_slice(&c.to_le_bytes());
+        let e = unframe("{abc}", 0x1234, &v1).unwrap_err();
+        assert_eq!(e, StateError::Version(1));
+        assert!(e.to_string().contains("this FMU writes 2"), "{e}");
     }
 }

@@ -650,3 +650,132 @@ fn a_long_wind_file_is_an_error_when_memory_is_short() {
         200_000
     );
 }
+
+/// Replaces every occurrence of `from` in the payload of `bytes` by `to` (of
+/// the same length) and frames it again with a valid checksum, as a forger
+/// would: the checksum has no key.
+fn forge(bytes: &[u8], edit: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
+    let payload = fmu_export::state::unframe(Vars::GUID, Vars::LAYOUT_HASH, bytes).unwrap();
+    let mut p = payload.to_vec();
+    edit(&mut p);
+    fmu_export::state::frame(Vars::GUID, Vars::LAYOUT_HASH, &p)
+}
+
+fn replace_all(p: &mut [u8], from: &[u8], to: &[u8]) -> usize {
+    assert_eq!(from.len(), to.len());
+    let mut n = 0;
+    let mut i = 0;
+    while i + from.len() <= p.len() {
+        if &p[i..i + from.len()] == from {
+            p[i..i + from.len()].copy_from_slice(to);
+            n += 1;
+            i += from.len();
+        } else {
+            i += 1;
+        }
+    }
+    n
+}
+
+/// A serialized state of a run playing back `dir/<name>`.
+fn state_playing(dir: &TempDir, name: &str) -> Vec<u8> {
+    dir.write(name, WIND_CSV);
+    let mut i = initialized(env_with(Some(dir.0.clone()), None), |i| {
+        assert_eq!(i.set_string(&[vr::wind_file], &[name]), Status::Ok);
+    });
+    run_instance(&mut i, 0.1, 5);
+    Instance::<TurbulentWind>::serialize(&i.get_fmu_state().unwrap())
+}
+
+#[cfg(unix)]
+#[test]
+fn a_forged_state_naming_a_fifo_or_a_device_is_refused_at_once() {
+    let dir = TempDir::new("forged");
+    let bytes = state_playing(&dir, "windx.csv");
+    mkfifo(&dir.0.join("fifox.csv"));
+    for target in ["fifox.csv", "/dev/zero"] {
+        let forged = forge(&bytes, |p| {
+            assert_eq!(replace_all(p, b"windx.csv", target.as_bytes()), 2);
+        });
+        let env = env_with(Some(dir.0.clone()), None);
+        let refused = within_10_s(move || instance(env).deserialize(&forged).is_err());
+        assert!(refused, "{target}");
+    }
+    // The reason names the check of initialization.
+    let forged = forge(&bytes, |p| {
+        replace_all(p, b"windx.csv", b"/dev/zero");
+    });
+    let mut fresh = TurbulentWind::new(Vars::default(), &env_with(Some(dir.0.clone()), None));
+    let payload = fmu_export::state::unframe(Vars::GUID, Vars::LAYOUT_HASH, &forged).unwrap();
+    let at = payload.len() - (8 + 1 + 1 + 8 + 1 + 8 + 9);
+    match fresh.load_state(&mut StateReader::new(&payload[at..])) {
+        Err(StateError::Invalid(e)) => {
+            assert!(
+                e.contains("/dev/zero") && e.contains("not a regular file"),
+                "{e}"
+            )
+        }
+        other => panic!("{other:?}"),
+    }
+    // The genuine state restores, in a fresh instance.
+    assert!(instance(env_with(Some(dir.0.clone()), None))
+        .deserialize(&bytes)
+        .is_ok());
+}
+
+#[test]
+fn a_restored_time_that_is_not_finite_is_refused() {
+    let dir = TempDir::new("nan");
+    let bytes = state_playing(&dir, "wind.csv");
+    let fresh = instance(env_with(Some(dir.0.clone()), None));
+    assert!(fresh.deserialize(&bytes).is_ok());
+    // The layer's time is the payload's first number.
+    for bad in [f64::NAN, f64::INFINITY, -1.0] {
+        let forged = forge(&bytes, |p| p[..8].copy_from_slice(&bad.to_le_bytes()));
+        assert!(fresh.deserialize(&forged).is_err(), "time {bad}");
+    }
+    // The model's own time, as the model reads it.
+    let m = try_model(&Environment::default(), |_| {}).unwrap();
+    let mut w = StateWriter::default();
+    m.save_state(&mut w);
+    let mut b = w.into_bytes();
+    b[..8].copy_from_slice(&f64::NAN.to_le_bytes());
+    let mut fresh = TurbulentWind::new(Vars::default(), &Environment::default());
+    match fresh.load_state(&mut StateReader::new(&b)) {
+        Err(StateError::Invalid(e)) => {
+            assert!(e.contains("NaN") && e.contains("not finite"), "{e}")
+        }
+        other => panic!("{other:?}"),
+    }
+    // Restored synthesis parameters are validated as at initialization.
+    let m = try_model(&Environment::default(), |v| v.T_record = 60.0).unwrap();
+    let mut w = StateWriter::default();
+    m.save_state(&mut w);
+    let mut b = w.into_bytes();
+    assert_eq!(
+        replace_all(&mut b, &60f64.to_le_bytes(), &1e12f64.to_le_bytes()),
+        1
+    );
+    let mut fresh = TurbulentWind::new(Vars::default(), &Environment::default());
+    match fresh.load_state(&mut StateReader::new(&b)) {
+        Err(StateError::Invalid(e)) => assert!(e.contains("too many"), "{e}"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn a_state_of_another_variable_layout_is_refused_with_the_reason() {
+    let dir = TempDir::new("layout");
+    let bytes = state_playing(&dir, "wind.csv");
+    let payload = fmu_export::state::unframe(Vars::GUID, Vars::LAYOUT_HASH, &bytes).unwrap();
+    let other = fmu_export::state::frame(Vars::GUID, Vars::LAYOUT_HASH ^ 1, payload);
+    let fresh = instance(env_with(Some(dir.0.clone()), None));
+    assert_eq!(fresh.deserialize(&other).err(), Some(Status::Error));
+    let e = fmu_export::state::unframe(Vars::GUID, Vars::LAYOUT_HASH, &other).unwrap_err();
+    assert_eq!(
+        e,
+        StateError::Layout(Vars::LAYOUT_HASH ^ 1, Vars::LAYOUT_HASH)
+    );
+    assert!(e.to_string().contains("another variable layout"), "{e}");
+    assert_ne!(Vars::LAYOUT_HASH, 0, "generated from the modelDescription");
+}

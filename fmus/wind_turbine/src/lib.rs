@@ -502,10 +502,36 @@ impl Model for WindTurbine {
 
     /// Rebuilds the rotor from the variables it was built from: the C_P table is
     /// reloaded from that `cp_table` and must be the one the state was saved with.
+    /// The integrator's values are checked as at initialization: `rtol` in
+    /// (0, 0.1), the state and step finite, the rotor speed not negative.
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
         self.y = r.f64s()?;
         self.h_internal = r.f64()?;
         self.rtol = r.f64()?;
+        if !(self.rtol > 0.0 && self.rtol < 0.1) {
+            return Err(StateError::Invalid(format!(
+                "the integrator's relative tolerance {} must lie in (0, 0.1)",
+                self.rtol
+            )));
+        }
+        if let Some(x) = self.y.iter().find(|x| !x.is_finite()) {
+            return Err(StateError::Invalid(format!(
+                "the drive train state {:?} holds the non-finite value {x}",
+                self.y
+            )));
+        }
+        if self.y[0] < 0.0 {
+            return Err(StateError::Invalid(format!(
+                "the rotor speed omega_r = {} rad/s is negative",
+                self.y[0]
+            )));
+        }
+        if !(self.h_internal.is_finite() && self.h_internal >= 0.0) {
+            return Err(StateError::Invalid(format!(
+                "the integrator's step {} s must be finite and >= 0",
+                self.h_internal
+            )));
+        }
         self.warned_low_wind = r.bool()?;
         self.warned_stall = r.bool()?;
         let initialized = r.bool()?;

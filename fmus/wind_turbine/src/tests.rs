@@ -688,3 +688,97 @@ fn a_fifo_or_a_device_as_cp_table_fails_initialization_at_once() {
         );
     }
 }
+
+/// The payload of `bytes` edited and framed again with a valid checksum, as a
+/// forger would: the checksum has no key.
+fn forge(bytes: &[u8], edit: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
+    let payload = fmu_export::state::unframe(Vars::GUID, Vars::LAYOUT_HASH, bytes).unwrap();
+    let mut p = payload.to_vec();
+    edit(&mut p);
+    fmu_export::state::frame(Vars::GUID, Vars::LAYOUT_HASH, &p)
+}
+
+#[test]
+fn restored_values_are_checked_as_at_initialization() {
+    // rtol = 2e-5 from fmi2SetupExperiment: its last copy in the payload is
+    // the model's integrator tolerance (after the experiment and the variables).
+    let mut i = instance(Environment::default());
+    assert_eq!(i.setup_experiment(Some(2e-5), 0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    assert_eq!(i.do_step(0.0, 0.1), Status::Ok);
+    let bytes = Instance::<WindTurbine>::serialize(&i.get_fmu_state().unwrap());
+    assert!(i.deserialize(&bytes).is_ok());
+    let tol = 2e-5f64.to_le_bytes();
+    let last = |p: &[u8]| p.windows(8).rposition(|w| w == tol).unwrap();
+    for bad in [-1.0, 0.0, f64::NAN, 0.5] {
+        let forged = forge(&bytes, |p| {
+            let at = last(p);
+            p[at..at + 8].copy_from_slice(&f64::to_le_bytes(bad));
+        });
+        assert_eq!(
+            i.deserialize(&forged).err(),
+            Some(Status::Error),
+            "rtol {bad}"
+        );
+    }
+    // The experiment's own tolerance and time, as fmi2SetupExperiment checks them.
+    let forged = forge(&bytes, |p| {
+        let first = p.windows(8).position(|w| w == tol).unwrap();
+        p[first..first + 8].copy_from_slice(&(-1f64).to_le_bytes());
+    });
+    assert!(i.deserialize(&forged).is_err(), "tolerance -1");
+    let forged = forge(&bytes, |p| p[..8].copy_from_slice(&f64::NAN.to_le_bytes()));
+    assert!(i.deserialize(&forged).is_err(), "time NaN");
+    // The model's reasons.
+    let m = model(|_| {});
+    for (edit, reason) in [
+        (
+            (|m: &mut WindTurbine| m.rtol = -1.0) as fn(&mut WindTurbine),
+            "tolerance -1",
+        ),
+        (|m| m.y[0] = f64::NAN, "non-finite"),
+        (|m| m.y[0] = -1.0, "negative"),
+        (|m| m.h_internal = f64::INFINITY, "step inf"),
+    ] {
+        let mut bad = m.clone();
+        edit(&mut bad);
+        let mut w = StateWriter::default();
+        bad.save_state(&mut w);
+        let b = w.into_bytes();
+        let mut fresh = WindTurbine::new(Vars::default(), &Environment::default());
+        match fresh.load_state(&mut StateReader::new(&b)) {
+            Err(StateError::Invalid(e)) => assert!(e.contains(reason), "{e}"),
+            other => panic!("{reason}: {other:?}"),
+        }
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn a_forged_state_naming_a_fifo_as_cp_table_is_refused_at_once() {
+    let dir = TempDir::new("forged");
+    dir.write("Cp.txt", &shipped_table_text());
+    assert!(std::process::Command::new("mkfifo")
+        .arg(dir.0.join("Fi.txt"))
+        .status()
+        .unwrap()
+        .success());
+    let env = env_with(Some(dir.0.clone()));
+    let mut i = instance(env.clone());
+    assert_eq!(i.set_string(&[vr::cp_table], &["Cp.txt"]), Status::Ok);
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    let bytes = Instance::<WindTurbine>::serialize(&i.get_fmu_state().unwrap());
+    assert!(i.deserialize(&bytes).is_ok());
+    let forged = forge(&bytes, |p| {
+        let mut n = 0;
+        while let Some(at) = p.windows(6).position(|w| w == b"Cp.txt") {
+            p[at..at + 6].copy_from_slice(b"Fi.txt");
+            n += 1;
+        }
+        assert_eq!(n, 2, "the variable and the rotor's origin");
+    });
+    let refused = within_10_s(move || instance(env).deserialize(&forged).is_err());
+    assert!(refused);
+}
