@@ -455,7 +455,7 @@ impl Default for ControllerParams {
             vs_omega_n: 0.3,
             vs_zeta: 0.7,
             beta_min: 0.0,
-            beta_max: std::f64::consts::FRAC_PI_2,
+            beta_max: 80.0 * std::f64::consts::PI / 180.0,
             beta_rate_max: 10.0 * std::f64::consts::PI / 180.0,
             tau_beta: 0.1,
             pitch_omega_n: 0.6,
@@ -465,7 +465,7 @@ impl Default for ControllerParams {
             torque_floor_fraction: 0.5,
             adaptation: AdaptationLaw::Robust,
             sigma: 1.0 / 600.0,
-            dead_zone: 0.02,
+            dead_zone: 0.1,
             pe_time_constant: 60.0,
             pe_threshold: 0.02,
         }
@@ -1145,12 +1145,14 @@ impl Controller {
 
     /// The torque floor and ceiling [N.m] at rotor speed `omega`: the ceiling
     /// `min(T_g_max, P_rated/ω)` (constant power above rated, every law); the
-    /// floor `torque_floor_fraction K_opt ω²` for law 2 with the braking
-    /// limits, else 0.
+    /// floor `torque_floor_fraction K_opt ω²` for the speed-tracking laws 2
+    /// and 3 with the braking limits (they brake the rotor towards ω_ref in a
+    /// lull, the Kω² laws never do), else 0.
     pub fn torque_limits(&self, omega: f64) -> (f64, f64) {
         let p = &self.params;
         let upper = p.t_g_max.min(p.p_rated / omega.max(OMEGA_FLOOR));
-        let lower = if p.law == ControlLaw::AdaptiveHsspfc && p.braking_limits {
+        let tracking = matches!(p.law, ControlLaw::AdaptiveHsspfc | ControlLaw::TsrTrackingPi);
+        let lower = if tracking && p.braking_limits {
             (p.torque_floor_fraction * self.k_opt * omega * omega).min(upper)
         } else {
             0.0

@@ -280,6 +280,8 @@ fmu_export::export_fmi2!(PowerFlowController);
 #[cfg(test)]
 mod closed_loop_tests;
 #[cfg(test)]
+mod envelope_tests;
+#[cfg(test)]
 mod probe_tests;
 #[cfg(test)]
 mod tests;

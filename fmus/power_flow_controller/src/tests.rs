@@ -383,9 +383,11 @@ fn a_law_change_to_2_gives_hsspfc_behaviour() {
 
 #[test]
 fn a_tunable_gain_change_takes_effect_at_the_next_step() {
+    // (The paper's adaptation: the robust one's dead zone of 0.1 rad/s would
+    // hold K_T_hat at this error.)
     let (w, v, h) = (omega_opt(7.0) + 0.1, 7.0, 0.01);
-    let mut a = started(2, &[], w, v);
-    let mut b = started(2, &[], w, v);
+    let mut a = started_with_adaptation(2, 1, &[], w, v);
+    let mut b = started_with_adaptation(2, 1, &[], w, v);
     for k in 0..50 {
         assert_eq!(a.do_step(k as f64 * h, h), Status::Ok);
         assert_eq!(b.do_step(k as f64 * h, h), Status::Ok);

@@ -1,0 +1,369 @@
+//! The whole wind range, cut-in to cut-out, under every law: the controller
+//! (torque and pitch) against a one-mass test turbine with the built-in C_P
+//! surface `C_P(λ, β)`, `J_T dω/dt = T_a(ω, v, β) - K_T ω - T_g`, co-simulated
+//! as an FMI master would (Jacobi, inputs held over a communication step).
+//!
+//! The steady operating points are checked against expectations computed
+//! here from the surface alone (root finding on `C_P`, nothing from the
+//! controller): the optimal curve below rated, the constant-power transition
+//! and the pitch that holds rated speed and power above rated.
+
+use crate::controller::{didx, AdaptationLaw, ControlLaw, Controller, ControllerParams};
+use numerics::{integrate, OdeSystem, Tolerances};
+use std::f64::consts::PI;
+
+const RHO: f64 = 1.225;
+const RADIUS: f64 = 21.65;
+const J_T: f64 = 3.9e5;
+const K_T: f64 = 400.0;
+const LAMBDA_OPT: f64 = aero::LAMBDA_OPT;
+const P_RATED: f64 = 600e3;
+const OMEGA_RATED: f64 = 41.7 * PI / 30.0;
+
+const LAWS: [ControlLaw; 4] = [
+    ControlLaw::IndirectSpeedControl,
+    ControlLaw::AdaptiveHsspfc,
+    ControlLaw::TsrTrackingPi,
+    ControlLaw::ReducedGainKOmega2,
+];
+
+fn aero_power(omega: f64, v: f64, beta: f64) -> f64 {
+    0.5 * RHO * PI * RADIUS * RADIUS * aero::cp(omega * RADIUS / v, beta) * v.powi(3)
+}
+
+/// The test turbine with wind, generator torque and pitch held over a step.
+struct HeldTurbine {
+    v: f64,
+    t_g: f64,
+    beta: f64,
+}
+
+impl OdeSystem<1> for HeldTurbine {
+    fn rhs(&self, _t: f64, y: &[f64; 1], dy: &mut [f64; 1]) {
+        let omega = y[0].max(1e-3);
+        let t_a = aero_power(omega, self.v, self.beta) / omega;
+        dy[0] = (t_a - K_T * y[0] - self.t_g) / J_T;
+    }
+}
+
+/// One communication point.
+#[derive(Clone, Copy, Debug)]
+struct Sample {
+    t: f64,
+    v: f64,
+    omega: f64,
+    t_g: f64,
+    beta: f64,
+    j_t_hat: f64,
+    k_t_hat: f64,
+}
+
+impl Sample {
+    /// Generator (electrical, lossless) power [W].
+    fn power(&self) -> f64 {
+        self.t_g * self.omega
+    }
+}
+
+/// Co-simulates `t_end` s at step `h` from rotor speed `omega_start`; returns
+/// the samples and the controller at the end.
+fn simulate(
+    params: ControllerParams,
+    wind: &dyn Fn(f64) -> f64,
+    omega_start: f64,
+    t_end: f64,
+    h: f64,
+) -> (Vec<Sample>, Controller) {
+    let mut c = Controller::new(params, omega_start, wind(0.0)).expect("valid parameters");
+    let mut omega = [omega_start];
+    let mut h_plant = 0.0;
+    let tol = Tolerances::new(1e-8, [1e-9]);
+    let n = (t_end / h).round() as usize;
+    let mut out = Vec::with_capacity(n + 1);
+    for k in 0..=n {
+        let t = k as f64 * h;
+        let v = wind(t);
+        c.set_inputs(omega[0], v).unwrap();
+        let o = c.outputs();
+        out.push(Sample {
+            t,
+            v,
+            omega: omega[0],
+            t_g: o.t_g,
+            beta: o.beta,
+            j_t_hat: o.j_t_hat,
+            k_t_hat: o.k_t_hat,
+        });
+        if k == n {
+            break;
+        }
+        let plant = HeldTurbine {
+            v,
+            t_g: o.t_g,
+            beta: o.beta,
+        };
+        integrate(&plant, t, t + h, &mut omega, &tol, &mut h_plant).expect("turbine step");
+        c.step(t, h, out[k].omega, v).expect("controller step");
+    }
+    (out, c)
+}
+
+fn params(law: ControlLaw) -> ControllerParams {
+    ControllerParams {
+        law,
+        ..ControllerParams::default()
+    }
+}
+
+/// Bisection for a root of `f` in `[lo, hi]` (`f(lo)`, `f(hi)` of opposite sign).
+fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    let f_lo = f(lo);
+    assert!(f_lo * f(hi) <= 0.0, "no sign change in [{lo}, {hi}]");
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if (f(mid) > 0.0) == (f_lo > 0.0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The expected steady operating point `(ω, β, P_gen)` at constant wind `v`
+/// from the C_P surface alone, for a law whose region-2 torque is
+/// `K ω² - K_T ω` (ISC: K = K_opt; law 4: K = K_reduction K_opt) or that
+/// tracks λ_opt (laws 2, 3: `k_curve = None`), under the rated-power ceiling
+/// and the pitch loop at ω_rated.
+fn expected_operating_point(v: f64, k_curve: Option<f64>) -> (f64, f64, f64) {
+    // Region 2: the law's own equilibrium at fine pitch.
+    let omega_2 = match k_curve {
+        None => LAMBDA_OPT * v / RADIUS,
+        // T_a(ω) = K ω²: ω from the side at or above λ_opt.
+        Some(k) => bisect(
+            |w| aero_power(w, v, 0.0) / w - k * w * w,
+            LAMBDA_OPT * v / RADIUS * 0.999,
+            3.0 * LAMBDA_OPT * v / RADIUS,
+        ),
+    };
+    let p_2 = aero_power(omega_2, v, 0.0) - K_T * omega_2 * omega_2;
+    if p_2 <= P_RATED && omega_2 <= OMEGA_RATED {
+        return (omega_2, 0.0, p_2);
+    }
+    // Constant power at fine pitch, below rated speed (region 2½).
+    let excess = |w: f64| aero_power(w, v, 0.0) - K_T * w * w - P_RATED;
+    if excess(OMEGA_RATED) < 0.0 {
+        let omega = bisect(excess, omega_2.min(OMEGA_RATED), OMEGA_RATED);
+        return (omega, 0.0, P_RATED);
+    }
+    // Region 3: rated speed and power, the pitch that sheds the rest.
+    let beta = bisect(
+        |b| aero_power(OMEGA_RATED, v, b) - K_T * OMEGA_RATED * OMEGA_RATED - P_RATED,
+        0.0,
+        60f64.to_radians(),
+    );
+    (OMEGA_RATED, beta, P_RATED)
+}
+
+fn k_curve(law: ControlLaw) -> Option<f64> {
+    let k_opt = ControllerParams::default().effective_k_opt();
+    match law {
+        ControlLaw::IndirectSpeedControl => Some(k_opt),
+        ControlLaw::ReducedGainKOmega2 => Some(ControllerParams::default().k_reduction * k_opt),
+        _ => None,
+    }
+}
+
+#[test]
+fn steady_operating_points_from_3_to_25_m_s_match_the_cp_surface_under_every_law() {
+    // 240 s at constant wind from the expected speed (the pitch starts at the
+    // schedule's steady pitch), mean over the last 40 s. Bounds: power 0.5 %
+    // of rated, pitch 0.3 deg, speed 1 % (region-2 equilibria of Kω² laws
+    // are approached slowly, at the ISC pole 3 K ω/J_T).
+    let mut worst = (0.0f64, 0.0f64, 0.0f64);
+    for law in LAWS {
+        for v in (3..=25).map(f64::from) {
+            let (omega_e, beta_e, p_e) = expected_operating_point(v, k_curve(law));
+            let (run, c) = simulate(params(law), &|_| v, omega_e, 240.0, 0.02);
+            let tail: Vec<_> = run.iter().filter(|s| s.t >= 200.0).collect();
+            let mean = |f: &dyn Fn(&Sample) -> f64| tail.iter().map(|s| f(s)).sum::<f64>() / tail.len() as f64;
+            let (omega, beta, p) = (mean(&|s| s.omega), mean(&|s| s.beta), mean(&|s| s.power()));
+            let (dp, db, dw) = (
+                (p - p_e).abs() / P_RATED,
+                (beta - beta_e).abs().to_degrees(),
+                (omega / omega_e - 1.0).abs(),
+            );
+            worst = (worst.0.max(dp), worst.1.max(db), worst.2.max(dw));
+            assert!(
+                dp < 5e-3 && db < 0.3 && dw < 0.01,
+                "{law:?} at {v} m/s: P {:.1} kW vs {:.1}, beta {:.2} vs {:.2} deg, omega {omega:.4} vs {omega_e:.4}",
+                p / 1e3,
+                p_e / 1e3,
+                beta.to_degrees(),
+                beta_e.to_degrees()
+            );
+            // Within the ratings at every sample, and never stopped or NaN.
+            for s in &run {
+                assert!(s.power().is_finite() && s.beta.is_finite());
+                assert!(s.power() <= P_RATED * 1.001, "{law:?} {v} m/s t {}: {}", s.t, s.power());
+                assert!(s.omega <= OMEGA_RATED * 1.01 && s.omega > 0.5 * omega_e.min(OMEGA_RATED));
+            }
+            assert_eq!(c.discrete_state()[didx::TIME_ZERO_POWER], 0.0, "{law:?} {v}");
+        }
+    }
+    eprintln!("worst: power {:.2e} of rated, pitch {:.3} deg, speed {:.2e}", worst.0, worst.1, worst.2);
+}
+
+/// Deterministic turbulent wind: the IEC 61400-1 Kaimal spectrum of the
+/// longitudinal component (class A, `I_ref = 0.16`, hub height 36.6 m,
+/// length scale 8.1 × 0.7 z_hub) as a sum of sinusoids at `k / T` Hz up to
+/// `f_max`, phases from a fixed LCG; sampled on a grid of step `h`.
+struct KaimalWind {
+    h: f64,
+    samples: Vec<f64>,
+}
+
+impl KaimalWind {
+    fn new(mean: f64, seed: u64, t_record: f64, h: f64, f_max: f64) -> Self {
+        let sigma = 0.16 * (0.75 * mean + 5.6);
+        let length = 8.1 * 0.7 * 36.6;
+        let df = 1.0 / t_record;
+        let n_f = (f_max / df) as usize;
+        let n_t = (t_record / h).round() as usize + 1;
+        let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        let mut samples = vec![mean; n_t];
+        for k in 1..=n_f {
+            let f = k as f64 * df;
+            let s = 4.0 * sigma * sigma * length / mean / (1.0 + 6.0 * f * length / mean).powf(5.0 / 3.0);
+            let amplitude = (2.0 * s * df).sqrt();
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let phase = 2.0 * PI * (state >> 11) as f64 / (1u64 << 53) as f64;
+            // Rotation recurrence for sin(2π f t + phase) on the grid.
+            let (s_step, c_step) = (2.0 * PI * f * h).sin_cos();
+            let (mut s_now, mut c_now) = phase.sin_cos();
+            for x in samples.iter_mut() {
+                *x += amplitude * s_now;
+                (s_now, c_now) = (s_now * c_step + c_now * s_step, c_now * c_step - s_now * s_step);
+            }
+        }
+        for x in samples.iter_mut() {
+            *x = x.max(0.5);
+        }
+        Self { h, samples }
+    }
+
+    /// From a recorded wind file: `time,v` CSV with one header line.
+    fn from_csv(path: &str) -> Self {
+        let text = std::fs::read_to_string(path).expect("wind file");
+        let rows: Vec<(f64, f64)> = text
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let mut it = l.split(',').map(|x| x.parse::<f64>().unwrap());
+                (it.next().unwrap(), it.next().unwrap())
+            })
+            .collect();
+        Self {
+            h: rows[1].0 - rows[0].0,
+            samples: rows.iter().map(|r| r.1).collect(),
+        }
+    }
+
+    fn at(&self, t: f64) -> f64 {
+        let k = ((t / self.h).round() as usize).min(self.samples.len() - 1);
+        self.samples[k]
+    }
+
+    fn duration(&self) -> f64 {
+        (self.samples.len() - 1) as f64 * self.h
+    }
+}
+
+/// Statistics of a turbulent run after `t_skip`.
+#[derive(Debug)]
+struct RunStats {
+    mean_power: f64,
+    max_power: f64,
+    max_omega: f64,
+    max_beta_deg: f64,
+    j_range: (f64, f64),
+    k_range: (f64, f64),
+    zero_power_time: f64,
+    min_omega: f64,
+}
+
+fn stats(run: &[Sample], c: &Controller, t_skip: f64) -> RunStats {
+    let tail: Vec<_> = run.iter().filter(|s| s.t >= t_skip).collect();
+    let n = tail.len() as f64;
+    let fold = |f: &dyn Fn(&Sample) -> f64, init: f64, g: fn(f64, f64) -> f64| {
+        tail.iter().map(|s| f(s)).fold(init, g)
+    };
+    RunStats {
+        mean_power: tail.iter().map(|s| s.power()).sum::<f64>() / n,
+        max_power: fold(&|s| s.power(), 0.0, f64::max),
+        max_omega: fold(&|s| s.omega, 0.0, f64::max),
+        min_omega: fold(&|s| s.omega, f64::INFINITY, f64::min),
+        max_beta_deg: fold(&|s| s.beta.to_degrees(), 0.0, f64::max),
+        j_range: (
+            run.iter().map(|s| s.j_t_hat).fold(f64::INFINITY, f64::min) / J_T,
+            run.iter().map(|s| s.j_t_hat).fold(0.0, f64::max) / J_T,
+        ),
+        k_range: (
+            run.iter().map(|s| s.k_t_hat).fold(f64::INFINITY, f64::min) / K_T,
+            run.iter().map(|s| s.k_t_hat).fold(0.0, f64::max) / K_T,
+        ),
+        zero_power_time: c.discrete_state()[didx::TIME_ZERO_POWER],
+    }
+}
+
+/// Measurement probe (ignored): `PFC_WIND_CSV=<time,v csv>` runs every law
+/// (and law 2 non-adaptive and literal) over the recorded wind and prints
+/// mean power, extremes, estimate ranges and the zero-power time.
+#[test]
+#[ignore]
+fn probe_recorded_wind() {
+    let path = std::env::var("PFC_WIND_CSV").expect("PFC_WIND_CSV");
+    let wind = KaimalWind::from_csv(&path);
+    let t_end = std::env::var("PFC_T_END").map(|s| s.parse().unwrap()).unwrap_or(wind.duration());
+    let omega0 = LAMBDA_OPT * 7.0 / RADIUS;
+    let mut cases: Vec<(String, ControllerParams)> = LAWS.iter().map(|&l| (format!("{l:?}"), params(l))).collect();
+    cases.push(("HSSPFC non-adaptive".into(), ControllerParams { gamma_1: 0.0, gamma_2: 0.0, ..params(ControlLaw::AdaptiveHsspfc) }));
+    cases.push(("HSSPFC paper adaptation".into(), ControllerParams { adaptation: AdaptationLaw::Paper, ..params(ControlLaw::AdaptiveHsspfc) }));
+    cases.push(("HSSPFC literal".into(), ControllerParams { adaptation: AdaptationLaw::Paper, braking_limits: false, ..params(ControlLaw::AdaptiveHsspfc) }));
+    if let Ok(extra) = std::env::var("PFC_SWEEP") {
+        // e.g. "sigma=0.001,0.003;dead_zone=0.01"
+        for item in extra.split(';') {
+            let (name, values) = item.split_once('=').unwrap();
+            for v in values.split(',') {
+                let x: f64 = v.parse().unwrap();
+                let mut p = params(ControlLaw::AdaptiveHsspfc);
+                match name {
+                    "sigma" => p.sigma = x,
+                    "dead_zone" => p.dead_zone = x,
+                    "pe_threshold" => p.pe_threshold = x,
+                    "gamma_1" => p.gamma_1 = x,
+                    "gamma_2" => p.gamma_2 = x,
+                    "K_reduction" => { p.law = ControlLaw::ReducedGainKOmega2; p.k_reduction = x }
+                    "floor" => p.torque_floor_fraction = x,
+                    "ff" => p.feedforward_max = x,
+                    _ => panic!("{name}"),
+                }
+                cases.push((format!("{name}={x}"), p));
+            }
+        }
+    }
+    for (name, p) in cases {
+        let (run, c) = simulate(p, &|t| wind.at(t), omega0, t_end, 0.01);
+        let s = stats(&run, &c, 60.0);
+        eprintln!(
+            "{name:26} P {:7.2} kW  max P {:6.1} kW  w [{:.3}, {:.3}]  beta max {:5.2}  J [{:.3}, {:.3}]  K [{:.3}, {:.3}]  zero-power {:.2} s  frozen {:.0} s  floor {:.1} s  ff {:.1} s",
+            s.mean_power / 1e3, s.max_power / 1e3, s.min_omega, s.max_omega, s.max_beta_deg,
+            s.j_range.0, s.j_range.1, s.k_range.0, s.k_range.1, s.zero_power_time,
+            c.discrete_state()[didx::TIME_ADAPTATION_FROZEN],
+            c.discrete_state()[didx::TIME_TORQUE_FLOOR],
+            c.discrete_state()[didx::TIME_FEEDFORWARD_LIMIT],
+        );
+    }
+}
