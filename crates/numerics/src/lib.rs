@@ -1,13 +1,52 @@
-//! Numerical building blocks shared by the FMUs.
+//! Allocation-free integration of `dy/dt = f(t, y)` over one communication
+//! step, and the small dense linear algebra it needs, shared by the FMUs.
 //!
-//! Everything here works on fixed-size arrays so that an FMU's `fmi2DoStep`
-//! never touches the heap.
+//! Everything works on fixed-size arrays so that an FMU's `fmi2DoStep` never
+//! touches the heap. [`integrate`] chooses per call between the explicit
+//! Dormand–Prince 5(4) pair, where the step lies well inside its stability
+//! region, and the L-stable Rosenbrock method RODAS4 otherwise; both under
+//! the same error control.
+//!
+//! # Modules
+//!
+//! | module | holds |
+//! |---|---|
+//! | `system` | [`OdeSystem`], [`Tolerances`], [`OdeStats`], [`IntegrationError`] |
+//! | [`linalg`] | LU factorisation of small matrices, full or leading block |
+//! | `control` | step-size control: error norm, growth and reduction, next step, starting step |
+//! | `rosenbrock` | Rosenbrock tableau form, one step, the adaptive driver |
+//! | `rodas4` | the RODAS4 coefficients |
+//! | `runge_kutta` | explicit first-same-as-last tableau form, one step, the adaptive driver |
+//! | `dopri5` | the Dormand–Prince 5(4) coefficients |
+//! | `dispatch` | [`integrate`], [`integrate_with`], [`Method`]: the per-call choice |
+//!
+//! Each module's `use crate::...` (arrows point to what a module uses; the
+//! graph is acyclic):
+//!
+//! ```text
+//! dispatch ──> rodas4 ──> rosenbrock ──> control ──> system
+//!    │                        │   └─────> linalg       ^
+//!    │                        └─────────────────────── ┤
+//!    ├──────> dopri5 ──> runge_kutta ──> control       │
+//!    │                        └────────────────────────┤
+//!    ├──> rosenbrock, runge_kutta, control ────────────┘
+//! ```
+//!
+//! (`test_systems`, compiled for tests only, uses `system`; the tests of
+//! `rodas4`, `dopri5` and `dispatch` use it and the modules their code uses.)
 
-pub mod dopri;
+#![forbid(unsafe_code)]
+
+mod control;
+mod dispatch;
+mod dopri5;
 pub mod linalg;
-pub mod ode;
+mod rodas4;
+mod rosenbrock;
+mod runge_kutta;
+mod system;
+#[cfg(test)]
+mod test_systems;
 
-pub use ode::{
-    integrate, integrate_ode23s, integrate_with, IntegrationError, Method, OdeStats, OdeSystem,
-    Tolerances,
-};
+pub use dispatch::{integrate, integrate_with, Method, EXPLICIT_STIFFNESS_LIMIT};
+pub use system::{IntegrationError, OdeStats, OdeSystem, Tolerances};
