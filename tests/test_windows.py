@@ -18,7 +18,7 @@ from conftest import FMU_DIR, ROOT
 
 WINE_DIR = ROOT / "target" / "wine"
 COSIM_LINUX = ROOT / "target" / "release" / "cosim"
-RTOL = 1e-9
+RTOL = 1e-9  # of each signal's scale
 
 
 def wine():
@@ -53,18 +53,19 @@ def read_csv(path):
     return np.genfromtxt(path, delimiter=",", names=True, deletechars="")
 
 
+def deviation(x, y):
+    """Largest difference relative to the signal's own scale (max |x|): libm's sin, exp,
+    pow differ between msvcrt and glibc in the last bit, and a pointwise relative measure
+    would blow that up where a signal crosses zero."""
+    scale = max(np.max(np.abs(x)), np.max(np.abs(y)))
+    return 0.0 if scale == 0 else float(np.max(np.abs(x - y)) / scale)
+
+
 def assert_same(a, b, what):
     assert a.dtype.names == b.dtype.names, what
     assert a.shape == b.shape, what
-    worst = (0.0, None)
-    for n in a.dtype.names:
-        x, y = a[n], b[n]
-        scale = np.maximum(np.abs(x), np.abs(y))
-        floor = max(np.max(np.abs(x)), 1e-300) * 1e-12  # components crossing zero
-        rel = np.max(np.abs(x - y) / np.maximum(scale, floor))
-        if rel > worst[0]:
-            worst = (rel, n)
-    assert worst[0] <= RTOL, f"{what}: {worst[1]} differs by {worst[0]:.3g} relative"
+    worst = max((deviation(a[n], b[n]), n) for n in a.dtype.names)
+    assert worst[0] <= RTOL, f"{what}: {worst[1]} differs by {worst[0]:.3g} of its scale"
     return worst[0]
 
 
@@ -110,8 +111,8 @@ def test_reference_experiment_under_wine_equals_linux(model, work):
     (tmp_path / "shipped.csv").write_text(shipped)
     ref = read_csv(tmp_path / "shipped.csv")
     for n in ref.dtype.names:
-        np.testing.assert_allclose(results["wine"]["m." + n] if n != "time" else results["wine"]["time"],
-                                   ref[n], rtol=RTOL, atol=0, err_msg=f"{model}.{n}")
+        wine_column = results["wine"]["time" if n == "time" else "m." + n]
+        assert deviation(wine_column, ref[n]) <= RTOL, f"{model}.{n} under wine against the shipped reference"
 
 
 def test_coupled_paper_scenario_under_wine_equals_linux(work):
