@@ -20,20 +20,23 @@
 //! | `dopri5` | the Dormand–Prince 5(4) coefficients |
 //! | `dispatch` | [`integrate`], [`integrate_with`], [`Method`]: the per-call choice |
 //!
-//! Each module's `use crate::...` (arrows point to what a module uses; the
-//! graph is acyclic):
+//! What each module's `use crate::...` imports, outside its tests; every
+//! module imports only modules listed below it, so the graph is acyclic
+//! (`tests/module_graph.rs` checks both against the sources):
 //!
 //! ```text
-//! dispatch ──> rodas4 ──> rosenbrock ──> control ──> system
-//!    │                        │   └─────> linalg       ^
-//!    │                        └─────────────────────── ┤
-//!    ├──────> dopri5 ──> runge_kutta ──> control       │
-//!    │                        └────────────────────────┤
-//!    ├──> rosenbrock, runge_kutta, control ────────────┘
+//! dispatch    -> rodas4, dopri5, rosenbrock, runge_kutta, control, system
+//! rodas4      -> rosenbrock
+//! dopri5      -> runge_kutta
+//! rosenbrock  -> control, linalg, system
+//! runge_kutta -> control, system
+//! control     -> system
+//! linalg      ->
+//! system      ->
 //! ```
 //!
-//! (`test_systems`, compiled for tests only, uses `system`; the tests of
-//! `rodas4`, `dopri5` and `dispatch` use it and the modules their code uses.)
+//! `test_systems`, compiled for tests only, imports `system`; the tests of a
+//! module import it and modules below that module.
 
 #![forbid(unsafe_code)]
 

@@ -1,6 +1,6 @@
 //! Linearly implicit (Rosenbrock) methods: the form of their coefficient
 //! table ([`RosenbrockTableau`]), one step, and the adaptive driver over one
-//! call. The coefficients of the method in use are in [`crate::rodas4`].
+//! call. The coefficients of the method in use are in the `rodas4` module.
 //!
 //! The methods are written in the transformed form of E. Hairer and
 //! G. Wanner, *Solving Ordinary Differential Equations II*, 2nd ed.,

@@ -1,7 +1,7 @@
 //! Explicit embedded Runge–Kutta pairs with the first-same-as-last property:
 //! the form of their coefficient table ([`ExplicitTableau`]), one step, and
 //! the adaptive driver over one call. The coefficients of the pair in use are
-//! in [`crate::dopri5`].
+//! in the `dopri5` module.
 //!
 //! With stages `k_1 = f(t, y0)` and
 //!
