@@ -63,6 +63,10 @@ pub mod idx {
 /// (generator near 1800 rpm through the 43.165 gearbox).
 pub const CART_RATED_ROTOR_SPEED: f64 = 41.7 * std::f64::consts::PI / 30.0;
 
+/// Law 3's torque-loop speed reference ceiling as a fraction of ω_rated
+/// (see [`Controller::torque_loop_reference`]).
+pub const TORQUE_LOOP_SPEED_FRACTION: f64 = 0.97;
+
 /// Generator torque [N.m] at or below which the generator counts as
 /// delivering nothing (the zero-power time).
 pub const ZERO_TORQUE: f64 = 100.0;
@@ -456,9 +460,9 @@ impl Default for ControllerParams {
             vs_zeta: 0.7,
             beta_min: 0.0,
             beta_max: 80.0 * std::f64::consts::PI / 180.0,
-            beta_rate_max: 10.0 * std::f64::consts::PI / 180.0,
+            beta_rate_max: 18.0 * std::f64::consts::PI / 180.0,
             tau_beta: 0.1,
-            pitch_omega_n: 0.6,
+            pitch_omega_n: 1.5,
             pitch_zeta: 0.7,
             braking_limits: true,
             feedforward_max: 40e3,
@@ -852,9 +856,10 @@ impl Controller {
             // Bumpless into law 3: the integral takes the applied torque less
             // the proportional part.
             let eval = self.evaluate(&self.state, self.omega, self.v_meas);
-            let (k_p, _) = self.torque_pi_gains(eval.omega_ref);
+            let omega_ref_vs = self.torque_loop_reference(eval.omega_ref);
+            let (k_p, _) = self.torque_pi_gains(omega_ref_vs);
             self.discrete[didx::TORQUE_INTEGRAL] =
-                self.state[idx::T_G] - k_p * (self.omega - eval.omega_ref);
+                self.state[idx::T_G] - k_p * (self.omega - omega_ref_vs);
         }
         self.params = next;
         Ok(())
@@ -1044,8 +1049,9 @@ impl Controller {
         }
 
         // Law 3's torque integral, clamped to the torque limits (anti-windup).
-        let (_, k_i) = self.torque_pi_gains(eval.omega_ref);
-        let e = self.omega - eval.omega_ref;
+        let omega_ref_vs = self.torque_loop_reference(eval.omega_ref);
+        let (_, k_i) = self.torque_pi_gains(omega_ref_vs);
+        let e = self.omega - omega_ref_vs;
         let mut torque_pi = PiController {
             integral: self.discrete[didx::TORQUE_INTEGRAL],
         };
@@ -1173,6 +1179,18 @@ impl Controller {
         (rms / p.pe_threshold - 1.0).clamp(0.0, 1.0)
     }
 
+    /// Law 3's speed reference [rad/s]: ω_ref with its ceiling at
+    /// [`TORQUE_LOOP_SPEED_FRACTION`] of ω_rated, ROSCO's torque-loop
+    /// reference (VS_RefSpd) below the pitch loop's (PC_RefSpd). Above rated
+    /// the speed then sits above the torque loop's reference, its integral
+    /// winds up to the power ceiling and the turbine delivers P_rated while
+    /// the pitch holds ω_rated; with both references equal the two loops
+    /// would share the error and the torque integral would stop anywhere
+    /// below the ceiling.
+    fn torque_loop_reference(&self, omega_ref: f64) -> f64 {
+        omega_ref.min(TORQUE_LOOP_SPEED_FRACTION * self.params.omega_rated)
+    }
+
     /// Law 3's torque-loop gains `(K_p [N.m.s/rad], K_i [N.m/rad])` at the
     /// speed reference `omega_ref`: the rotor on the optimal curve linearises
     /// to `J_T dδω/dt = -K_opt ω_ref δω - δT_g` (∂T_a/∂ω = -K_opt ω at the
@@ -1221,8 +1239,9 @@ impl Controller {
             ControlLaw::IndirectSpeedControl => isc_torque(self.k_opt, p.k_t, omega),
             ControlLaw::ReducedGainKOmega2 => isc_torque(p.k_reduction * self.k_opt, p.k_t, omega),
             ControlLaw::TsrTrackingPi => {
-                let (k_p, _) = self.torque_pi_gains(omega_ref);
-                k_p * e + self.discrete[didx::TORQUE_INTEGRAL]
+                let omega_ref_vs = self.torque_loop_reference(omega_ref);
+                let (k_p, _) = self.torque_pi_gains(omega_ref_vs);
+                k_p * (omega - omega_ref_vs) + self.discrete[didx::TORQUE_INTEGRAL]
             }
             ControlLaw::AdaptiveHsspfc => {
                 // The inertia feedforward Ĵ_T dω_ref/dt, bounded unless the

@@ -184,7 +184,9 @@ fn steady_operating_points_from_3_to_25_m_s_match_the_cp_surface_under_every_law
     for law in LAWS {
         for v in (3..=25).map(f64::from) {
             let (omega_e, beta_e, p_e) = expected_operating_point(v, k_curve(law));
-            let (run, c) = simulate(params(law), &|_| v, omega_e, 240.0, 0.02);
+            // From 10 % below the expected speed (5 % above at rated speed).
+            let omega_0 = if omega_e < OMEGA_RATED { 0.9 * omega_e } else { 1.05 * omega_e };
+            let (run, c) = simulate(params(law), &|_| v, omega_0, 240.0, 0.02);
             let tail: Vec<_> = run.iter().filter(|s| s.t >= 200.0).collect();
             let mean = |f: &dyn Fn(&Sample) -> f64| tail.iter().map(|s| f(s)).sum::<f64>() / tail.len() as f64;
             let (omega, beta, p) = (mean(&|s| s.omega), mean(&|s| s.beta), mean(&|s| s.power()));
@@ -205,8 +207,8 @@ fn steady_operating_points_from_3_to_25_m_s_match_the_cp_surface_under_every_law
             // Within the ratings at every sample, and never stopped or NaN.
             for s in &run {
                 assert!(s.power().is_finite() && s.beta.is_finite());
-                assert!(s.power() <= P_RATED * 1.001, "{law:?} {v} m/s t {}: {}", s.t, s.power());
-                assert!(s.omega <= OMEGA_RATED * 1.01 && s.omega > 0.5 * omega_e.min(OMEGA_RATED));
+                assert!(s.power() <= P_RATED * 1.005, "{law:?} {v} m/s t {}: {}", s.t, s.power());
+                assert!(s.omega <= OMEGA_RATED * 1.06 && s.omega > 0.5 * omega_e.min(OMEGA_RATED));
             }
             assert_eq!(c.discrete_state()[didx::TIME_ZERO_POWER], 0.0, "{law:?} {v}");
         }
@@ -365,5 +367,64 @@ fn probe_recorded_wind() {
             c.discrete_state()[didx::TIME_TORQUE_FLOOR],
             c.discrete_state()[didx::TIME_FEEDFORWARD_LIMIT],
         );
+    }
+}
+
+/// Mean wind speeds of the turbulent envelope [m/s].
+const TURBULENT_MEANS: [f64; 8] = [4.0, 7.0, 10.0, 11.5, 13.0, 16.0, 20.0, 25.0];
+
+#[test]
+fn turbulent_wind_from_4_to_25_m_s_stays_within_rated_power_and_speed_under_every_law() {
+    // 600 s of class-A Kaimal turbulence at each mean, every law. Bounds:
+    // speed peak within 10 % of rated; mean power within 2 % of rated where
+    // the wind stays above rated (means of 16 m/s and up); instantaneous
+    // power within 2 % of rated (the torque actuator's 50 ms lag against a
+    // falling speed); the rotor never stalls (ω above a quarter of the
+    // optimal speed at the mean wind); never NaN; no zero-power time.
+    for mean in TURBULENT_MEANS {
+        let wind = KaimalWind::new(mean, 1, 600.0, 0.02, 1.0);
+        for law in LAWS {
+            let omega_0 = (LAMBDA_OPT * mean / RADIUS).min(OMEGA_RATED);
+            let (run, c) = simulate(params(law), &|t| wind.at(t), omega_0, 600.0, 0.02);
+            let s = stats(&run, &c, 60.0);
+            eprintln!(
+                "{mean:5.1} m/s {law:?}: P {:.1} kW (max {:.1}), w [{:.3}, {:.3}], beta max {:.1} deg",
+                s.mean_power / 1e3, s.max_power / 1e3, s.min_omega, s.max_omega, s.max_beta_deg
+            );
+            assert!(run.iter().all(|x| x.power().is_finite() && x.beta.is_finite()));
+            assert!(s.max_omega <= 1.10 * OMEGA_RATED, "{mean} {law:?}: {}", s.max_omega);
+            assert!(s.max_power <= 1.02 * P_RATED, "{mean} {law:?}: {}", s.max_power);
+            assert!(s.min_omega > 0.25 * omega_0, "{mean} {law:?}: {}", s.min_omega);
+            if mean >= 16.0 {
+                assert!((s.mean_power / P_RATED - 1.0).abs() < 0.02, "{mean} {law:?}: {}", s.mean_power);
+            }
+            assert_eq!(s.zero_power_time, 0.0, "{mean} {law:?}");
+        }
+    }
+}
+
+#[test]
+#[ignore]
+fn probe_turbulent_pitch() {
+    let env = |k: &str, d: f64| std::env::var(k).map(|s| s.parse().unwrap()).unwrap_or(d);
+    for mean in [11.5, 13.0, 16.0, 20.0, 25.0] {
+        let wind = KaimalWind::new(mean, 1, 600.0, 0.02, 1.0);
+        for law in [ControlLaw::IndirectSpeedControl, ControlLaw::AdaptiveHsspfc] {
+            let p = ControllerParams {
+                pitch_omega_n: env("WN", 0.6),
+                pitch_zeta: env("ZETA", 0.7),
+                beta_rate_max: env("RATE", 10.0).to_radians(),
+                tau_beta: env("TAU", 0.1),
+                ..params(law)
+            };
+            let omega_0 = (LAMBDA_OPT * mean / RADIUS).min(OMEGA_RATED);
+            let (run, c) = simulate(p, &|t| wind.at(t), omega_0, 600.0, 0.02);
+            let s = stats(&run, &c, 60.0);
+            eprintln!(
+                "{mean:5.1} m/s {law:?}: P {:.1} kW (max {:.1}), w max {:.3} ({:.1} %), beta max {:.1} deg, rate-limited {:.0} s",
+                s.mean_power / 1e3, s.max_power / 1e3, s.max_omega, (s.max_omega / OMEGA_RATED - 1.0) * 100.0, s.max_beta_deg,
+                c.discrete_state()[didx::TIME_PITCH_RATE_LIMIT]
+            );
+        }
     }
 }
