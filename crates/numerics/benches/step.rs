@@ -4,7 +4,8 @@
 //! Each system is integrated over 1 s in communication steps of 10 ms (100
 //! calls, the internal step size carried from call to call as an FMU does);
 //! the best of several repetitions is printed in ns per call, so a busy
-//! machine inflates the numbers less than a mean would.
+//! machine inflates the numbers less than a mean would. A number after `--`
+//! sets the runs per repetition (default 2000).
 
 use numerics::{integrate, OdeSystem, Tolerances};
 use std::hint::black_box;
@@ -82,7 +83,13 @@ fn best_ns_per_call<const N: usize, S: OdeSystem<N>>(
 }
 
 fn main() {
-    let (runs, repeats) = (2_000, 7);
+    // Runs per repetition: the first numeric argument, 2000 by default (fewer
+    // to count instructions under valgrind).
+    let runs = std::env::args()
+        .skip(1)
+        .find_map(|a| a.parse().ok())
+        .unwrap_or(2_000);
+    let repeats = 7;
     let tol2 = Tolerances::new(1e-6, [1e-8; 2]);
     let tol3 = Tolerances::new(1e-6, [1e-8; 3]);
     let ns = best_ns_per_call(&Oscillator, [1.0, 0.0], &tol2, runs, repeats);

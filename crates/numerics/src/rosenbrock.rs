@@ -189,8 +189,11 @@ pub(crate) fn iteration_matrix<const N: usize>(g: f64, jac: &[[f64; N]; N]) -> [
 
 /// Integrates `sys` with `tab` from `t0` to `t1`; the contract of
 /// [`crate::integrate`]. `start`: what the caller has already evaluated at
-/// `(t0, y)`, its cost counted in `stats`.
+/// `(t0, y)`, its cost counted in `stats`. Inlined, so that the
+/// coefficients of `tab` are constants where it is called with a `const`
+/// table.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub(crate) fn drive<const N: usize, const ST: usize, S: OdeSystem<N>>(
     tab: &RosenbrockTableau<ST>,
     sys: &S,

@@ -35,6 +35,7 @@ pub(crate) struct ExplicitTableau<const S: usize> {
 /// One step of `tab` from `(t, y)` with `f0 = f(t, y)`: the new state, its
 /// derivative (the last stage) and the error estimate.
 #[allow(clippy::needless_range_loop)]
+#[inline(always)]
 pub(crate) fn step<const N: usize, const ST: usize, S: OdeSystem<N>>(
     tab: &ExplicitTableau<ST>,
     sys: &S,
@@ -74,8 +75,10 @@ pub(crate) fn step<const N: usize, const ST: usize, S: OdeSystem<N>>(
 
 /// Integrates `sys` with `tab` from `t0` to `t1` starting with the step `h`,
 /// `f0 = f(t0, y)` already evaluated (and finite); the new state in `y`, the
-/// proposal for the next call returned.
+/// proposal for the next call returned. Inlined, so that the coefficients
+/// of `tab` are constants where it is called with a `const` table.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub(crate) fn drive<const N: usize, const ST: usize, S: OdeSystem<N>>(
     tab: &ExplicitTableau<ST>,
     sys: &S,
