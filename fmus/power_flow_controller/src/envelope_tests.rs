@@ -428,3 +428,100 @@ fn probe_turbulent_pitch() {
         }
     }
 }
+
+#[test]
+fn estimates_stay_within_30_percent_over_an_hour_of_turbulent_wind() {
+    // 1 h of 7 m/s class-A turbulence (the paper's mean wind), three seeds,
+    // the default robust adaptation: Ĵ_T and K̂_T within ±30 % of the plant's
+    // values throughout (the projection bounds are ±50 %, so they do not
+    // make this true). The paper's adaptation law drifts out of that band in
+    // the same wind (Ĵ_T to its floor), which shows the test can fail; the
+    // adaptive law delivers at least the non-adaptive one's energy (within
+    // 0.05 %).
+    for seed in 1..=3 {
+        let wind = KaimalWind::new(7.0, seed, 3600.0, 0.05, 1.0);
+        let omega_0 = LAMBDA_OPT * 7.0 / RADIUS;
+        let run_with = |p: ControllerParams| {
+            let (run, c) = simulate(p, &|t| wind.at(t), omega_0, 3600.0, 0.05);
+            stats(&run, &c, 60.0)
+        };
+        let robust = run_with(params(ControlLaw::AdaptiveHsspfc));
+        let paper = run_with(ControllerParams {
+            adaptation: AdaptationLaw::Paper,
+            ..params(ControlLaw::AdaptiveHsspfc)
+        });
+        let fixed = run_with(ControllerParams {
+            gamma_1: 0.0,
+            gamma_2: 0.0,
+            ..params(ControlLaw::AdaptiveHsspfc)
+        });
+        eprintln!(
+            "seed {seed}: robust J [{:.3}, {:.3}] K [{:.3}, {:.3}] P {:.2} kW; paper J [{:.3}, {:.3}] K [{:.3}, {:.3}] P {:.2} kW; non-adaptive P {:.2} kW",
+            robust.j_range.0, robust.j_range.1, robust.k_range.0, robust.k_range.1, robust.mean_power / 1e3,
+            paper.j_range.0, paper.j_range.1, paper.k_range.0, paper.k_range.1, paper.mean_power / 1e3,
+            fixed.mean_power / 1e3
+        );
+        for (lo, hi) in [robust.j_range, robust.k_range] {
+            assert!(lo > 0.7 && hi < 1.3, "seed {seed}: [{lo}, {hi}]");
+        }
+        assert!(paper.j_range.0 < 0.7 || paper.k_range.0 < 0.7 || paper.k_range.1 > 1.3);
+        assert!(robust.mean_power > fixed.mean_power * (1.0 - 5e-4));
+    }
+}
+
+#[test]
+fn no_zero_power_windows_in_turbulent_wind_unless_the_literal_law_is_asked_for() {
+    // 600 s of 7 m/s turbulence, seeds 1-3. With the braking limits (the
+    // default) no law leaves the generator at zero torque while the rotor
+    // turns above cut-in speed; the paper's literal law does, for seconds,
+    // over-braking the rotor in the lulls (−Ĵ_T dω_ref/dt unbounded).
+    let mut literal_zero = 0.0;
+    for seed in 1..=3 {
+        let wind = KaimalWind::new(7.0, seed, 600.0, 0.02, 1.0);
+        let omega_0 = LAMBDA_OPT * 7.0 / RADIUS;
+        for law in LAWS {
+            let (_, c) = simulate(params(law), &|t| wind.at(t), omega_0, 600.0, 0.02);
+            let d = c.discrete_state();
+            assert_eq!(d[didx::TIME_ZERO_POWER], 0.0, "seed {seed} {law:?}");
+        }
+        let literal = ControllerParams {
+            adaptation: AdaptationLaw::Paper,
+            braking_limits: false,
+            ..params(ControlLaw::AdaptiveHsspfc)
+        };
+        let (_, c) = simulate(literal, &|t| wind.at(t), omega_0, 600.0, 0.02);
+        literal_zero += c.discrete_state()[didx::TIME_ZERO_POWER];
+    }
+    eprintln!("literal law: {literal_zero:.2} s at zero power over 3 x 600 s");
+    assert!(literal_zero > 1.0, "{literal_zero}");
+}
+
+#[test]
+fn the_excitation_monitor_freezes_the_adaptation_in_steady_wind() {
+    // 120 s of constant wind (dω_ref/dt = 0: nothing to identify Ĵ_T from)
+    // closes the gate; a 0.3 rad/s speed error then moves neither estimate,
+    // while the paper's law reads it as a damping error at once.
+    let (v, omega) = (7.0, LAMBDA_OPT * 7.0 / RADIUS);
+    let run = |adaptation| {
+        let p = ControllerParams {
+            adaptation,
+            ..params(ControlLaw::AdaptiveHsspfc)
+        };
+        let mut c = Controller::new(p, omega, v).unwrap();
+        for k in 0..1200 {
+            c.step(k as f64 * 0.1, 0.1, omega, v).unwrap();
+        }
+        let before = c.outputs();
+        for k in 1200..1300 {
+            c.step(k as f64 * 0.1, 0.1, omega + 0.3, v).unwrap();
+        }
+        (before, c.outputs(), c.discrete_state()[didx::TIME_ADAPTATION_FROZEN])
+    };
+    let (before, after, frozen) = run(AdaptationLaw::Robust);
+    assert_eq!(before.adaptation_gate, 0.0);
+    assert!(frozen > 50.0, "{frozen}");
+    assert_eq!((after.j_t_hat, after.k_t_hat), (before.j_t_hat, before.k_t_hat));
+    let (before, after, _) = run(AdaptationLaw::Paper);
+    assert_eq!(before.adaptation_gate, 1.0);
+    assert!(after.k_t_hat < before.k_t_hat - 10.0, "{} {}", after.k_t_hat, before.k_t_hat);
+}
