@@ -139,13 +139,18 @@ fn simulate(
 /// The paper's controller as printed (Sec. III): its adaptation laws without
 /// the robust modifications, the torque clamped at 0 only, and rated power
 /// and speed out of reach, so that the tests of the paper's equations see
-/// none of the operating-region limits.
+/// none of the operating-region limits; wide estimate bounds ([0.2, 5] J_T,
+/// [0, 10] K_T) so that the convergence tests can start far off.
 fn paper_literal() -> ControllerParams {
     ControllerParams {
         adaptation: crate::controller::AdaptationLaw::Paper,
         braking_limits: false,
         p_rated: 1e12,
         omega_rated: 1e3,
+        j_t_hat_min: 0.2 * J_T,
+        j_t_hat_max: 5.0 * J_T,
+        k_t_hat_min: 0.0,
+        k_t_hat_max: 10.0 * K_T,
         ..ControllerParams::default()
     }
 }

@@ -420,7 +420,9 @@ impl Default for ControllerParams {
     ///   (`wind_turbine::drivetrain::CART_K_T`), 2.5 kW of drive-train loss at
     ///   2.49 rad/s, about 1.8 % of the 140 kW captured at 7 m/s. Use the
     ///   turbine's value.
-    /// - Estimate bounds: Ĵ_T in [0.2, 5] × 3.9e5, K̂_T in [0, 10] × 400.
+    /// - Estimate bounds: Ĵ_T in [0.5, 1.5] × 3.9e5, K̂_T in [0.5, 1.5] × 400
+    ///   (a rotor's inertia is known to better than ±50 % from its blade
+    ///   masses; the bounds only catch a wound-up estimate).
     /// - `rtol = 1e-6` ([`DEFAULT_RTOL`]).
     fn default() -> Self {
         let j_t = 3.9e5;
@@ -439,10 +441,10 @@ impl Default for ControllerParams {
             k_t,
             j_t_hat_start: j_t,
             k_t_hat_start: k_t,
-            j_t_hat_min: 0.2 * j_t,
-            j_t_hat_max: 5.0 * j_t,
-            k_t_hat_min: 0.0,
-            k_t_hat_max: 10.0 * k_t,
+            j_t_hat_min: 0.5 * j_t,
+            j_t_hat_max: 1.5 * j_t,
+            k_t_hat_min: 0.5 * k_t,
+            k_t_hat_max: 1.5 * k_t,
             k_d: 2.5e5,
             gamma_1: 4e5,
             gamma_2: 200.0,
