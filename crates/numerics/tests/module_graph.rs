@@ -51,8 +51,8 @@ fn source_graph(tests: bool) -> Graph {
     graph
 }
 
-/// The `name -> a, b` lines of the crate documentation's graph.
-fn documented_graph() -> Graph {
+/// The `name -> a, b` lines of the crate documentation's graph, in order.
+fn documented_lines() -> Vec<(String, BTreeSet<String>)> {
     let lib = include_str!("../src/lib.rs");
     lib.lines()
         .filter_map(|l| l.strip_prefix("//! "))
@@ -69,6 +69,10 @@ fn documented_graph() -> Graph {
             (module.trim().to_string(), imports)
         })
         .collect()
+}
+
+fn documented_graph() -> Graph {
+    documented_lines().into_iter().collect()
 }
 
 /// A cycle of `graph` if it has one (depth-first search).
@@ -104,6 +108,18 @@ fn find_cycle(graph: &Graph) -> Option<Vec<String>> {
 #[test]
 fn the_documented_module_graph_is_that_of_the_sources() {
     assert_eq!(documented_graph(), source_graph(false));
+}
+
+#[test]
+fn every_module_imports_only_modules_documented_below_it() {
+    let lines = documented_lines();
+    let position = |m: &str| lines.iter().position(|(name, _)| name == m);
+    for (at, (module, imports)) in lines.iter().enumerate() {
+        for import in imports {
+            let below = position(import).is_some_and(|p| p > at);
+            assert!(below, "{module} imports {import}, not listed below it");
+        }
+    }
 }
 
 #[test]
