@@ -20,8 +20,8 @@ pub const DEFAULT_DT: f64 = 0.05;
 
 /// Largest number of grid points a synthesis may use: 2^22 = 4,194,304
 /// (58.25 h of record at the default 0.05 s step). The synthesis needs about
-/// 100 bytes per point for a grid the FFT factorises well and up to about
-/// 250 bytes per point for one it does not (a large prime factor), so at most
+/// 70 bytes per point for a grid the FFT factorises well and up to about
+/// 230 bytes per point for one it does not (a large prime factor), so at most
 /// about 1 GB. Keeps a mistyped `T_record` or `dt_synthesis` from exhausting
 /// the host's memory; the record repeats periodically beyond `T_record`, so a
 /// longer run does not need a longer record. Every large buffer is allocated
@@ -170,6 +170,33 @@ pub(crate) fn frequency_count(n: usize) -> usize {
     n.div_ceil(2) - 1
 }
 
+/// A bound of the complex numbers rustfft's plan of an `n`-point transform
+/// holds: its twiddle factors, about `n`, when every prime factor of `n` has
+/// a butterfly of its own (at most 31); for a larger prime factor, Bluestein's
+/// algorithm adds an inner transform of up to `4 n` points, its multiplier
+/// and, while planning, their transforms. For a prime `n` near
+/// [`MAX_POINTS`] under a limited address space, checking for 6 `n` still let
+/// the planner abort, 10 `n` left no margin, 12 `n` (768 MiB) does; for
+/// `n = 2^22`, 2 `n` refuses only where the planner would abort.
+fn fft_plan_points(n: usize) -> usize {
+    let mut m = n;
+    let mut largest = 1;
+    let mut p = 2;
+    while p * p <= m {
+        while m % p == 0 {
+            largest = p;
+            m /= p;
+        }
+        p += 1;
+    }
+    largest = largest.max(m);
+    if largest <= 31 {
+        2 * n
+    } else {
+        12 * n
+    }
+}
+
 /// `v'(t_n) = sum_k A_k cos(2 pi f_k t_n + phi_k)` and its exact time
 /// derivative, both by inverse FFT, for validated parameters. Every buffer
 /// of the grid's size is allocated fallibly (the FFT's own plan excepted).
@@ -199,10 +226,13 @@ pub(crate) fn synthesize_raw(p: &NtmParams, n: usize) -> Result<RawSynthesis, St
         slopes[n - k] = slopes[k].conj();
     }
     // The FFT's plan (twiddle factors, and for a grid with a large prime
-    // factor the padded inner transform) is allocated by rustfft, infallibly:
-    // first make sure that much memory can be had (about 6 complex numbers per
-    // point for the worst plan), then release it for the planner.
-    drop(try_with_capacity::<Complex64>("the FFT's plan", 6 * n)?);
+    // factor the padded inner transform of Bluestein's algorithm) is
+    // allocated by rustfft, infallibly: first make sure that much memory can
+    // be had, then release it for the planner. (Its work space is ours.)
+    drop(try_with_capacity::<Complex64>(
+        "the FFT's plan",
+        fft_plan_points(n),
+    )?);
     let inverse = FftPlanner::<f64>::new().plan_fft_inverse(n);
     let mut scratch = try_vec(
         "the FFT's work space",
@@ -313,6 +343,16 @@ mod tests {
         integral *= h;
         let ratio = integral / (sigma * sigma);
         assert!((ratio - 1.0).abs() < 1e-4, "integral / sigma^2 = {ratio}");
+    }
+
+    #[test]
+    fn the_fft_plan_check_follows_the_grid_size_factors() {
+        assert_eq!(fft_plan_points(12_000), 24_000);
+        assert_eq!(fft_plan_points(1 << 22), 2 << 22);
+        assert_eq!(fft_plan_points(31 * 1024), 2 * 31 * 1024);
+        // 4194301 is prime: Bluestein's algorithm.
+        assert_eq!(fft_plan_points(4_194_301), 12 * 4_194_301);
+        assert_eq!(fft_plan_points(37 * 4), 12 * 37 * 4);
     }
 
     #[test]
