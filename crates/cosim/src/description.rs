@@ -216,6 +216,117 @@ impl Plan {
             Err(v.problems)
         }
     }
+
+    /// The plan with parameters and the stop time overridden, checked as the description
+    /// file's own entries are: each `("<fmu>.<parameter>", value)` replaces that FMU's
+    /// `[fmu.parameters]` entry (or adds one, set after the file's); the variable must be
+    /// `causality="parameter"`, not constant, and the value of its type (an `Integer` value
+    /// is accepted for a `Real` parameter; Strings may not contain NUL). `stop` (in seconds
+    /// of simulated time) must be after `start` and a whole number of steps from it. All
+    /// problems are returned, each with the entry `override "<name>"` or `override stop`
+    /// and no line. Used by programs that run one description many times with changes,
+    /// without writing a file per run.
+    pub fn with_overrides(
+        mut self,
+        parameters: &[(String, Value)],
+        stop: Option<f64>,
+    ) -> Result<Plan, Vec<Problem>> {
+        let mut problems = Vec::new();
+        let mut report = |entry: String, message: String| {
+            problems.push(Problem {
+                file: self.file.clone(),
+                line: None,
+                entry,
+                message,
+            })
+        };
+        for (name, value) in parameters {
+            let entry = format!("override \"{name}\"");
+            let Some((fmu_name, var_name)) = name.split_once('.') else {
+                report(entry, "must be written <fmu>.<parameter>".into());
+                continue;
+            };
+            let Some(fmu) = self.fmus.iter_mut().find(|f| f.name == fmu_name) else {
+                let names: Vec<&str> = self.fmus.iter().map(|f| f.name.as_str()).collect();
+                report(
+                    entry,
+                    format!("no FMU \"{fmu_name}\" (the FMUs: {})", names.join(", ")),
+                );
+                continue;
+            };
+            let Some(idx) = fmu.model.variables.iter().position(|v| v.name == var_name) else {
+                let h = hint(&fmu.model.suggest(var_name));
+                report(
+                    entry,
+                    format!("FMU \"{fmu_name}\" has no variable \"{var_name}\"{h}"),
+                );
+                continue;
+            };
+            let var = &fmu.model.variables[idx];
+            if var.causality != Causality::Parameter || var.variability == Variability::Constant {
+                report(
+                    entry,
+                    format!(
+                        "not a settable parameter (causality {}, variability {})",
+                        var.causality, var.variability
+                    ),
+                );
+                continue;
+            }
+            let converted = match (var.var_type, value) {
+                (VarType::Real, Value::Real(x)) => Some(Value::Real(*x)),
+                (VarType::Real, Value::Integer(i)) => Some(Value::Real(f64::from(*i))),
+                (VarType::Integer | VarType::Enumeration, Value::Integer(i)) => {
+                    Some(Value::Integer(*i))
+                }
+                (VarType::Boolean, Value::Boolean(b)) => Some(Value::Boolean(*b)),
+                (VarType::String, Value::String(s)) if !s.contains('\0') => {
+                    Some(Value::String(s.clone()))
+                }
+                _ => None,
+            };
+            let Some(converted) = converted else {
+                report(
+                    entry,
+                    format!(
+                        "the parameter is {} but the value given is {value:?}",
+                        var.var_type
+                    ),
+                );
+                continue;
+            };
+            match fmu.parameters.iter_mut().find(|(i, _)| *i == idx) {
+                Some(slot) => slot.1 = converted,
+                None => fmu.parameters.push((idx, converted)),
+            }
+        }
+        if let Some(stop) = stop {
+            let e = &self.experiment;
+            let n = (stop - e.start) / e.step;
+            if !(stop.is_finite() && stop > e.start) {
+                report(
+                    "override stop".into(),
+                    format!("stop = {stop} must be after start = {}", e.start),
+                );
+            } else if (n - n.round()).abs() > 1e-6 * n.max(1.0) {
+                report(
+                    "override stop".into(),
+                    format!(
+                        "stop - start = {} is not a whole number of steps of {}",
+                        stop - e.start,
+                        e.step
+                    ),
+                );
+            } else {
+                self.experiment.stop = stop;
+            }
+        }
+        if problems.is_empty() {
+            Ok(self)
+        } else {
+            Err(problems)
+        }
+    }
 }
 
 struct Validator<'a> {
