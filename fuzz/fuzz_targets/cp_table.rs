@@ -1,8 +1,9 @@
-//! `wind_turbine::cp_table::parse_cp_table` on fuzzed text. Never panics; a
-//! parsed table has finite, strictly increasing axes and a finite C_P on a
-//! grid of tip-speed ratios and pitch angles (nodes, midpoints, and outside
-//! the table's range, where the edge value is held), equal to the table at
-//! its nodes.
+//! `wind_turbine::cp_table::parse_cp_table` on fuzzed text. Never panics; an
+//! error's reason stays short (at most an excerpt of the text); a parsed
+//! table has finite, strictly increasing axes and a finite C_P on a grid of
+//! tip-speed ratios and pitch angles (nodes, midpoints, and outside the
+//! table's range, where the edge value is held), equal to the table at its
+//! nodes.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -27,8 +28,14 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    let Ok(table) = parse_cp_table(text, Path::new("fuzz.txt")) else {
-        return;
+    let table = match parse_cp_table(text, Path::new("fuzz.txt")) {
+        Ok(t) => t,
+        Err(e) => {
+            // An error quotes at most a short excerpt of the file.
+            let reason = e.reason.len();
+            assert!(reason < 600, "a {reason}-byte reason: {e}");
+            return;
+        }
     };
     let (tsr, pitch) = (table.tsr(), table.pitch_rad());
     assert!(tsr.len() >= 2 && !pitch.is_empty());

@@ -1,6 +1,7 @@
 //! `turbulent_wind::wind_file::load_wind_file` on fuzzed file contents, in
 //! both formats (chosen by the extension: the first byte). The file is
-//! written to a per-process temporary directory. Never panics; a loaded
+//! written to a per-process temporary directory. Never panics; an error's
+//! reason stays short (it quotes at most an excerpt of the file); a loaded
 //! record has at least 2 nodes, finite strictly increasing times, finite
 //! non-negative speeds, and finite playback (value and derivative) at and
 //! between the nodes and outside the span.
@@ -28,8 +29,14 @@ fuzz_target!(|data: &[u8]| {
     };
     let path = dir().join(NAMES[mode as usize % NAMES.len()]);
     std::fs::write(&path, text).expect("write temp file");
-    let Ok(rec) = load_wind_file(&path) else {
-        return;
+    let rec = match load_wind_file(&path) {
+        Ok(rec) => rec,
+        Err(e) => {
+            // An error quotes at most a short excerpt of the file.
+            let reason = e.reason.len();
+            assert!(reason < 600, "a {reason}-byte reason: {e}");
+            return;
+        }
     };
     let n = rec.len();
     assert!(n >= 2, "{n} nodes");
