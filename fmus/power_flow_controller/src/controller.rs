@@ -18,9 +18,28 @@
 //! v_meas ─► 1/(τ_v s + 1) ─► v̂ ─┬─► s/(τ_d s + 1) ─► dv̂/dt (filtered)
 //!                                └─► 1/(τ_d s + 1) ─► v_ref   (same state)
 //! ω_ref = λ_opt v_ref / R,  dω_ref/dt = (λ_opt / R) dv̂/dt (filtered)
-//! u = law 1 (ISC) or law 2 (adaptive HSSPFC);  u_sat = clamp(u, 0, T_g_max)
+//! u = law 1 (ISC), 2 (adaptive HSSPFC), 3 (TSR PI) or 4 (reduced-gain Kω²)
 //! dT_g/dt = clamp((u_sat - T_g)/τ_g, -rate, +rate)
 //! ```
+//! # Operating regions and pitch (every law)
+//! ```text
+//! ω_ref = min(λ_opt v_ref / R, ω_rated)        (dω_ref/dt = 0 at the ceiling)
+//! u_sat = clamp(u, T_floor(ω), T_ceil(ω)),  T_ceil = min(T_g_max, P_rated/ω)
+//! T_floor = torque_floor_fraction K_opt ω²  (laws 2, 3 with braking_limits), else 0
+//! sampled once per communication step h (module `pitch_schedule`):
+//!   β_cmd = PI(ω - ω_rated; K_p(β), K_i(β)),   β ← rate-limited lag over h
+//! ```
+//! Region 2 tracks the C_P peak (or law 4's reduced-gain curve); on the CART
+//! the optimal curve meets P_rated at 3.97 rad/s, below ω_rated, so region 2½
+//! is the constant-power branch `T_g = P_rated/ω` on which the rotor speeds
+//! up to ω_rated; region 3 holds P_rated and ω_rated with the pitch.
+//!
+//! The sampled states ([`DiscreteState`]: pitch actuator and PI integral,
+//! law 3's torque integral, the excitation monitor, the time counters) are
+//! updated at the start of each step from the inputs of that step and held
+//! while the continuous states are integrated, as a turbine controller
+//! sampled at its own rate (ROSCO's structure).
+//!
 //! With [`ControllerParams::consistent_reference`] (the default) `v_ref` is
 //! the low-pass companion of the derivative filter, i.e. v̂ delayed by τ_d, so
 //! that the `dω_ref/dt` fed forward is *exactly* the derivative of the `ω_ref`
@@ -457,7 +476,7 @@ impl Default for ControllerParams {
             p_rated: 600e3,
             omega_rated: CART_RATED_ROTOR_SPEED,
             omega_cut_in: aero::LAMBDA_OPT * 3.0 / 21.65,
-            k_reduction: 0.9,
+            k_reduction: 0.95,
             vs_omega_n: 0.3,
             vs_zeta: 0.7,
             beta_min: 0.0,
