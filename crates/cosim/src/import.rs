@@ -341,8 +341,17 @@ impl Library {
         debug_assert!(library_path
             .components()
             .all(|c| !matches!(c, Component::ParentDir)));
-        let library =
-            load_shared_library(&library_path).map_err(|e| format!("cannot load {binary}: {e}"))?;
+        let library = load_shared_library(&library_path).map_err(|e| {
+            let e = e.to_string();
+            // PythonFMU binaries use libpython without linking it.
+            let hint = if e.contains("undefined symbol: _Py") || e.contains("undefined symbol: Py")
+            {
+                " (a PythonFMU FMU: load libpython first, e.g. LD_PRELOAD=libpython3.X.so.1.0)"
+            } else {
+                ""
+            };
+            format!("cannot load {binary}: {e}{hint}")
+        })?;
         let api = Api::resolve(&library).map_err(|missing| {
             format!(
                 "{binary} lacks {} of the {} FMI 2.0 Co-Simulation functions: {}",

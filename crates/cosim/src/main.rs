@@ -72,6 +72,22 @@ fn init_logger() {
     }
 }
 
+/// Exit once every FMU has been freed and every output flushed, without running the exit-time
+/// destructors of the FMU libraries still mapped (a library may refuse to be unloaded): some
+/// run code there that crashes a finished run, e.g. PythonFMU's FMUs finalize their embedded
+/// Python interpreter on a thread at exit, which crashes now and then with scipy loaded.
+fn exit_without_library_destructors(success: bool) -> ! {
+    extern "C" {
+        /// The C library's `_exit` (POSIX; also in the Windows C runtime).
+        fn _exit(status: std::ffi::c_int) -> !;
+    }
+    let _ = std::io::stdout().flush();
+    let _ = std::io::stderr().flush();
+    // SAFETY: ends the process; nothing of it is used afterwards, and everything it wrote
+    // is flushed above (the CSV is flushed and closed by System::run).
+    unsafe { _exit(if success { 0 } else { 1 }) }
+}
+
 fn print_problems(problems: &[cosim::Problem]) {
     eprintln!("{} problem(s):", problems.len());
     for p in problems {
@@ -143,7 +159,8 @@ fn main() -> ExitCode {
                     }
                 }
             };
-            match system.run(&mut progress) {
+            let result = system.run(&mut progress);
+            let success = match result {
                 Ok(s) => {
                     if !quiet {
                         if let Some(o) = &s.output {
@@ -179,16 +196,19 @@ fn main() -> ExitCode {
                             100.0 * (total - in_fmus) / total
                         );
                     }
-                    ExitCode::SUCCESS
+                    true
                 }
                 Err(err) => {
                     eprintln!(
                         "cosim: error: {}",
                         cosim::model::escape_control(&err.to_string())
                     );
-                    ExitCode::FAILURE
+                    false
                 }
-            }
+            };
+            // Every instance is freed and every extracted folder removed here.
+            drop(system);
+            exit_without_library_destructors(success)
         }
         Command::Info { fmu } => match ModelDescription::from_fmu(&fmu) {
             Ok((md, _)) => {
