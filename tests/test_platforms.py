@@ -130,8 +130,11 @@ def test_darwin64_is_universal_with_the_functions_and_no_build_paths(fmu):
 
 
 def test_the_three_platforms_export_the_same_functions(fmu):
-    elf = {s.name for s in lief.ELF.parse(list(binary(fmu, "linux64", "so"))).exported_symbols}
-    pe = {e.name for e in lief.PE.parse(list(binary(fmu, "win64", "dll"))).get_export().entries}
-    macho = {s.name[1:] for b in lief.MachO.parse(list(binary(fmu, "darwin64", "dylib")))
-             for s in b.exported_symbols if s.name.startswith("_fmi2")}
+    # Each parsed binary must outlive the symbols read from it: LIEF frees them with it.
+    elf_binary = lief.ELF.parse(list(binary(fmu, "linux64", "so")))
+    pe_binary = lief.PE.parse(list(binary(fmu, "win64", "dll")))
+    fat = lief.MachO.parse(list(binary(fmu, "darwin64", "dylib")))
+    elf = {s.name for s in elf_binary.exported_symbols}
+    pe = {e.name for e in pe_binary.get_export().entries}
+    macho = {s.name[1:] for b in fat for s in b.exported_symbols if s.name.startswith("_fmi2")}
     assert elf == pe == macho == FMI2_FUNCTIONS
