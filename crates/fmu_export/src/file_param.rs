@@ -255,6 +255,29 @@ fn check_text(bytes: &[u8], max_line: usize) -> Result<(), FileError> {
     Ok(())
 }
 
+/// Longest path an error message shows, in characters.
+pub const SHOWN_PATH_CHARS: usize = 256;
+
+/// A path for an error message: control characters (a terminal escape in a
+/// file name or a forged parameter) escaped, at most [`SHOWN_PATH_CHARS`]
+/// characters, `...` when cut.
+pub fn shown_path(path: &Path) -> String {
+    let text = path.to_string_lossy();
+    let mut out = String::with_capacity(text.len().min(SHOWN_PATH_CHARS + 8));
+    for (i, c) in text.chars().enumerate() {
+        if i == SHOWN_PATH_CHARS {
+            out.push_str("...");
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 /// A short, quoted, escaped excerpt of file content for an error message: at
 /// most [`EXCERPT_CHARS`] characters, followed by `...` when cut; anything
 /// but printable ASCII (control characters, terminal escapes, non-ASCII
@@ -458,6 +481,17 @@ mod tests {
         assert_eq!(e, format!("\"{}\"...", "x".repeat(EXCERPT_CHARS)));
         let nul = "\0".repeat(1 << 20);
         assert!(excerpt(&nul).len() < 10 * EXCERPT_CHARS);
+    }
+
+    #[test]
+    fn paths_are_shown_escaped_and_bounded() {
+        assert_eq!(
+            shown_path(Path::new("/data/wind \u{e9}.csv")),
+            "/data/wind \u{e9}.csv"
+        );
+        assert_eq!(shown_path(Path::new("/a\x1b[2J\n")), "/a\\u{1b}[2J\\n");
+        let long = "/".to_owned() + &"x".repeat(100_000);
+        assert_eq!(shown_path(Path::new(&long)).len(), SHOWN_PATH_CHARS + 3);
     }
 
     #[test]

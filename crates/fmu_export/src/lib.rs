@@ -25,7 +25,7 @@ pub mod state;
 #[cfg(feature = "testing")]
 pub mod testing;
 
-pub use file_param::{excerpt, read_text_file, FileError};
+pub use file_param::{excerpt, read_text_file, shown_path, FileError};
 pub use instance::{Instance, MachineState};
 pub use logger::Logger;
 pub use model::{

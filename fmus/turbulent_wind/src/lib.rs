@@ -192,7 +192,7 @@ impl TurbulentWind {
             (Source::File { path, .. }, Continuation::Held) => report.warning(&format!(
                 "the run [{start}, {stop}] s reaches beyond the samples of {} [{first}, {last}] s: \
                  the first / last wind speed is held there with dv_dt = 0",
-                path.display()
+                fmu_export::shown_path(path)
             )),
         }
     }
@@ -230,7 +230,9 @@ impl Model for TurbulentWind {
                 let (mean, std) = r.mean_and_std();
                 let what = match &built.source {
                     Source::Synthesis(p) => format!("IEC 61400-1 NTM record, seed {}", p.seed),
-                    Source::File { path, .. } => format!("wind file {}", path.display()),
+                    Source::File { path, .. } => {
+                        format!("wind file {}", fmu_export::shown_path(path))
+                    }
                 };
                 report.event(&format!(
                     "{what}: {} nodes over [{}, {}] s, mean {mean:.6} m/s, standard deviation {std:.6} m/s",
@@ -336,7 +338,7 @@ impl Model for TurbulentWind {
                     if built.fingerprint != saved_fingerprint {
                         return Err(format!(
                             "wind file {} differs from the one the state was saved with",
-                            path.display()
+                            fmu_export::shown_path(path)
                         ));
                     }
                 }

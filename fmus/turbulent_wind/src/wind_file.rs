@@ -38,9 +38,10 @@ pub struct WindFileError {
 
 impl fmt::Display for WindFileError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let path = fmu_export::shown_path(&self.path);
         match self.line {
-            Some(line) => write!(f, "{}:{}: {}", self.path.display(), line, self.reason),
-            None => write!(f, "{}: {}", self.path.display(), self.reason),
+            Some(line) => write!(f, "{path}:{line}: {}", self.reason),
+            None => write!(f, "{path}: {}", self.reason),
         }
     }
 }
@@ -656,5 +657,19 @@ mod tests {
         assert!(err.reason.contains("\"..."), "{err}");
         let err = load("fields.wnd", &format!("0 7\n{}\n", "1 ".repeat(5000))).unwrap_err();
         assert!(err.reason.contains("more than 4096 columns"), "{err}");
+    }
+
+    #[test]
+    fn a_path_with_control_characters_is_shown_escaped() {
+        let err = load_wind_file(Path::new("/nonexistent/\x1b[2Jwind\n.csv")).unwrap_err();
+        let shown = err.to_string();
+        assert!(
+            !shown.contains('\x1b') && !shown.contains('\n'),
+            "{shown:?}"
+        );
+        assert!(
+            shown.starts_with("/nonexistent/\\u{1b}[2Jwind\\n.csv: "),
+            "{shown}"
+        );
     }
 }

@@ -84,10 +84,11 @@ pub struct CpTableError {
 
 impl fmt::Display for CpTableError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let path = fmu_export::shown_path(&self.path);
         if self.line == 0 {
-            write!(f, "{}: {}", self.path.display(), self.reason)
+            write!(f, "{path}: {}", self.reason)
         } else {
-            write!(f, "{}:{}: {}", self.path.display(), self.line, self.reason)
+            write!(f, "{path}:{}: {}", self.line, self.reason)
         }
     }
 }

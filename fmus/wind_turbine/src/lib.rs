@@ -247,7 +247,7 @@ impl WindTurbine {
                     return Err(format!(
                         "parameter cp_table refused: {}: C_P(lambda, 0) has no positive peak \
                          over the TSR range (maximum {c_p_max} at lambda = {lambda_opt})",
-                        path.display()
+                        fmu_export::shown_path(path)
                     ));
                 }
                 let f = fingerprint(&table);
@@ -411,7 +411,7 @@ impl Model for WindTurbine {
         if report.events_enabled() {
             let what = match &built.origin {
                 CpOrigin::Analytic => "built-in analytic CART C_P surface".to_string(),
-                CpOrigin::File(p) => format!("C_P table {}", p.display()),
+                CpOrigin::File(p) => format!("C_P table {}", fmu_export::shown_path(p)),
             };
             let k_opt =
                 0.5 * self.v.rho * PI * self.v.R.powi(5) * built.c_p_max / built.lambda_opt.powi(3);
@@ -550,7 +550,7 @@ impl Model for WindTurbine {
                     return Err(match &built.origin {
                         CpOrigin::File(p) => format!(
                             "C_P table {} differs from the one the state was saved with",
-                            p.display()
+                            fmu_export::shown_path(p)
                         ),
                         CpOrigin::Analytic => {
                             "the state was saved with a C_P table, not the built-in surface".into()
