@@ -11,6 +11,7 @@ mod env;
 mod paper;
 mod platforms;
 mod svg;
+mod sweep;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -43,6 +44,7 @@ fn main() -> ExitCode {
         }),
         Some("test") => test(&args[1..]),
         Some("paper") => paper::paper(),
+        Some("sweep") => sweep::sweep(&args[1..]),
         Some("bench") => bench(),
         Some("fuzz") => match args.get(1).map(|s| s.parse::<u64>()) {
             None => fuzz(20),
@@ -69,6 +71,7 @@ fn test(extra: &[String]) -> Result<()> {
     let py = env::ensure_venv()?;
     bundle::bundle_all(platforms::Platforms::All)?;
     platforms::windows_master()?;
+    sweep::install_cosim_py(&py)?;
     env::step("Rust tests (cargo test --workspace --release)");
     env::run(
         std::process::Command::new(env::cargo())
