@@ -65,6 +65,7 @@ def assert_same(a, b, what):
     assert a.dtype.names == b.dtype.names, what
     assert a.shape == b.shape, what
     worst = max((deviation(a[n], b[n]), n) for n in a.dtype.names)
+    print(f"{what}: largest deviation {worst[0]:.3g} of its scale ({worst[1]})")
     assert worst[0] <= RTOL, f"{what}: {worst[1]} differs by {worst[0]:.3g} of its scale"
     return worst[0]
 
@@ -121,7 +122,7 @@ def test_coupled_paper_scenario_under_wine_equals_linux(work):
     import paper_study
 
     paper_study.FMU_DIR = Path("../fmu")
-    fmus, conns, sig, stop, step = paper_study.paper_system(152.5e3, stop=120.0)
+    fmus, conns, sig, stop, step = paper_study.paper_system(152.5e3, stop=600.0)
     data = {}
     for platform in ("linux", "wine"):
         desc = tmp_path / "runs" / f"paper_{platform}.toml"
