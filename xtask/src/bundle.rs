@@ -5,6 +5,7 @@
 
 use crate::env::{cargo, run, step};
 use crate::platforms::{self, Platform, Platforms};
+use crate::table::Table;
 use crate::{root, svg, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -251,48 +252,6 @@ fn default_experiment(xml: &str) -> (f64, f64, f64) {
     )
 }
 
-pub struct Table {
-    pub csv: String,
-    pub header: Vec<String>,
-    pub columns: Vec<Vec<f64>>,
-}
-
-impl Table {
-    pub fn parse(csv: String) -> Result<Self> {
-        let mut lines = csv.lines();
-        let header: Vec<String> = lines
-            .next()
-            .ok_or("empty CSV")?
-            .split(',')
-            .map(|s| s.trim().to_string())
-            .collect();
-        let mut columns = vec![Vec::new(); header.len()];
-        for (n, l) in lines.enumerate() {
-            for (i, f) in l.split(',').enumerate() {
-                let v = f
-                    .trim()
-                    .parse::<f64>()
-                    .map_err(|e| format!("CSV line {}: {f:?}: {e}", n + 2))?;
-                if let Some(c) = columns.get_mut(i) {
-                    c.push(v);
-                }
-            }
-        }
-        Ok(Self {
-            csv,
-            header,
-            columns,
-        })
-    }
-    pub fn column(&self, name: &str) -> Option<&[f64]> {
-        let i = self
-            .header
-            .iter()
-            .position(|h| h == name || h.rsplit('.').next() == Some(name))?;
-        Some(&self.columns[i])
-    }
-}
-
 /// Runs the FMU alone with its start values over its DefaultExperiment, recording every
 /// Real output, through the project's co-simulation master.
 fn reference_run(c: &FmuCrate, md: &fmu_build::ModelDescription) -> Result<Table> {
@@ -404,7 +363,7 @@ fn documentation(
             .strip_prefix("{{FIGURE:")
             .and_then(|r| r.strip_suffix("}}"))
         {
-            out.push_str(&crate::paper::named_figure(name, reference)?);
+            out.push_str(&crate::doc_figures::named_figure(name, md, reference)?);
         } else {
             out.push_str(line);
             out.push('\n');

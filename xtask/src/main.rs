@@ -7,10 +7,12 @@
 //! - `fuzz`:   the libFuzzer targets of `fuzz/` (cargo-fuzz), `[seconds]` each
 
 mod bundle;
+mod doc_figures;
 mod env;
 mod paper;
 mod platforms;
 mod svg;
+mod table;
 mod sweep;
 
 use std::path::PathBuf;
