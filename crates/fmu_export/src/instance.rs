@@ -664,6 +664,17 @@ impl<M: Model> Instance<M> {
             vars.load(&mut r)?;
             let mut model = M::new(vars, &env);
             model.load_state(&mut r)?;
+            // Past initialization the variables were accepted by `initialize`.
+            use MachineState::*;
+            if matches!(state, StepComplete | StepFailed | StepCanceled | Terminated) {
+                model.check_restored(&env).map_err(|e| {
+                    StateError::Invalid(format!(
+                        "a state past initialization ({}) must hold variables that \
+                         initialization accepts: {e}",
+                        state.name()
+                    ))
+                })?;
+            }
             if !r.is_empty() {
                 return Err(StateError::Invalid(
                     "unread bytes at the end of the payload".into(),

@@ -116,4 +116,12 @@ pub trait Model: Clone + Send + 'static {
     fn save_state(&self, w: &mut StateWriter);
     /// Reads what `save_state` wrote.
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError>;
+
+    /// Checks a deserialized state that lies past initialization
+    /// (StepComplete, Terminated): its variables are then those `initialize`
+    /// accepted, so the same checks must hold. A forged buffer (the state's
+    /// checksum has no key) is refused with the reason. The default accepts.
+    fn check_restored(&self, _env: &Environment) -> Result<(), String> {
+        Ok(())
+    }
 }

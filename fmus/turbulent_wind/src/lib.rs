@@ -290,6 +290,16 @@ impl Model for TurbulentWind {
         }
     }
 
+    /// Past initialization: the parameters as `initialize` checks them, and a
+    /// record built.
+    fn check_restored(&self, _env: &Environment) -> Result<(), String> {
+        self.source()?;
+        if self.built.is_none() {
+            return Err("the model holds no wind record".into());
+        }
+        Ok(())
+    }
+
     /// Rebuilds the record from the saved source, with the checks of
     /// initialization: the synthesis parameters are validated again (and its
     /// buffers allocated fallibly), a wind file is resolved against this

@@ -779,3 +779,31 @@ fn a_state_of_another_variable_layout_is_refused_with_the_reason() {
     assert!(e.to_string().contains("another variable layout"), "{e}");
     assert_ne!(Vars::LAYOUT_HASH, 0, "generated from the modelDescription");
 }
+
+#[test]
+fn a_state_past_initialization_with_invalid_parameters_is_refused() {
+    let i = initialized(env_with(None, None), |i| {
+        assert_eq!(i.set_real(&[vr::V_hub], &[7.25]), Status::Ok);
+    });
+    let bytes = Instance::<TurbulentWind>::serialize(&i.get_fmu_state().unwrap());
+    assert!(i.deserialize(&bytes).is_ok());
+    for bad in [0.0, -1.0, f64::NAN] {
+        // The first copy of V_hub is the variables', the second the record's source.
+        let forged = forge(&bytes, |p| {
+            let at = p
+                .windows(8)
+                .position(|w| w == 7.25f64.to_le_bytes())
+                .unwrap();
+            p[at..at + 8].copy_from_slice(&f64::to_le_bytes(bad));
+        });
+        assert_eq!(
+            i.deserialize(&forged).err(),
+            Some(Status::Error),
+            "V_hub = {bad}"
+        );
+    }
+    let mut m = model(|_| {});
+    m.v.V_hub = -1.0;
+    let e = m.check_restored(&Environment::default()).unwrap_err();
+    assert!(e.contains("V_hub"), "{e}");
+}

@@ -502,6 +502,16 @@ impl Model for WindTurbine {
 
     /// Rebuilds the rotor from the variables it was built from: the C_P table is
     /// reloaded from that `cp_table` and must be the one the state was saved with.
+    /// Past initialization: the parameters as `initialize` checks them, and a
+    /// rotor and drive train built.
+    fn check_restored(&self, _env: &Environment) -> Result<(), String> {
+        self.train()?;
+        if self.built.is_none() || self.train.is_none() {
+            return Err("the model holds no rotor and drive train".into());
+        }
+        Ok(())
+    }
+
     /// The integrator's values are checked as at initialization: `rtol` in
     /// (0, 0.1), the state and step finite, the rotor speed not negative.
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {

@@ -782,3 +782,31 @@ fn a_forged_state_naming_a_fifo_as_cp_table_is_refused_at_once() {
     let refused = within_10_s(move || instance(env).deserialize(&forged).is_err());
     assert!(refused);
 }
+
+#[test]
+fn a_state_past_initialization_with_invalid_parameters_is_refused() {
+    let mut i = instance(Environment::default());
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    assert_eq!(i.do_step(0.0, 0.1), Status::Ok);
+    let bytes = Instance::<WindTurbine>::serialize(&i.get_fmu_state().unwrap());
+    assert!(i.deserialize(&bytes).is_ok());
+    // The gearbox ratio's first copy is the current variables' (the second
+    // the ones the rotor was built from).
+    let n_g = Vars::default().n_g.to_le_bytes();
+    for bad in [0.0, -1.0, f64::NAN] {
+        let forged = forge(&bytes, |p| {
+            let at = p.windows(8).position(|w| w == n_g).unwrap();
+            p[at..at + 8].copy_from_slice(&f64::to_le_bytes(bad));
+        });
+        assert_eq!(
+            i.deserialize(&forged).err(),
+            Some(Status::Error),
+            "n_g = {bad}"
+        );
+    }
+    let mut m = model(|_| {});
+    m.v.n_g = 0.0;
+    let e = m.check_restored(&Environment::default()).unwrap_err();
+    assert!(e.contains("n_g"), "{e}");
+}
