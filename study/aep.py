@@ -1,0 +1,283 @@
+"""The study's answer from runs.parquet rows: aep.md, figures and the CSV behind each.
+
+Annual energy production (AEP) of a law for a wind class, by the method of bins
+(IEC 61400-12-1): the hub-height wind follows a Rayleigh distribution of annual
+mean V_ave (IEC 61400-1 wind classes I, II, III: 10, 8.5, 7.5 m/s),
+
+    F(V) = 1 - exp(-pi/4 (V / V_ave)^2),
+    AEP  = 8760 h * sum_i P_i [F(V_i + w/2) - F(V_i - w/2)],
+
+with P_i the mean electrical power [W] of bin i (centre V_i, width w); below the
+first and above the last bin (cut-in, cut-out) the turbine produces nothing.
+
+The gain of the reference law over a baseline, with a 95 % confidence interval
+over seeds: AEP_k is the AEP from the k-th seed of every bin (the seeds are the
+same for every law, so the comparison is paired); the gain is the mean over k
+of AEP_k(reference) / AEP_k(baseline) - 1, its interval the Student t interval
+of that mean.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections import defaultdict
+from pathlib import Path
+from typing import Any, Dict, Iterable, List, Mapping, Sequence, Tuple
+
+import numpy as np
+
+from .spec import Study
+
+HOURS_PER_YEAR = 8760.0
+
+
+def rayleigh_cdf(v: np.ndarray, v_ave: float) -> np.ndarray:
+    """Rayleigh cumulative distribution of wind speed v [m/s] with annual mean v_ave [m/s]."""
+    v = np.asarray(v, dtype=float)
+    return 1.0 - np.exp(-math.pi / 4.0 * (v / v_ave) ** 2)
+
+
+def bin_probabilities(v_hub: Sequence[float], width: float, v_ave: float) -> np.ndarray:
+    """Probability [1] of each wind bin (centre v_hub, width [m/s]) under Rayleigh(v_ave)."""
+    v = np.asarray(v_hub, dtype=float)
+    return rayleigh_cdf(v + width / 2, v_ave) - rayleigh_cdf(v - width / 2, v_ave)
+
+
+def annual_energy_mwh(power_w: Sequence[float], v_hub: Sequence[float], width: float, v_ave: float) -> float:
+    """AEP [MWh] of a power curve (mean power [W] per bin) under Rayleigh(v_ave)."""
+    p = np.asarray(power_w, dtype=float)
+    return float(HOURS_PER_YEAR * np.sum(p * bin_probabilities(v_hub, width, v_ave)) / 1e6)
+
+
+def t_interval(samples: Sequence[float], level: float = 0.95) -> Tuple[float, float]:
+    """Mean and half-width of the Student t confidence interval of the mean (NaN for n < 2)."""
+    from scipy.stats import t
+
+    x = np.asarray(samples, dtype=float)
+    if len(x) < 2:
+        return (float(np.mean(x)) if len(x) else math.nan), math.nan
+    half = t.ppf(0.5 + level / 2, len(x) - 1) * np.std(x, ddof=1) / math.sqrt(len(x))
+    return float(np.mean(x)), float(half)
+
+
+class Rows:
+    """The rows of one study, indexed by law, bin and seed index."""
+
+    def __init__(self, rows: Iterable[Mapping[str, Any]], study: Study):
+        self.study = study
+        self.by: Dict[Tuple[str, float, int], Mapping[str, Any]] = {
+            (r["law"], float(r["v_hub"]), int(r["seed_index"])): r for r in rows
+        }
+        self.laws = [x.name for x in study.laws if any(k[0] == x.name for k in self.by)]
+        self.v_hub = sorted({k[1] for k in self.by})
+        self.seeds = sorted({k[2] for k in self.by})
+
+    def values(self, law: str, v: float, column: str) -> List[float]:
+        return [float(self.by[(law, v, k)][column]) for k in self.seeds if (law, v, k) in self.by]
+
+    def complete(self, law: str) -> bool:
+        return all((law, v, k) in self.by for v in self.v_hub for k in self.seeds)
+
+    def power_curve(self, law: str) -> Dict[str, np.ndarray]:
+        """Per bin: mean, min and max over seeds of the scenarios' mean P_e [W]."""
+        stats = [(np.mean(x), np.min(x), np.max(x)) if x else (math.nan,) * 3
+                 for x in (self.values(law, v, "p_e_mean") for v in self.v_hub)]
+        a = np.array(stats, dtype=float).reshape(-1, 3)
+        return {"mean": a[:, 0], "min": a[:, 1], "max": a[:, 2]}
+
+    def seed_curve(self, law: str, k: int) -> np.ndarray:
+        return np.array([float(self.by[(law, v, k)]["p_e_mean"]) if (law, v, k) in self.by else math.nan
+                         for v in self.v_hub])
+
+    def aep(self, law: str, v_ave: float) -> float:
+        return annual_energy_mwh(self.power_curve(law)["mean"], self.v_hub, self.study.bin_width, v_ave)
+
+    def aep_gain(self, reference: str, baseline: str, v_ave: float) -> Tuple[float, float]:
+        """Mean paired per-seed AEP gain [1] of `reference` over `baseline` and its 95 % half-width."""
+        w = self.study.bin_width
+        gains = [annual_energy_mwh(self.seed_curve(reference, k), self.v_hub, w, v_ave)
+                 / annual_energy_mwh(self.seed_curve(baseline, k), self.v_hub, w, v_ave) - 1.0
+                 for k in self.seeds]
+        return t_interval([g for g in gains if math.isfinite(g)])
+
+    def bin_gain(self, reference: str, baseline: str, v: float) -> Tuple[float, float]:
+        """Mean paired per-seed gain [1] of mean P_e in one bin and its 95 % half-width."""
+        pairs = [(self.by[(reference, v, k)]["p_e_mean"], self.by[(baseline, v, k)]["p_e_mean"])
+                 for k in self.seeds if (reference, v, k) in self.by and (baseline, v, k) in self.by]
+        return t_interval([a / b - 1.0 for a, b in pairs if b > 0])
+
+
+def _write_csv(path: Path, header: Sequence[str], rows: Iterable[Sequence[Any]]) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    with tmp.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        for r in rows:
+            w.writerow([f"{x:.10g}" if isinstance(x, float) else x for x in r])
+    tmp.replace(path)
+
+
+def _save(fig, path: Path) -> None:
+    tmp = path.with_name(f".{path.stem}.tmp.png")
+    fig.savefig(tmp, dpi=120, bbox_inches="tight")
+    tmp.replace(path)
+
+
+def figure_power_curve(r: Rows, out: Path) -> str:
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    table = []
+    for law in r.laws:
+        c = r.power_curve(law)
+        ax.errorbar(r.v_hub, c["mean"] / 1e3, yerr=[(c["mean"] - c["min"]) / 1e3, (c["max"] - c["mean"]) / 1e3],
+                    marker="o", ms=3, capsize=2, label=law)
+        table += [(law, v, m, lo, hi) for v, m, lo, hi in zip(r.v_hub, c["mean"], c["min"], c["max"])]
+    ax.set(xlabel="hub-height mean wind V_hub [m/s]", ylabel="mean electrical power [kW]",
+           title="Power curve: mean over seeds, bars from min to max")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    _save(fig, out / "power_curve.png")
+    plt.close(fig)
+    _write_csv(out / "power_curve.csv", ["law", "v_hub_m_s", "p_e_mean_w", "p_e_min_w", "p_e_max_w"], table)
+    return "power_curve.png"
+
+
+def figure_gain(r: Rows, out: Path) -> str:
+    import matplotlib.pyplot as plt
+
+    ref = r.study.reference
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    table = []
+    for base in [x for x in r.laws if x != ref]:
+        g = [r.bin_gain(ref, base, v) for v in r.v_hub]
+        mean = np.array([m for m, _ in g]) * 100
+        half = np.nan_to_num(np.array([h for _, h in g]) * 100)
+        ax.errorbar(r.v_hub, mean, yerr=half, marker="o", ms=3, capsize=2, label=f"over {base}")
+        table += [(base, v, m / 100, h / 100) for v, (m, h) in zip(r.v_hub, g)]
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set(xlabel="hub-height mean wind V_hub [m/s]", ylabel=f"gain of {ref} in mean P_e [%]",
+           title=f"{ref} gain per wind bin, 95 % CI over seeds")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    _save(fig, out / "gain_vs_wind.png")
+    plt.close(fig)
+    _write_csv(out / "gain_vs_wind.csv", ["baseline", "v_hub_m_s", "gain", "ci95_half_width"], table)
+    return "gain_vs_wind.png"
+
+
+def figure_storage(r: Rows, out: Path) -> str:
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    table = []
+    for law in r.laws:
+        x = np.sort([float(row["storage_energy_range_kwh"]) for k, row in r.by.items() if k[0] == law])
+        x = x[np.isfinite(x)]
+        if len(x):
+            ax.step(x, np.arange(1, len(x) + 1) / len(x), where="post", label=law)
+        table += [(law, float(v)) for v in x]
+    ax.set(xlabel="UPFC storage energy range per scenario [kWh]", ylabel="fraction of scenarios",
+           title="Storage the UPFC needs: distribution over every bin and seed")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    _save(fig, out / "storage_distribution.png")
+    plt.close(fig)
+    _write_csv(out / "storage_distribution.csv", ["law", "storage_energy_range_kwh"], table)
+    return "storage_distribution.png"
+
+
+def _fmt(x: float, digits: int = 1) -> str:
+    return "n/a" if not math.isfinite(x) else f"{x:,.{digits}f}"
+
+
+def markdown(r: Rows, figures: Sequence[str]) -> str:
+    s = r.study
+    ref = s.reference
+    n_runs = len(r.by)
+    lines = [
+        f"# Annual energy: {s.description or s.name}",
+        "",
+        f"Written by `cargo xtask sweep{' --quick' if s.quick else ''}` from `runs.parquet` "
+        f"({n_runs} scenarios: {len(r.laws)} laws x {len(r.v_hub)} wind bins x {len(r.seeds)} seeds, "
+        f"{s.duration:g} s each, statistics after {s.transient:g} s; NTM class {s.turbulence_class}, "
+        f"I_ref = {s.i_ref}). IEC 61400-1 DLC 1.2: V_hub {r.v_hub[0]:g} to {r.v_hub[-1]:g} m/s "
+        f"in {s.bin_width:g} m/s bins.",
+        "",
+        "AEP by the method of bins under a Rayleigh distribution of the class's annual mean wind "
+        "(IEC 61400-1 classes; IEC 61400-12-1 bins), no availability or loss factors. "
+        "Gains: mean of the paired per-seed AEP ratios, 95 % Student t interval over seeds.",
+        "",
+        "## AEP per law [MWh/year]",
+        "",
+        "| law | " + " | ".join(f"class {c} (V_ave {v:g} m/s)" for c, v in s.classes) + " |",
+        "|---|" + "---|" * len(s.classes),
+    ]
+    for law in r.laws:
+        mark = "" if r.complete(law) else " (incomplete: bins missing)"
+        lines.append(f"| {law}{mark} | " + " | ".join(_fmt(r.aep(law, v)) for _, v in s.classes) + " |")
+    lines += ["", f"## Gain of {ref} over each baseline (AEP, 95 % CI over seeds)", "",
+              "| baseline | " + " | ".join(f"class {c}" for c, _ in s.classes) + " |",
+              "|---|" + "---|" * len(s.classes)]
+    for base in [x for x in r.laws if x != ref]:
+        cells = []
+        for _, v in s.classes:
+            m, h = r.aep_gain(ref, base, v)
+            cells.append(f"{_fmt(100 * m, 2)} % ± {_fmt(100 * h, 2)}")
+        lines.append(f"| {base} | " + " | ".join(cells) + " |")
+    lines += ["", "## UPFC and grid, over every scenario of a law", "",
+              "| law | storage range median / 95th pct / max [kWh] | peak delivery max [pu] | "
+              "peak absorption max [pu] | min static margin (14) | synchronism lost |",
+              "|---|---|---|---|---|---|"]
+    for law in r.laws:
+        rows = [row for k, row in r.by.items() if k[0] == law]
+        e = np.array([float(x["storage_energy_range_kwh"]) for x in rows])
+        col = lambda c: np.array([float(x[c]) for x in rows])
+        lost = sum(bool(x["synchronism_lost"]) for x in rows)
+        lines.append(
+            f"| {law} | {_fmt(np.nanmedian(e), 2)} / {_fmt(np.nanpercentile(e, 95), 2)} / {_fmt(np.nanmax(e), 2)} | "
+            f"{_fmt(np.nanmax(col('upfc_peak_delivery')), 3)} | {_fmt(np.nanmax(col('upfc_peak_absorption')), 3)} | "
+            f"{_fmt(np.nanmin(col('static_margin_min')), 4)} | {lost} of {len(rows)} |")
+    lines += ["", "## Time at the limits, mean per scenario [s]", ""]
+    limit_cols = [c for c in ("time_saturated", "time_at_torque_max", "time_at_power_limit",
+                              "time_at_torque_rate_limit", "time_at_pitch_rate_limit", "time_at_pitch_max",
+                              "time_zero_power")
+                  if any(math.isfinite(float(x[c])) for x in r.by.values())]
+    lines += ["| law | " + " | ".join(limit_cols) + " |", "|---|" + "---|" * len(limit_cols)]
+    for law in r.laws:
+        rows = [row for k, row in r.by.items() if k[0] == law]
+        lines.append(f"| {law} | " + " | ".join(_fmt(float(np.mean([float(x[c]) for x in rows])), 2)
+                                              for c in limit_cols) + " |")
+    wall = np.array([float(x["wall_time"]) for x in r.by.values()])
+    lines += ["", f"Task wall time: mean {wall.mean():.3f} s, max {wall.max():.3f} s per scenario.", "",
+              "## Figures (the CSV of the same name holds the numbers)", ""]
+    lines += [f"![{f}]({f})" for f in figures]
+    return "\n".join(lines) + "\n"
+
+
+def write_report(study: Study, rows: Iterable[Mapping[str, Any]], out: Path) -> str:
+    """Write aep.md, the figures and their CSVs to `out`; returns what was written."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    r = Rows(rows, study)
+    figures = [figure_power_curve(r, out), figure_gain(r, out), figure_storage(r, out)]
+    _write_aep_csv(r, out)
+    tmp = out / ".aep.md.tmp"
+    tmp.write_text(markdown(r, figures))
+    tmp.replace(out / "aep.md")
+    return "aep.md, aep_by_class.csv, " + ", ".join(figures) + " (with CSVs)"
+
+
+def _write_aep_csv(r: Rows, out: Path) -> None:
+    table = []
+    for law in r.laws:
+        for c, v in r.study.classes:
+            m, h = r.aep_gain(r.study.reference, law, v) if law != r.study.reference else (0.0, 0.0)
+            table.append((law, c, v, r.aep(law, v), m, h))
+    _write_csv(out / "aep_by_class.csv",
+               ["law", "iec_class", "v_ave_m_s", "aep_mwh", f"gain_of_{r.study.reference}", "ci95_half_width"],
+               table)

@@ -1,0 +1,65 @@
+"""Command line: `python -m study sweep [...]` and `python -m study bench [...]`."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .spec import StudyError, load_study
+from .sweep import ROOT
+
+DEFAULT_STUDY = ROOT / "study" / "dlc12.toml"
+DEFAULT_OUT = ROOT / "results" / "sweep"
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m study", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("sweep", help="run a study on dask and write runs.parquet, aep.md and figures")
+    s.add_argument("--study", type=Path, default=DEFAULT_STUDY, help="study file (default study/dlc12.toml)")
+    s.add_argument("--quick", action="store_true", help="the study's [quick] subset (out: <out>/quick)")
+    s.add_argument("--scheduler", help="address of a running dask scheduler, e.g. tcp://10.0.0.5:8786")
+    s.add_argument("--workers", type=int, help="LocalCluster worker processes (default: one per core)")
+    s.add_argument("--out", type=Path, help="output folder (default results/sweep, --quick: results/sweep/quick)")
+    s.add_argument("--fmu-dir", type=Path, default=ROOT / "target" / "fmu")
+    s.add_argument("--checkpoint-seconds", type=float, default=5.0,
+                   help="how often runs.parquet is rewritten while the sweep runs")
+    s.add_argument("--no-progress", action="store_true")
+    b = sub.add_parser("bench", help="scenarios/s with 1 and 2 workers, overheads, the cosim binary")
+    b.add_argument("--study", type=Path, default=DEFAULT_STUDY)
+    b.add_argument("--out", type=Path, default=DEFAULT_OUT / "bench")
+    b.add_argument("--fmu-dir", type=Path, default=ROOT / "target" / "fmu")
+    b.add_argument("--scenarios", type=int, default=16, help="scenarios per measurement")
+    return p
+
+
+def sweep_command(args) -> int:
+    from . import aep
+    from .sweep import run_sweep
+
+    study = load_study(args.study, quick=args.quick)
+    out = args.out or (DEFAULT_OUT / "quick" if args.quick else DEFAULT_OUT)
+    report = run_sweep(study, out, args.fmu_dir, scheduler=args.scheduler, workers=args.workers,
+                       progress=not args.no_progress, checkpoint_seconds=args.checkpoint_seconds)
+    print(report.summary())
+    if report.rows:
+        written = aep.write_report(study, report.rows, out)
+        print(f"sweep: wrote {out / 'runs.parquet'}, {written}")
+    return 1 if report.failures else 0
+
+
+def bench_command(args) -> int:
+    from .bench import run_bench
+
+    print(run_bench(load_study(args.study), args.out, args.fmu_dir, args.scenarios))
+    return 0
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return {"sweep": sweep_command, "bench": bench_command}[args.command](args)
+    except (StudyError, FileNotFoundError) as e:
+        print(f"study: error: {e}", file=sys.stderr)
+        return 2

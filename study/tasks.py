@@ -1,0 +1,63 @@
+"""What a dask worker runs: one scenario in-process through hsspfc_cosim.
+
+The FMUs and the description travel with the tasks (a `Bundle`, scattered once
+to every worker), so a worker needs only this package and hsspfc_cosim, not
+the repository: it unpacks them once per build into its temporary folder.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Dict, Mapping
+
+from .metrics import row_metrics
+from .spec import Scenario
+
+
+@dataclass(frozen=True)
+class Bundle:
+    """The build's FMU files (name -> bytes) and the description text beside them."""
+
+    digest: str
+    files: Mapping[str, bytes]
+    description: str
+
+
+def unpack(bundle: Bundle) -> Path:
+    """The description file of `bundle` on this machine, written once per build and
+    process-safely (a folder filled under a temporary name, then renamed)."""
+    folder = Path(tempfile.gettempdir()) / f"hsspfc-sweep-{bundle.digest}"
+    description = folder / "description.toml"
+    if description.exists():
+        return description
+    staging = Path(tempfile.mkdtemp(prefix=f".hsspfc-sweep-{bundle.digest}-"))
+    for name, data in bundle.files.items():
+        (staging / name).write_bytes(data)
+    (staging / "description.toml").write_text(bundle.description)
+    try:
+        os.rename(staging, folder)
+    except OSError:  # another worker process on this machine was first
+        for p in staging.iterdir():
+            p.unlink()
+        staging.rmdir()
+    return description
+
+
+def run_scenario(scenario: Scenario, parameters: Mapping[str, Any], build: str,
+                 p_base: float, beta_max: float, bundle: Bundle) -> Dict[str, Any]:
+    """One row of runs.parquet: the scenario's inputs, its key, the metrics of its
+    run, and wall times [s] (`wall_time` of the whole task, `sim_wall_time` of the
+    co-simulation alone)."""
+    import hsspfc_cosim
+
+    started = time.perf_counter()
+    result = hsspfc_cosim.run(unpack(bundle), dict(parameters), stop=scenario.duration)
+    row = {"key": scenario.key(build), "build": build, **scenario.inputs()}
+    row.update(row_metrics(result.signals, scenario.transient, p_base, beta_max))
+    row["sim_wall_time"] = float(result.stats["wall_time"])
+    row["wall_time"] = time.perf_counter() - started
+    return row
