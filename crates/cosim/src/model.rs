@@ -220,6 +220,17 @@ pub fn quote(s: &str) -> String {
     format!("\"{}\"", escape_control(&excerpt))
 }
 
+/// A message of the XML parser for an error: control characters escaped, at most 200
+/// characters (it may quote names from the document).
+fn parser_message(e: impl fmt::Display) -> String {
+    let text = e.to_string();
+    let mut short: String = text.chars().take(200).collect();
+    if short.len() < text.len() {
+        short.push_str("...");
+    }
+    escape_control(&short).into_owned()
+}
+
 /// One element of the document (the content of `<Tool>` is not kept).
 struct Element {
     name: String,
@@ -495,7 +506,7 @@ fn parse_tree(xml: &str) -> Result<Element, (usize, String)> {
         let event = reader.read_event().map_err(|e| {
             (
                 reader.error_position() as usize,
-                format!("not well-formed XML: {e}"),
+                format!("not well-formed XML: {}", parser_message(e)),
             )
         })?;
         let after = (reader.buffer_position() as usize).min(xml.len());
@@ -570,7 +581,7 @@ fn parse_tree(xml: &str) -> Result<Element, (usize, String)> {
     if let Some(open) = stack.last() {
         return Err((
             xml.len(),
-            format!("<{}> is not closed", escape_control(&open.name)),
+            format!("<{}> is not closed", quote_bare(&open.name)),
         ));
     }
     root.ok_or((0, "no root element".into()))
@@ -583,7 +594,11 @@ fn element_of(e: &BytesStart, offset: usize) -> Result<Element, (usize, String)>
         let a = a.map_err(|err| {
             (
                 offset,
-                format!("<{}>: bad attribute: {err}", quote_bare(&name)),
+                format!(
+                    "<{}>: bad attribute: {}",
+                    quote_bare(&name),
+                    parser_message(err)
+                ),
             )
         })?;
         let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
@@ -597,7 +612,12 @@ fn element_of(e: &BytesStart, offset: usize) -> Result<Element, (usize, String)>
             .map_err(|err| {
                 (
                     offset,
-                    format!("<{}>: bad value of {key}: {err}", quote_bare(&name)),
+                    format!(
+                        "<{}>: bad value of {}: {}",
+                        quote_bare(&name),
+                        quote_bare(&key),
+                        parser_message(err)
+                    ),
                 )
             })?
             .into_owned();
