@@ -420,23 +420,41 @@ mod tests {
     }
 
     #[test]
-    fn a_file_that_grows_past_the_limit_is_cut_at_the_limit() {
-        // The open handle's size passes, the content read does not: read
-        // through `take`, so no more than the limit + 1 byte is ever held.
+    fn the_size_limit_is_checked_before_reading() {
         let d = Dir::new();
-        let p = d.0.join("grows.csv");
+        let p = d.0.join("small.csv");
         std::fs::write(&p, "0 1\n".repeat(100)).unwrap();
-        let limits = TextLimits {
-            max_bytes: 400,
+        let limits = |max_bytes| TextLimits {
+            max_bytes,
             max_line_bytes: 100,
         };
-        assert!(read_text_file_with(&p, &limits).is_ok());
+        assert!(read_text_file_with(&p, &limits(400)).is_ok());
+        let e = read_text_file_with(&p, &limits(399)).unwrap_err();
+        assert!(
+            e.reason
+                .starts_with("it is 400 bytes, above the limit of 399 bytes"),
+            "{e}"
+        );
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn content_beyond_the_size_the_file_claims_is_read_through_the_limit() {
+        // A file whose size says 0 and whose content is longer (as a file that
+        // grows while it is read): the read stops one byte past the limit.
+        let p = Path::new("/proc/self/status");
+        assert_eq!(std::fs::metadata(p).unwrap().len(), 0);
         let limits = TextLimits {
-            max_bytes: 399,
-            max_line_bytes: 100,
+            max_bytes: 64,
+            max_line_bytes: 1000,
         };
-        let e = read_text_file_with(&p, &limits).unwrap_err();
-        assert!(e.reason.contains("above the limit of 399 bytes"), "{e}");
+        let e = read_text_file_with(p, &limits).unwrap_err();
+        assert!(
+            e.reason
+                .contains("grew while it was read, beyond the limit of 64 bytes"),
+            "{e}"
+        );
+        assert!(read_text_file(p).unwrap().contains("Name:"));
     }
 
     #[test]
