@@ -86,6 +86,12 @@ pub const CART_RATED_ROTOR_SPEED: f64 = 41.7 * std::f64::consts::PI / 30.0;
 /// (see [`Controller::torque_loop_reference`]).
 pub const TORQUE_LOOP_SPEED_FRACTION: f64 = 0.97;
 
+/// The torque floor of laws 2 and 3 holds fully while ω ≥ this fraction of
+/// ω_ref ([`Controller::torque_limits`]) ...
+pub const FLOOR_RELEASE_START: f64 = 0.65;
+/// ... and is released completely at or below this one.
+pub const FLOOR_RELEASE_END: f64 = 0.5;
+
 /// Generator torque [N.m] at or below which the generator counts as
 /// delivering nothing (the zero-power time).
 pub const ZERO_TORQUE: f64 = 100.0;
@@ -487,7 +493,7 @@ impl Default for ControllerParams {
             pitch_zeta: 0.7,
             braking_limits: true,
             feedforward_max: 40e3,
-            torque_floor_fraction: 0.5,
+            torque_floor_fraction: 0.2,
             adaptation: AdaptationLaw::Robust,
             sigma: 1.0 / 600.0,
             dead_zone: 0.1,
@@ -822,7 +828,8 @@ impl Controller {
         discrete[didx::PITCH_INTEGRAL] = beta;
         discrete[didx::EXCITATION] = (1.5 * p.pe_threshold).powi(2);
         self.discrete = discrete;
-        let (lower, upper) = self.torque_limits(omega);
+        let omega_ref_start = (self.rates.lambda_over_radius * v_meas).min(p.omega_rated);
+        let (lower, upper) = self.torque_limits(omega, omega_ref_start);
         // Law 3 in equilibrium: its integral carries the optimal-curve torque.
         self.discrete[didx::TORQUE_INTEGRAL] =
             isc_torque(self.k_opt, p.k_t, omega).clamp(lower, upper);
@@ -1170,17 +1177,31 @@ impl Controller {
         }
     }
 
-    /// The torque floor and ceiling [N.m] at rotor speed `omega`: the ceiling
-    /// `min(T_g_max, P_rated/ω)` (constant power above rated, every law); the
-    /// floor `torque_floor_fraction K_opt ω²` for the speed-tracking laws 2
-    /// and 3 with the braking limits (they brake the rotor towards ω_ref in a
-    /// lull, the Kω² laws never do), else 0.
-    pub fn torque_limits(&self, omega: f64) -> (f64, f64) {
+    /// The torque floor and ceiling [N.m] at rotor speed `omega` and speed
+    /// reference `omega_ref`: the ceiling `min(T_g_max, P_rated/ω)` (constant
+    /// power above rated, every law); the floor `torque_floor_fraction K_opt
+    /// ω²` for the speed-tracking laws 2 and 3 with the braking limits (they
+    /// unload the generator to accelerate the rotor towards ω_ref, the Kω²
+    /// laws never do), else 0. Law 2's floor is released while the rotor is
+    /// far below its reference (linearly from [`FLOOR_RELEASE_START`] ω_ref
+    /// down to [`FLOOR_RELEASE_END`] ω_ref): there the rotor is near stall (a
+    /// C_P more peaked than the controller assumes collapses at low λ, and a
+    /// fixed floor would hold it there as ISC's torque curve does) and needs
+    /// all the unloading it can get. Law 3 keeps its floor, as ROSCO keeps a
+    /// minimum torque.
+    pub fn torque_limits(&self, omega: f64, omega_ref: f64) -> (f64, f64) {
         let p = &self.params;
         let upper = p.t_g_max.min(p.p_rated / omega.max(OMEGA_FLOOR));
         let tracking = matches!(p.law, ControlLaw::AdaptiveHsspfc | ControlLaw::TsrTrackingPi);
         let lower = if tracking && p.braking_limits {
-            (p.torque_floor_fraction * self.k_opt * omega * omega).min(upper)
+            let release = if p.law == ControlLaw::AdaptiveHsspfc {
+                ((omega / omega_ref.max(OMEGA_FLOOR) - FLOOR_RELEASE_END)
+                    / (FLOOR_RELEASE_START - FLOOR_RELEASE_END))
+                    .clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
+            (release * p.torque_floor_fraction * self.k_opt * omega * omega).min(upper)
         } else {
             0.0
         };
@@ -1253,7 +1274,7 @@ impl Controller {
         };
         let e = omega - omega_ref;
 
-        let (t_lower, t_upper) = self.torque_limits(omega);
+        let (t_lower, t_upper) = self.torque_limits(omega, omega_ref);
         let aero_torque_estimate = self.aero_torque_estimate(omega, v_hat);
         let mut feedforward_limited = false;
         let u = match p.law {
