@@ -67,11 +67,42 @@ def description(fmus, connections, signals, stop, step, output):
     return "\n".join(lines)
 
 
-def chain(prefix, law, wind="wind", pfc_params=None, wt_params=None):
-    """A controller and a turbine driven by `wind`."""
+# The torque laws compared: (prefix, law, controller parameters, label). Every law runs with the
+# controller's rated-power ceiling and pitch loop, beta wired to the turbine.
+LAWS = [
+    ("isc", 1, {}, "ISC (paper's baseline)"),
+    ("hss", 2, {}, "adaptive HSSPFC (robust adaptation, braking limits; the default)"),
+    ("hna", 2, dict(gamma_1=0.0, gamma_2=0.0), "non-adaptive HSSPFC (gamma_1 = gamma_2 = 0)"),
+    ("hlit", 2, dict(adaptation=1, braking_limits=False), "HSSPFC as printed (paper's adaptation, no braking limits)"),
+    ("tsr", 3, {}, "ROSCO TSR-tracking PI torque control"),
+    ("kred", 4, {}, "K omega^2 with the reduced gain 0.95 K_opt (Johnson et al. 2006)"),
+]
+LAW_LABEL = {prefix: label for prefix, _, _, label in LAWS}
+
+_FIRST_WIND = {}
+
+
+def first_wind_sample(seed, v_hub, stop):
+    """The wind's first sample v(0) of TurbulentWind with this seed (one 10 ms run), so the rotor can start
+    on the optimal speed of the wind it meets rather than of the mean."""
+    key = (seed, v_hub, stop)
+    if key not in _FIRST_WIND:
+        import tempfile
+        with tempfile.TemporaryDirectory() as tmp:
+            desc = Path(tmp) / "wind.toml"
+            desc.write_text(description([("wind", "TurbulentWind", dict(seed=seed, V_hub=v_hub, T_record=max(600.0, stop)))],
+                                        [], ["wind.v"], 0.01, 0.01, "wind.csv"))
+            subprocess.run([str(COSIM), "run", "--quiet", str(desc)], check=True, capture_output=True)
+            d = np.genfromtxt(Path(tmp) / "wind.csv", delimiter=",", names=True, deletechars="")
+            _FIRST_WIND[key] = float(d["wind.v"][0])
+    return _FIRST_WIND[key]
+
+
+def chain(prefix, law, wind="wind", pfc_params=None, wt_params=None, v_start=7.0):
+    """A controller and a turbine driven by `wind`; the rotor starts at lambda_opt v_start / R."""
     pfc = dict(law=law)
     pfc.update(pfc_params or {})
-    wt = dict(omega_r_start=LAMBDA_OPT * 7.0 / R)
+    wt = dict(omega_r_start=LAMBDA_OPT * v_start / R)
     wt.update(wt_params or {})
     fmus = [(f"{prefix}_pfc", "PowerFlowController", pfc), (f"{prefix}_wt", "WindTurbine", wt)]
     conns = [
@@ -79,21 +110,34 @@ def chain(prefix, law, wind="wind", pfc_params=None, wt_params=None):
         (f"{prefix}_wt.omega_r", f"{prefix}_pfc.omega_r"),
         (f"{wind}.v", f"{prefix}_wt.v"),
         (f"{prefix}_pfc.T_g", f"{prefix}_wt.T_g"),
+        (f"{prefix}_pfc.beta", f"{prefix}_wt.beta"),
     ]
     sig = [f"{prefix}_wt.C_Pmax", f"{prefix}_wt.omega_r", f"{prefix}_wt.P_e", f"{prefix}_wt.P_e_pu", f"{prefix}_wt.C_p",
-           f"{prefix}_pfc.T_g", f"{prefix}_pfc.omega_ref", f"{prefix}_pfc.v_hat", f"{prefix}_pfc.saturated"]
+           f"{prefix}_pfc.T_g", f"{prefix}_pfc.omega_ref", f"{prefix}_pfc.v_hat", f"{prefix}_pfc.saturated",
+           f"{prefix}_pfc.beta", f"{prefix}_pfc.J_T_hat", f"{prefix}_pfc.K_T_hat", f"{prefix}_pfc.time_zero_power",
+           f"{prefix}_pfc.time_at_power_limit", f"{prefix}_pfc.time_at_torque_floor"]
     return fmus, conns, sig
 
 
-def comparison_system(seed, v_hub=7.0, isc=None, hss=None, wt=None, stop=600.0, step=0.01):
+def comparison_system(seed, v_hub=7.0, isc=None, hss=None, wt=None, stop=600.0, step=0.01, all_laws=False):
+    """ISC and HSSPFC (and, with all_laws, every law of LAWS) side by side in the same wind."""
     wind = [("wind", "TurbulentWind", dict(seed=seed, V_hub=v_hub, T_record=max(600.0, stop)))]
-    f1, c1, s1 = chain("isc", 1, pfc_params=isc, wt_params=wt)
-    f2, c2, s2 = chain("hss", 2, pfc_params=hss, wt_params=wt)
-    return wind + f1 + f2, c1 + c2, ["wind.v"] + s1 + s2, stop, step
+    v0 = first_wind_sample(seed, v_hub, stop)
+    fmus, conns, sig = list(wind), [], ["wind.v"]
+    for prefix, law, params, _ in LAWS:
+        if prefix not in ("isc", "hss") and not all_laws:
+            continue
+        pfc = dict(params)
+        pfc.update({"isc": isc, "hss": hss}.get(prefix) or {})
+        f, c, s_ = chain(prefix, law, pfc_params=pfc, wt_params=wt, v_start=v0)
+        fmus += f
+        conns += c
+        sig += s_
+    return fmus, conns, sig, stop, step
 
 
-def paper_system(p_base, stop=600.0, step=0.01):
-    fmus, conns, sig, _, _ = comparison_system(1, stop=stop, step=step)
+def paper_system(p_base, stop=600.0, step=0.01, seed=1):
+    fmus, conns, sig, _, _ = comparison_system(seed, stop=stop, step=step)
     for name, model, params in fmus:
         if name.endswith("_wt"):
             params["P_base"] = p_base
@@ -142,7 +186,22 @@ def metrics(d, prefix):
         tg_rate_rms=float(np.sqrt(np.mean(dtg ** 2))),
         saturated=float(np.mean(d[f"{prefix}_pfc.saturated"][m] > 0.5)),
         p_std=float(np.std(d[f"{prefix}_wt.P_e"][m])),
+        p_max=float(np.max(d[f"{prefix}_wt.P_e"][m])),
+        omega_max=float(np.max(omega)),
+        beta_max=float(np.max(d[f"{prefix}_pfc.beta"][m])),
+        # time counters of the controller over the averaging window [s]
+        zero_power=counted(d, prefix, "time_zero_power"),
+        at_power_limit=counted(d, prefix, "time_at_power_limit"),
+        at_floor=counted(d, prefix, "time_at_torque_floor"),
+        j_range=(float(np.min(d[f"{prefix}_pfc.J_T_hat"])) / J_T, float(np.max(d[f"{prefix}_pfc.J_T_hat"])) / J_T),
     )
+
+
+def counted(d, prefix, counter):
+    """A controller time counter's increase over the averaging window [s]."""
+    c = d[f"{prefix}_pfc.{counter}"]
+    m = window(d)
+    return float(c[-1] - c[m][0])
 
 
 def available_power(d, cp_max):
@@ -180,15 +239,17 @@ def main():
 
     # The sensitivity cases: (name, description, system)
     peaked = make_peaked_table(outdir, sharpness=2.0)
-    cases = [("base", "CART defaults, seed 1", comparison_system(1, stop=args.stop))]
+    cases = [("base", "CART defaults, seed 1", comparison_system(1, stop=args.stop, all_laws=True))]
     if not args.no_sensitivity:
         cases += [
             ("isc_gain_-20", "ISC gain K_opt 20 % low", comparison_system(1, isc=dict(K_opt=0.8 * 9623.33), stop=args.stop)),
+            ("isc_gain_+75", "ISC gain K_opt 75 % high", comparison_system(1, isc=dict(K_opt=1.75 * 9623.33), stop=args.stop)),
             ("isc_gain_+20", "ISC gain K_opt 20 % high", comparison_system(1, isc=dict(K_opt=1.2 * 9623.33), stop=args.stop)),
             ("isc_gain_+50", "ISC gain K_opt 50 % high", comparison_system(1, isc=dict(K_opt=1.5 * 9623.33), stop=args.stop)),
             ("cp_peaked", "C_P twice as peaked in lambda (table)", comparison_system(1, wt=dict(cp_table=str(peaked)), stop=args.stop)),
             ("inertia_x3", "rotor inertia 3x (plant and HSSPFC nominal)", comparison_system(
-                1, wt=dict(J_T=3 * J_T), hss=dict(J_T=3 * J_T, J_T_hat_start=3 * J_T), stop=args.stop)),
+                1, wt=dict(J_T=3 * J_T), hss=dict(J_T=3 * J_T, J_T_hat_start=3 * J_T, J_T_hat_min=1.5 * J_T,
+                                                  J_T_hat_max=4.5 * J_T), stop=args.stop)),
             ("jhat_half", "HSSPFC starts with J_T_hat = J_T/2", comparison_system(1, hss=dict(J_T_hat_start=0.5 * J_T), stop=args.stop)),
             ("kd_low", "HSSPFC K_D = 5e4 N.m.s/rad (5x softer)", comparison_system(1, hss=dict(K_D=5e4), stop=args.stop)),
             ("kd_high", "HSSPFC K_D = 1e6 N.m.s/rad (4x stiffer)", comparison_system(1, hss=dict(K_D=1e6), stop=args.stop)),
@@ -196,7 +257,11 @@ def main():
             ("tau_v_1", "wind estimator tau_v = 1 s (4x faster)", comparison_system(1, hss=dict(tau_v=1.0), stop=args.stop)),
             ("v_hub_5", "mean wind 5 m/s", comparison_system(1, v_hub=5.0, stop=args.stop)),
         ]
-    seeds = [(f"seed_{s}", f"wind seed {s}", comparison_system(s, stop=args.stop)) for s in range(2, args.seeds + 1)]
+    seeds = [(f"seed_{s}", f"wind seed {s}", comparison_system(s, stop=args.stop, all_laws=True)) for s in range(2, args.seeds + 1)]
+    if not args.no_sensitivity:
+        # ISC with K_opt 75 % high in every seed: the setting that reproduces the paper's gap
+        seeds += [(f"seed_{s}_isc_+75", f"wind seed {s}, ISC gain K_opt 75 % high",
+                   comparison_system(s, isc=dict(K_opt=1.75 * 9623.33), stop=args.stop)) for s in range(2, args.seeds + 1)]
     n_jobs = 1 + len(cases) + len(seeds)
     print(f"paper_study: {n_jobs} co-simulations of {args.stop:g} s on {args.jobs} processes", flush=True)
     results, walls = {}, {}
@@ -204,7 +269,12 @@ def main():
     results[name], walls[name] = data, wall
     print(f"  [1/{n_jobs}] {name}: {wall:.2f} s", flush=True)
     p_base = metrics(data, "hss")["p_mean"] / P_MREF
-    jobs = [("paper", "coupled system", paper_system(p_base, stop=args.stop))] + cases[1:] + seeds
+    # The coupled system in the other seeds with the same P_base and P_mref, chosen a priori from seed 1
+    # (the seed-1 run's own mean is hindsight for that record only).
+    apriori = [(f"paper_seed_{s}", f"coupled system, seed {s}", paper_system(p_base, stop=args.stop, seed=s))
+               for s in range(2, args.seeds + 1)]
+    jobs = [("paper", "coupled system", paper_system(p_base, stop=args.stop))] + cases[1:] + seeds + apriori
+    n_jobs += len(apriori)
     with cf.ThreadPoolExecutor(max_workers=args.jobs) as ex:
         futs = {ex.submit(run, n, s, outdir): n for n, _, s in jobs}
         for k, f in enumerate(cf.as_completed(futs), 2):
@@ -269,15 +339,19 @@ def main():
     ax.set(xlabel="time [s]", ylabel="delta [rad]", title="Fig. 8: machine angles (first 20 s)")
     ax.legend(); ax.grid(alpha=0.3); fig.tight_layout(); fig.savefig(outdir / "fig8_machine_angles.png", dpi=120); plt.close(fig)
 
+    # Fig. 9. Sign convention: P_upfc > 0 when the storage delivers, so the power into the bus is
+    # P_e = P_gen + P_upfc, and once the swing has settled P_gen = P_m: bus power = P_wind + P_upfc.
     cols = {"time": t, "P_wind": d[f"{o1}.P_m"], "P_upfc_1": d[f"{o1}.P_upfc"], "P_upfc_2": d[f"{o2}.P_upfc"],
-            "P_ref_1": d[f"{o1}.P_e"], "P_ref_2": d[f"{o2}.P_e"]}
+            "P_bus_1": d[f"{o1}.P_e"], "P_bus_2": d[f"{o2}.P_e"],
+            "P_wind_plus_P_upfc_1": d[f"{o1}.P_m"] + d[f"{o1}.P_upfc"],
+            "P_wind_plus_P_upfc_2": d[f"{o2}.P_m"] + d[f"{o2}.P_upfc"]}
     write_csv(outdir / "fig9_power_flows.csv", cols)
     fig, ax = plt.subplots(figsize=(9, 4.5))
     ax.plot(t, cols["P_wind"], "g", lw=0.6, label="P_wind = P_m (turbine, pu)")
-    ax.plot(t, cols["P_upfc_1"], "b", lw=0.6, label="P_UPFC,1 (feedback)")
+    ax.plot(t, cols["P_upfc_1"], "b", lw=0.6, label="P_UPFC,1 (feedback; + = storage delivers)")
     ax.plot(t, cols["P_upfc_2"], "r", lw=0.6, label="P_UPFC,2 (feedback + feedforward)")
-    ax.plot(t, cols["P_ref_1"], "c", lw=0.6, label="P_ref,1 = power to the bus")
-    ax.plot(t, cols["P_ref_2"], "m", lw=0.6, label="P_ref,2 = power to the bus")
+    ax.plot(t, cols["P_bus_1"], "c", lw=0.6, label="P_bus,1 = P_wind + P_UPFC,1 (settled)")
+    ax.plot(t, cols["P_bus_2"], "m", lw=0.6, label="P_bus,2 = P_wind + P_UPFC,2 = P_mref")
     ax.set(xlabel="time [s]", ylabel="power [pu]", title="Fig. 9: power flows of the OMIB with UPFC")
     ax.legend(fontsize=8, ncol=2); ax.grid(alpha=0.3); fig.tight_layout(); fig.savefig(outdir / "fig9_power_flows.png", dpi=120); plt.close(fig)
 
@@ -290,25 +364,39 @@ def main():
     ax.legend(); ax.grid(alpha=0.3); fig.tight_layout(); fig.savefig(outdir / "fig10_upfc_energy.png", dpi=120); plt.close(fig)
 
     # ---- the numbers
+    base = results["base"]
     mi, mh = metrics(d, "isc"), metrics(d, "hss")
     p_av = available_power(d, cp_max)
     add("# The paper's study through the FMUs\n")
     add(f"Co-simulation of TurbulentWind -> PowerFlowController <-> WindTurbine -> OmibUpfc by the Rust master, "
         f"{args.stop:g} s at a {float(t[1] - t[0]):g} s communication step; averages over t >= {TRANSIENT:g} s. "
+        f"Every controller runs with its rated-power ceiling (600 kW) and pitch loop, beta wired to the turbine; "
+        f"each rotor starts on the optimal speed of the first wind sample, {float(v[0]):.3f} m/s. "
         f"P_base = {p_base / 1e3:.2f} kW maps the turbine's mean power under HSSPFC to P_mref = {P_MREF} pu.\n")
-    add("## Wind turbine: ISC baseline vs adaptive HSSPFC (paper Sec. V.A, seed 1)\n")
-    add("| | ISC | HSSPFC |\n|---|---|---|")
-    add(f"| mean electrical power [kW] | {mi['p_mean'] / 1e3:.2f} | {mh['p_mean'] / 1e3:.2f} |")
-    add(f"| mean C_P | {mi['cp_mean']:.4f} | {mh['cp_mean']:.4f} |")
-    add(f"| rms(omega_r - omega_opt) [rad/s] | {mi['rms_opt']:.4f} | {mh['rms_opt']:.4f} |")
-    add(f"| rms of dT_g/dt [kN.m/s] | {mi['tg_rate_rms'] / 1e3:.2f} | {mh['tg_rate_rms'] / 1e3:.2f} |")
-    add(f"| std of P_e [kW] | {mi['p_std'] / 1e3:.1f} | {mh['p_std'] / 1e3:.1f} |")
-    add(f"| torque at a limit (0, T_g_max or the rate limit) [% of time] | {100 * mi['saturated']:.0f} | {100 * mh['saturated']:.0f} |")
+    add("## Wind turbine: every torque law in the same wind (paper Sec. V.A, seed 1)\n")
+    prefixes = [p for p, _, _, _ in LAWS]
+    mb = {p: metrics(base, p) for p in prefixes}
+    add("| law | mean P_e [kW] | vs ISC [%] | mean C_P | rms(omega_r - omega_opt) [rad/s] | rms dT_g/dt [kN.m/s] | "
+        "std P_e [kW] | max P_e [kW] | zero-power time [s] | time at the torque floor [s] | time at the power ceiling [s] |")
+    add("|---|---|---|---|---|---|---|---|---|---|---|")
+    for p in prefixes:
+        m = mb[p]
+        add(f"| {LAW_LABEL[p]} | {m['p_mean'] / 1e3:.2f} | {100 * (m['p_mean'] / mb['isc']['p_mean'] - 1):+.2f} | "
+            f"{m['cp_mean']:.4f} | {m['rms_opt']:.4f} | {m['tg_rate_rms'] / 1e3:.2f} | {m['p_std'] / 1e3:.1f} | "
+            f"{m['p_max'] / 1e3:.1f} | {m['zero_power']:.2f} | {m['at_floor']:.1f} | {m['at_power_limit']:.1f} |")
     gain = 100 * (mh["p_mean"] / mi["p_mean"] - 1)
-    add(f"\nHSSPFC gain in mean electrical power: **{gain:+.2f} %** (the paper reports +28.5 %). "
+    add(f"\nHSSPFC gain over ISC in mean electrical power: **{gain:+.2f} %** (the paper reports +28.5 %; "
+        f"the non-adaptive HSSPFC gains {100 * (mb['hna']['p_mean'] / mb['isc']['p_mean'] - 1):+.2f} %). "
         f"The ceiling, C_Pmax at every instant with no inertia and no losses, is {p_av / 1e3:.2f} kW: "
         f"ISC already captures {100 * mi['p_mean'] / p_av:.1f} % of it, which bounds any controller's gain at "
         f"{100 * (p_av / mi['p_mean'] - 1):+.1f} %. See comparison.md for what makes the gap grow.\n")
+    lit = mb["hlit"]
+    add(f"Zero-power time is the time the generator torque sits at zero (at most 100 N.m) while the rotor turns "
+        f"above its cut-in speed. The paper's law as printed over-brakes the rotor in the lulls "
+        f"(-J_T_hat domega_ref/dt is unbounded) and then delivers nothing for {lit['zero_power']:.2f} s in this run; "
+        f"with the braking limits (feedforward bounded at 40 kN.m, torque floor 0.5 K_opt omega^2) no law does. "
+        f"J_T_hat stays within [{mh['j_range'][0]:.3f}, {mh['j_range'][1]:.3f}] J_T under the robust adaptation "
+        f"(the paper's adaptation: [{lit['j_range'][0]:.3f}, {lit['j_range'][1]:.3f}]).\n")
 
     add("## OMIB with UPFC (paper Sec. V.B), from the faulted start delta = 1.8 rad\n")
     add("| | delta_1: feedback | delta_2: feedback + feedforward |\n|---|---|---|")
@@ -321,71 +409,115 @@ def main():
         band = 0.01
         outside = np.nonzero(dev > band)[0]
         settle = float(t[outside[-1] + 1]) if len(outside) and outside[-1] + 1 < len(t) else (0.0 if not len(outside) else math.inf)
-        h = d[f"{o}.H"]
-        static_ok = bool(np.all(h >= 0) and not np.any(d[f"{o}.synchronism_lost"] > 0.5)
-                         and np.all(d[f"{o}.delta"] < d[f"{o}.delta_u"]))
+        static_ok = bool(not np.any(d[f"{o}.synchronism_lost"] > 0.5) and np.all(d[f"{o}.delta"] < d[f"{o}.delta_u"]))
         dyn_ok = bool(np.all(d[f"{o}.dynamic_condition"] > 0.5))
+        # Eq. (15)'s balance: W_diss + W_int = H(0) - H + integral of (P_m - P_mref) ddelta dt, the last term
+        # being the work of the wind input on the machine (zero only for a constant P_m = P_mref).
+        wind_work = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(t) * (
+            ((d[f"{o}.P_m"] - P_MREF) * d[f"{o}.ddelta"])[1:] + ((d[f"{o}.P_m"] - P_MREF) * d[f"{o}.ddelta"])[:-1]))])
+        lhs = d[f"{o}.W_diss"] + d[f"{o}.W_int"]
+        rhs = d[f"{o}.H"][0] - d[f"{o}.H"] + wind_work
         rows[o] = dict(
-            peak=float(np.max(np.abs(pu))), peak_late=float(np.max(np.abs(pu[late]))),
+            deliver=float(np.max(pu[late])), absorb=float(-np.min(pu[late])),
             e_range=float(np.max(e) - np.min(e)), e_range_late=float(np.max(e[late]) - np.min(e[late])),
             settle=settle, dev_late=float(np.max(dev[late])), static=static_ok, dynamic=dyn_ok,
             p_bus_std=float(np.std(d[f"{o}.P_e"][late])),
+            wind_work=float(wind_work[-1]), balance=float(np.max(np.abs(lhs - rhs))),
+            balance_scale=float(np.max(np.abs(lhs))),
         )
     r1, r2 = rows[o1], rows[o2]
-    yn = lambda b: "held" if b else "**violated**"
-    add(f"| peak UPFC power, whole run [pu] | {r1['peak']:.4f} | {r2['peak']:.4f} |")
-    add(f"| peak UPFC power after the fault transient [pu] | {r1['peak_late']:.4f} | {r2['peak_late']:.4f} |")
+    add(f"| peak UPFC delivery after the fault transient [pu] | {r1['deliver']:.4f} | {r2['deliver']:.4f} |")
+    add(f"| peak UPFC absorption after the fault transient [pu] | {r1['absorb']:.4f} | {r2['absorb']:.4f} |")
     add(f"| UPFC energy range, whole run [pu.s] | {r1['e_range']:.4f} | {r2['e_range']:.4f} |")
     add(f"| UPFC energy range after the fault transient [pu.s] | {r1['e_range_late']:.4f} | {r2['e_range_late']:.4f} |")
     fmt_settle = lambda x: "does not settle: the wind keeps moving it" if math.isinf(x) else f"{x:.2f}"
     add(f"| settling of delta into delta_s +- 0.01 rad [s] | {fmt_settle(r1['settle'])} | {fmt_settle(r2['settle'])} |")
     add(f"| max abs(delta - delta_s) after the transient [rad] | {r1['dev_late']:.5f} | {r2['dev_late']:.2e} |")
     add(f"| std of the power into the bus after the transient [pu] | {r1['p_bus_std']:.5f} | {r2['p_bus_std']:.2e} |")
-    add(f"| static condition (14): H >= 0, delta below delta_u | {yn(r1['static'])} | {yn(r2['static'])} |")
-    add(f"| dynamic condition (15): W_diss + W_int >= 0 along the run | {yn(r1['dynamic'])} | {yn(r2['dynamic'])} |")
+    add(f"| delta below delta_u, synchronism kept along the run | {'yes' if r1['static'] else 'no'} | {'yes' if r2['static'] else 'no'} |")
+    add(f"| W_diss + W_int >= 0 along the run (Eq. 15 read literally) | {'yes' if r1['dynamic'] else 'no'} | {'yes' if r2['dynamic'] else 'no'} |")
+    add(f"| work of the wind input, integral of (P_m - P_mref) ddelta dt [pu.rad] | {r1['wind_work']:.4f} | {r2['wind_work']:.2e} |")
+    add(f"| closure of W_diss + W_int = H(0) - H + that work, max abs error [pu.rad] | {r1['balance']:.1e} | {r2['balance']:.1e} |")
+    add("\nH >= 0 holds by construction (H is a sum of squares and 1 - cos terms) and is not a test. Where "
+        "W_diss + W_int turns negative for delta_1 that is the work done by the fluctuating wind input, which the "
+        "balance above accounts for to integration accuracy, not an instability: delta_1 stays below delta_u "
+        "and in synchronism.\n")
     base_pu = p_base
-    add(f"\nIn SI on P_base = {base_pu / 1e3:.1f} kW: the feedforward UPFC must deliver or absorb up to "
-        f"{r2['peak_late'] * base_pu / 1e3:.1f} kW and store {r2['e_range_late'] * base_pu / 3.6e6:.2f} kWh "
-        f"({r2['e_range_late'] * base_pu / 1e6:.2f} MJ) over the run after the fault; with feedback alone "
-        f"{r1['peak_late'] * base_pu / 1e3:.1f} kW and {r1['e_range_late'] * base_pu / 1e6:.3f} MJ.\n")
-    add(f"Wall time of the coupled run (7 FMUs) in the Rust master: {walls['paper']:.2f} s including process start.\n")
+    add(f"In SI on P_base = {base_pu / 1e3:.1f} kW after the fault transient: the feedforward UPFC delivers up to "
+        f"{r2['deliver'] * base_pu / 1e3:.1f} kW and absorbs up to {r2['absorb'] * base_pu / 1e3:.1f} kW, and stores "
+        f"{r2['e_range_late'] * base_pu / 3.6e6:.2f} kWh ({r2['e_range_late'] * base_pu / 1e6:.2f} MJ); with feedback "
+        f"alone {r1['deliver'] * base_pu / 1e3:.1f} / {r1['absorb'] * base_pu / 1e3:.1f} kW and "
+        f"{r1['e_range_late'] * base_pu / 1e6:.3f} MJ.\n")
+    if apriori:
+        kwh = [ (lambda e: (np.max(e[results[n]['time'] >= TRANSIENT]) - np.min(e[results[n]['time'] >= TRANSIENT])) * base_pu / 3.6e6)(results[n]["omib2.E_upfc"])
+                for n, _, _ in apriori]
+        add(f"P_mref is the seed-1 record's own mean power, which is hindsight for that record. Chosen a priori "
+            f"(the same P_base and P_mref) for seeds 2-{args.seeds}, the feedforward storage needs "
+            f"{min(kwh):.2f}-{max(kwh):.2f} kWh: a mean below P_mref drains it, so it must be sized for the "
+            f"drift of the mean as well as for the fluctuation.\n")
+    j_kin = 0.5 * J_T * (LAMBDA_OPT * 7.0 / R) ** 2
+    add(f"The OMIB's inertia constant H_inertia = 0.2268 s is the paper's, for a synchronous machine; it is not "
+        f"the turbine's: 1/2 J_T omega^2 / P_base = {j_kin / base_pu:.2f} s at the 7 m/s optimum.\n")
+    add(f"Wall time of the coupled run in the Rust master: {walls['paper']:.2f} s including process start.\n")
     (outdir / "summary.md").write_text("\n".join(summary) + "\n")
 
     # ---- comparison.md: seeds and sensitivity
-    comp = ["# ISC vs HSSPFC: seeds and sensitivity\n",
-            f"Each row is one co-simulation of {args.stop:g} s (both controllers see the same wind); "
+    def stalled(dd, prefix="isc"):
+        return metrics(dd, prefix)["p_mean"] < 0.2 * available_power(dd, cp_max)
+
+    def gain_text(dd):
+        a, b = metrics(dd, "isc"), metrics(dd, "hss")
+        return "ISC stalled" if stalled(dd) else f"{100 * (b['p_mean'] / a['p_mean'] - 1):+.2f}"
+
+    comp = ["# Every law over seeds, and ISC vs HSSPFC sensitivity\n",
+            f"Each row is one co-simulation of {args.stop:g} s (all controllers see the same wind); "
             f"averages over t >= {TRANSIENT:g} s. Ceiling = mean of 1/2 rho pi R^2 C_Pmax v^3.\n",
-            "| case | ISC mean P [kW] | HSSPFC mean P [kW] | gain [%] | ISC capture of ceiling [%] | "
-            "rms speed error ISC / HSSPFC [rad/s] | rms dT_g/dt ISC / HSSPFC [kN.m/s] | "
-            "std of P_e ISC / HSSPFC [kW] | torque saturated ISC / HSSPFC [% of time] |",
-            "|---|---|---|---|---|---|---|---|---|"]
+            "## Every law, seeds 1-%d\n" % args.seeds,
+            "Mean electrical power [kW], its change against ISC [%] and the zero-power time [s] "
+            "(generator torque at zero with the rotor above cut-in).\n",
+            "| seed | " + " | ".join(LAW_LABEL[p] for p in prefixes) + " |",
+            "|---|" + "---|" * len(prefixes)]
+    law_gains = {p: [] for p in prefixes}
+    for name, desc_text, _ in [c for c in cases if c[0] == "base"] + [c for c in seeds if "isc" not in c[0]]:
+        dd = results[name]
+        ms = {p: metrics(dd, p) for p in prefixes}
+        cells = []
+        for p in prefixes:
+            g = 100 * (ms[p]["p_mean"] / ms["isc"]["p_mean"] - 1)
+            law_gains[p].append(g)
+            cells.append(f"{ms[p]['p_mean'] / 1e3:.2f} ({g:+.2f} %, {ms[p]['zero_power']:.1f} s)")
+        comp.append(f"| {desc_text} | " + " | ".join(cells) + " |")
+    comp.append("| mean change vs ISC | " + " | ".join(f"{np.mean(law_gains[p]):+.2f} %" for p in prefixes) + " |")
+    comp.append("")
+    comp.append("## ISC vs HSSPFC: sensitivity\n")
+    comp += ["| case | ISC mean P [kW] | HSSPFC mean P [kW] | gain [%] | ISC capture of ceiling [%] | "
+             "rms speed error ISC / HSSPFC [rad/s] | rms dT_g/dt ISC / HSSPFC [kN.m/s] | "
+             "std of P_e ISC / HSSPFC [kW] | zero-power time ISC / HSSPFC [s] |",
+             "|---|---|---|---|---|---|---|---|---|"]
     seed_gains = []
     for name, desc_text, _ in cases + seeds:
         dd = results[name]
         a, b = metrics(dd, "isc"), metrics(dd, "hss")
-        g = 100 * (b["p_mean"] / a["p_mean"] - 1)
-        if name == "base" or name.startswith("seed_"):
-            seed_gains.append(g)
-        comp.append(f"| {desc_text} | {a['p_mean'] / 1e3:.2f} | {b['p_mean'] / 1e3:.2f} | {g:+.2f} | "
+        if name == "base" or (name.startswith("seed_") and "isc" not in name):
+            seed_gains.append(100 * (b["p_mean"] / a["p_mean"] - 1))
+        comp.append(f"| {desc_text} | {a['p_mean'] / 1e3:.2f} | {b['p_mean'] / 1e3:.2f} | {gain_text(dd)} | "
                     f"{100 * a['p_mean'] / available_power(dd, cp_max):.1f} | {a['rms_opt']:.3f} / {b['rms_opt']:.3f} | "
                     f"{a['tg_rate_rms'] / 1e3:.2f} / {b['tg_rate_rms'] / 1e3:.2f} | "
                     f"{a['p_std'] / 1e3:.1f} / {b['p_std'] / 1e3:.1f} | "
-                    f"{100 * a['saturated']:.0f} / {100 * b['saturated']:.0f} |")
-    comp.append(f"\nOver {len(seed_gains)} wind seeds the gain is {np.mean(seed_gains):+.2f} % "
+                    f"{a['zero_power']:.1f} / {b['zero_power']:.1f} |")
+    comp.append(f"\nOver {len(seed_gains)} wind seeds the HSSPFC gain is {np.mean(seed_gains):+.2f} % "
                 f"(min {np.min(seed_gains):+.2f}, max {np.max(seed_gains):+.2f}).")
-    stalled = [desc_text for name, desc_text, _ in cases + seeds
-               if metrics(results[name], "isc")["p_mean"] < 0.2 * available_power(results[name], cp_max)]
-    if stalled:
+    plus75 = [100 * (metrics(results[n], "hss")["p_mean"] / metrics(results[n], "isc")["p_mean"] - 1)
+              for n, _, _ in cases + seeds if n.endswith("isc_gain_+75") or n.endswith("_isc_+75")]
+    if plus75:
+        comp.append(f"\nThe paper's +28.5 % is reproduced by an ISC whose K_opt is 75 % too high: "
+                    f"{min(plus75):+.1f} ... {max(plus75):+.1f} % over {len(plus75)} seeds.")
+    st = [desc_text for name, desc_text, _ in cases + seeds if stalled(results[name])]
+    if st:
         comp.append("\nWhere ISC captures under 20 % of the ceiling its rotor has stalled: it fell off the C_P "
                     "peak into the region where K_opt omega^2 exceeds the aerodynamic torque, and the torque law "
                     "keeps it there; HSSPFC, tracking a speed reference instead of a torque curve, does not stall. "
-                    "Cases: " + "; ".join(stalled) + ".")
-    big = [(desc_text, g) for (desc_text, g) in
-           [(dt, 100 * (metrics(results[n], "hss")["p_mean"] / metrics(results[n], "isc")["p_mean"] - 1))
-            for n, dt, _ in cases] if 5 < g < 1000]
-    if big:
-        comp.append("\nGaps of the paper's order appear only where the baseline is handicapped: "
-                    + "; ".join(f"{d} ({g:+.1f} %)" for d, g in big) + ".")
+                    "No gain is quoted for those cases. Cases: " + "; ".join(st) + ".")
     (outdir / "comparison.md").write_text("\n".join(comp) + "\n")
     print((outdir / "summary.md").read_text())
     print((outdir / "comparison.md").read_text())

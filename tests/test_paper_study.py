@@ -23,7 +23,7 @@ def study(tmp_path_factory):
     out = tmp_path_factory.mktemp("study")
     subprocess.run(
         [sys.executable, str(ROOT / "examples" / "paper_study.py"), str(out), "--stop", str(STOP),
-         "--seeds", "1", "--no-sensitivity"],
+         "--seeds", "1", "--no-sensitivity", "--fmu-dir", str(fmu_path("PowerFlowController").parent)],
         check=True, capture_output=True, text=True,
     )
     data = np.genfromtxt(out / "runs" / "paper.csv", delimiter=",", names=True, deletechars="")
@@ -61,15 +61,45 @@ def test_every_number_in_the_summary_comes_from_the_runs(study):
     text = (out / "summary.md").read_text()
     m = d["time"] >= TRANSIENT
     isc, hss = np.mean(d["isc_wt.P_e"][m]) / 1e3, np.mean(d["hss_wt.P_e"][m]) / 1e3
-    assert f"| mean electrical power [kW] | {isc:.2f} | {hss:.2f} |" in text
     assert f"**{100 * (hss / isc - 1):+.2f} %**" in text
+    # the per-law table comes from the base run, in which every law sees the same wind
+    base = np.genfromtxt(out / "runs" / "base.csv", delimiter=",", names=True, deletechars="")
+    mb = base["time"] >= TRANSIENT
+    for prefix in ("isc", "hss", "hna", "hlit", "tsr", "kred"):
+        p = np.mean(base[f"{prefix}_wt.P_e"][mb]) / 1e3
+        zero = base[f"{prefix}_pfc.time_zero_power"][-1] - base[f"{prefix}_pfc.time_zero_power"][mb][0]
+        row = next(line for line in text.splitlines() if line.startswith("| ") and f"| {p:.2f} | " in line)
+        assert f"| {zero:.2f} |" in row, (prefix, row)
     e = d["omib2.E_upfc"][m]
     assert f"{np.max(e) - np.min(e):.4f} |" in text
     # the P_base of the coupled run is the base case's mean HSSPFC power over P_mref
-    base = np.genfromtxt(out / "runs" / "base.csv", delimiter=",", names=True, deletechars="")
-    mb = base["time"] >= TRANSIENT
     p_base = np.mean(base["hss_wt.P_e"][mb]) / 1.1
     assert re.search(rf"P_base = {p_base / 1e3:.2f} kW", text)
     # figures and their signals are written
     for k in range(4, 11):
         assert any(out.glob(f"fig{k}_*.png")) and any(out.glob(f"fig{k}_*.csv"))
+
+
+def test_every_law_stays_within_its_ratings_and_delivers_without_zero_power_windows(study):
+    """Base case (seed 1, 7 m/s): every law below 600 kW (1 % for the torque actuator's lag) and
+    the rated speed (10 %); no zero-power time except the paper's literal law; beta is wired."""
+    out, _ = study
+    base = np.genfromtxt(out / "runs" / "base.csv", delimiter=",", names=True, deletechars="")
+    for prefix in ("isc", "hss", "hna", "tsr", "kred"):
+        assert np.max(base[f"{prefix}_wt.P_e"]) <= 1.01 * 600e3, prefix
+        assert np.max(base[f"{prefix}_wt.omega_r"]) <= 1.1 * 41.7 * math.pi / 30, prefix
+        assert base[f"{prefix}_pfc.time_zero_power"][-1] == 0.0, prefix
+        assert np.all(base[f"{prefix}_pfc.beta"] >= 0.0)
+
+
+def test_fig9_bus_power_is_wind_plus_upfc_power(study):
+    """Sign convention of Fig. 9: P_upfc > 0 when the storage delivers, so once the swing has settled
+    the power into the bus is P_wind + P_upfc (with the feedforward: P_mref)."""
+    out, d = study
+    f9 = np.genfromtxt(out / "fig9_power_flows.csv", delimiter=",", names=True, deletechars="")
+    late = f9["time"] >= TRANSIENT
+    err = np.abs(f9["P_bus_2"][late] - f9["P_wind_plus_P_upfc_2"][late])
+    assert np.max(err) < 1e-6
+    assert np.max(np.abs(f9["P_bus_2"][late] - 1.1)) < 1e-6
+    # the opposite sign would leave the fluctuation in twice over
+    assert np.std(f9["P_wind"][late] - f9["P_upfc_2"][late]) > 100 * np.std(f9["P_bus_2"][late])
