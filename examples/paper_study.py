@@ -394,7 +394,8 @@ def main():
     add(f"Zero-power time is the time the generator torque sits at zero (at most 100 N.m) while the rotor turns "
         f"above its cut-in speed. The paper's law as printed over-brakes the rotor in the lulls "
         f"(-J_T_hat domega_ref/dt is unbounded) and then delivers nothing for {lit['zero_power']:.2f} s in this run; "
-        f"with the braking limits (feedforward bounded at 40 kN.m, torque floor 0.5 K_opt omega^2) no law does. "
+        f"with the braking limits (feedforward bounded at 40 kN.m, torque floor 0.2 K_opt omega^2, released while "
+        f"the rotor is far below its reference) no law does. "
         f"J_T_hat stays within [{mh['j_range'][0]:.3f}, {mh['j_range'][1]:.3f}] J_T under the robust adaptation "
         f"(the paper's adaptation: [{lit['j_range'][0]:.3f}, {lit['j_range'][1]:.3f}]).\n")
 
@@ -412,18 +413,19 @@ def main():
         static_ok = bool(not np.any(d[f"{o}.synchronism_lost"] > 0.5) and np.all(d[f"{o}.delta"] < d[f"{o}.delta_u"]))
         dyn_ok = bool(np.all(d[f"{o}.dynamic_condition"] > 0.5))
         # Eq. (15)'s balance: W_diss + W_int = H(0) - H + integral of (P_m - P_mref) ddelta dt, the last term
-        # being the work of the wind input on the machine (zero only for a constant P_m = P_mref).
-        wind_work = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(t) * (
-            ((d[f"{o}.P_m"] - P_MREF) * d[f"{o}.ddelta"])[1:] + ((d[f"{o}.P_m"] - P_MREF) * d[f"{o}.ddelta"])[:-1]))])
+        # being the work of the wind input on the machine (zero only for a constant P_m = P_mref). P_m is
+        # held over each communication step (the value recorded at its end), so the integral is a sum over
+        # the steps of (P_m - P_mref) times the step's increment of delta.
+        wind_work = np.concatenate([[0.0], np.cumsum((d[f"{o}.P_m"][1:] - P_MREF) * np.diff(d[f"{o}.delta"]))])
         lhs = d[f"{o}.W_diss"] + d[f"{o}.W_int"]
-        rhs = d[f"{o}.H"][0] - d[f"{o}.H"] + wind_work
+        residual = lhs - (d[f"{o}.H"][0] - d[f"{o}.H"] + wind_work)
         rows[o] = dict(
             deliver=float(np.max(pu[late])), absorb=float(-np.min(pu[late])),
             e_range=float(np.max(e) - np.min(e)), e_range_late=float(np.max(e[late]) - np.min(e[late])),
             settle=settle, dev_late=float(np.max(dev[late])), static=static_ok, dynamic=dyn_ok,
             p_bus_std=float(np.std(d[f"{o}.P_e"][late])),
-            wind_work=float(wind_work[-1]), balance=float(np.max(np.abs(lhs - rhs))),
-            balance_scale=float(np.max(np.abs(lhs))),
+            wind_work=float(wind_work[-1]), balance=float(np.ptp(residual[late])),
+            balance_scale=float(np.ptp(lhs[late])),
         )
     r1, r2 = rows[o1], rows[o2]
     add(f"| peak UPFC delivery after the fault transient [pu] | {r1['deliver']:.4f} | {r2['deliver']:.4f} |")
@@ -437,11 +439,14 @@ def main():
     add(f"| delta below delta_u, synchronism kept along the run | {'yes' if r1['static'] else 'no'} | {'yes' if r2['static'] else 'no'} |")
     add(f"| W_diss + W_int >= 0 along the run (Eq. 15 read literally) | {'yes' if r1['dynamic'] else 'no'} | {'yes' if r2['dynamic'] else 'no'} |")
     add(f"| work of the wind input, integral of (P_m - P_mref) ddelta dt [pu.rad] | {r1['wind_work']:.4f} | {r2['wind_work']:.2e} |")
-    add(f"| closure of W_diss + W_int = H(0) - H + that work, max abs error [pu.rad] | {r1['balance']:.1e} | {r2['balance']:.1e} |")
-    add("\nH >= 0 holds by construction (H is a sum of squares and 1 - cos terms) and is not a test. Where "
-        "W_diss + W_int turns negative for delta_1 that is the work done by the fluctuating wind input, which the "
-        "balance above accounts for to integration accuracy, not an instability: delta_1 stays below delta_u "
-        "and in synchronism.\n")
+    add(f"| change of W_diss + W_int after the fault transient [pu.rad] | {r1['balance_scale']:.4f} | {r2['balance_scale']:.2e} |")
+    add(f"| change of the balance's residual W_diss + W_int - (H(0) - H + that work) after it [pu.rad] | "
+        f"{r1['balance']:.1e} | {r2['balance']:.1e} |")
+    add(f"\nH >= 0 holds by construction (H is a sum of squares and 1 - cos terms) and is not a test. Where "
+        f"W_diss + W_int turns negative for delta_1 that is the work done by the fluctuating wind input, not an "
+        f"instability: after the fault transient the balance W_diss + W_int = H(0) - H + integral of "
+        f"(P_m - P_mref) ddelta dt closes to {100 * r1['balance'] / max(r1['balance_scale'], 1e-300):.1f} % of the "
+        f"change of W_diss + W_int, and delta_1 stays below delta_u and in synchronism.\n")
     base_pu = p_base
     add(f"In SI on P_base = {base_pu / 1e3:.1f} kW after the fault transient: the feedforward UPFC delivers up to "
         f"{r2['deliver'] * base_pu / 1e3:.1f} kW and absorbs up to {r2['absorb'] * base_pu / 1e3:.1f} kW, and stores "
