@@ -102,7 +102,7 @@ def upload_package(client) -> None:
     path = Path(os.environ.get("TMPDIR", "/tmp")) / f"hsspfc_study_{os.getpid()}.zip"
     path.write_bytes(package_zip())
     try:
-        client.upload_file(str(path), load=False)
+        client.upload_file(str(path), load=True)  # load: puts the zip on sys.path
     finally:
         path.unlink()
 
@@ -126,12 +126,14 @@ def local_cluster(workers: Optional[int]):
 def run_sweep(study: Study, out_dir: Path, fmu_dir: Path = ROOT / "target" / "fmu", *,
               scheduler: Optional[str] = None, client=None, workers: Optional[int] = None,
               progress: bool = True, checkpoint_seconds: float = 5.0,
-              on_result: Optional[Callable[[Dict[str, Any]], None]] = None) -> Report:
+              on_result: Optional[Callable[[Dict[str, Any]], None]] = None,
+              select: Optional[Callable[[Scenario], bool]] = None) -> Report:
     """Run every scenario of `study` not yet in out_dir/runs.parquet.
 
     client: an existing dask Client (then `scheduler` and `workers` are ignored);
     otherwise one to `scheduler`, or to a new LocalCluster of `workers` processes.
     on_result: called with each new row as it arrives (tests use it to interrupt).
+    select: only the scenarios of the grid for which it is true (the benchmark's subset).
     """
     from dask.distributed import Client
 
@@ -141,7 +143,7 @@ def run_sweep(study: Study, out_dir: Path, fmu_dir: Path = ROOT / "target" / "fm
     if skipped_laws:
         print(f"sweep: warning: the built PowerFlowController offers laws {build.laws[0]}-{build.laws[1]}; "
               f"skipping {', '.join(skipped_laws)}", file=sys.stderr)
-    grid = scenarios(replace(study, laws=tuple(laws)))
+    grid = [s for s in scenarios(replace(study, laws=tuple(laws))) if select is None or select(s)]
     path = Path(out_dir) / RUNS
     rows = read_rows(path)
     done = {r["key"] for r in rows}
@@ -153,7 +155,8 @@ def run_sweep(study: Study, out_dir: Path, fmu_dir: Path = ROOT / "target" / "fm
         report.rows = [r for r in rows if r["key"] in {s.key(build.digest) for s in grid}]
         report.wall_time = time.perf_counter() - started
         return report
-    if client is None:
+    own_client = client is None
+    if own_client:
         if scheduler:
             client = Client(scheduler)
             upload_package(client)
@@ -165,8 +168,9 @@ def run_sweep(study: Study, out_dir: Path, fmu_dir: Path = ROOT / "target" / "fm
         _run_on(client, study, build, todo, report, rows, path, progress,
                            checkpoint_seconds, on_result)
     finally:
-        if own_cluster is not None:
+        if own_client:
             client.close()
+        if own_cluster is not None:
             own_cluster.close()
     keys = {s.key(build.digest) for s in grid}
     report.rows = [r for r in read_rows(path) if r["key"] in keys]

@@ -19,11 +19,13 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
 
 /// A run's table and statistics, with the wall time [s] of validation (reading the
 /// description and the FMUs' model descriptions) and of loading (extracting the
-/// archives, loading their libraries, instantiating).
+/// archives, loading their libraries, instantiating) before the run and of freeing the
+/// instances and their extracted archives after it.
 struct Timed {
     summary: RunSummary,
     validate_time: f64,
     load_time: f64,
+    free_time: f64,
 }
 
 /// Why a run gave no table: the description (or an override) has problems, or the
@@ -103,10 +105,13 @@ fn simulate(
     let summary = system
         .run(&mut |_fraction| {})
         .map_err(|e| Failure::Run(format!("the co-simulation failed: {e}")))?;
+    let freeing = Instant::now();
+    drop(system);
     Ok(Timed {
         summary,
         validate_time,
         load_time,
+        free_time: freeing.elapsed().as_secs_f64(),
     })
 }
 
@@ -124,12 +129,13 @@ fn signals<'py>(py: Python<'py>, summary: &RunSummary) -> PyResult<Bound<'py, Py
 
 /// The run statistics: macro steps, fmi2DoStep calls, wall time [s] of initialization and
 /// stepping, real-time factor [1] (simulated time / wall time), simulated time [s], and
-/// the wall times [s] of validation and loading before it.
+/// the wall times [s] of validation and loading before it and of freeing after it.
 fn stats<'py>(py: Python<'py>, timed: &Timed) -> PyResult<Bound<'py, PyDict>> {
     let summary = &timed.summary;
     let dict = PyDict::new(py);
     dict.set_item("validate_time", timed.validate_time)?;
     dict.set_item("load_time", timed.load_time)?;
+    dict.set_item("free_time", timed.free_time)?;
     dict.set_item("steps", summary.steps)?;
     dict.set_item("do_steps", summary.do_steps)?;
     dict.set_item("wall_time", summary.wall_time.as_secs_f64())?;
