@@ -276,7 +276,8 @@ pub fn file_uri(path: &Path) -> String {
         uri.push('/');
     }
     for (i, b) in text.bytes().enumerate() {
-        let drive_colon = i == 1 && b == b':' && text.as_bytes()[0].is_ascii_alphabetic();
+        let drive_colon =
+            i == 1 && b == b':' && text.as_bytes().first().is_some_and(u8::is_ascii_alphabetic);
         if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) || drive_colon {
             uri.push(b as char);
         } else {

@@ -49,7 +49,10 @@
 //! [`System::from_file`] (and [`Plan::from_file`], which loads nothing) check everything before
 //! anything runs and return *all* [`Problem`]s, each with the file, the entry
 //! (`[[fmu]] #2 "grid"`, `[[connection]] #1 (a.y -> b.u)`, `[record]`) and the line: missing FMU
-//! file; not FMI 2.0 or not Co-Simulation; no binary for this platform; unknown FMU in a
+//! file; a model description the FMI 2.0 schema refuses (with its line, element and reason,
+//! see [`model`]); an archive [`import::Archive`] refuses (symlinks, `..` or absolute entries,
+//! a modelDescription.xml over 64 MiB, over 4 GiB to extract, a `modelIdentifier` that is
+//! not a C identifier); not Co-Simulation; no binary for this platform; unknown FMU in a
 //! connection; unknown variable (with close names suggested); `to` not an input; `from` not an
 //! output; type mismatch; unit mismatch when no `gain` is given (declared units must be equal;
 //! a side without a unit is accepted); an input connected twice; a parameter that does not
@@ -57,6 +60,17 @@
 //! signal that does not exist; unknown keys in the file.
 //!
 #![doc = include_str!("explain.md")]
+//!
+//! ## Loading
+//!
+//! [`import`] extracts each archive once per [`System`] (several `[[fmu]]` entries of one
+//! archive share the extraction and the loaded library, each with its own instance), only
+//! `modelDescription.xml`, `binaries/<platform>/` and `resources/`, into a temporary folder
+//! removed when the system is dropped. All 34 FMI 2.0 Co-Simulation functions must be
+//! present (the missing ones are named). `fmuResourceLocation` is the `file:` URI of the
+//! extracted `resources` folder. An FMU declaring `canBeInstantiatedOnlyOncePerProcess`
+//! gets one instance. PythonFMU FMUs need libpython loaded first
+//! (`LD_PRELOAD=libpython3.X.so.1.0 cosim run ...`).
 //!
 //! ## Hot loop
 //!

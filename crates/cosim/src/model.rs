@@ -211,7 +211,7 @@ pub fn escape_control(s: &str) -> std::borrow::Cow<'_, str> {
 }
 
 /// `s` quoted for an error message: control characters escaped, at most
-/// [`MAX_QUOTED_CHARS`] characters (then `...`).
+/// 80 characters (then `...`).
 pub fn quote(s: &str) -> String {
     let mut excerpt: String = s.chars().take(MAX_QUOTED_CHARS).collect();
     if excerpt.len() < s.len() {
@@ -511,8 +511,9 @@ fn parse_tree(xml: &str) -> Result<Element, (usize, String)> {
         })?;
         let after = (reader.buffer_position() as usize).min(xml.len());
         // The `<` of this tag: the last one before its end.
-        let offset = xml[before.min(after)..after]
-            .rfind('<')
+        let offset = xml.as_bytes()[before.min(after)..after]
+            .iter()
+            .rposition(|&b| b == b'<')
             .map_or(before, |i| before + i);
         let (start, is_empty) = match &event {
             Event::Start(e) => (e, false),
