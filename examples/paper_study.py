@@ -74,6 +74,7 @@ LAWS = [
     ("hss", 2, {}, "adaptive HSSPFC (robust adaptation, braking limits; the default)"),
     ("hna", 2, dict(gamma_1=0.0, gamma_2=0.0), "non-adaptive HSSPFC (gamma_1 = gamma_2 = 0)"),
     ("hlit", 2, dict(adaptation=1, braking_limits=False), "HSSPFC as printed (paper's adaptation, no braking limits)"),
+    ("hpa", 2, dict(adaptation=1), "HSSPFC with the paper's adaptation and the braking limits"),
     ("tsr", 3, {}, "ROSCO TSR-tracking PI torque control"),
     ("kred", 4, {}, "K omega^2 with the reduced gain 0.95 K_opt (Johnson et al. 2006)"),
 ]
@@ -119,13 +120,19 @@ def chain(prefix, law, wind="wind", pfc_params=None, wt_params=None, v_start=7.0
     return fmus, conns, sig
 
 
-def comparison_system(seed, v_hub=7.0, isc=None, hss=None, wt=None, stop=600.0, step=0.01, all_laws=False):
-    """ISC and HSSPFC (and, with all_laws, every law of LAWS) side by side in the same wind."""
+COMPARED = ("isc", "hss", "hna", "hlit", "tsr", "kred")  # the per-law tables
+DRIFT = ("isc", "hss", "hna", "hpa")  # the 1 h adaptation runs
+
+
+def comparison_system(seed, v_hub=7.0, isc=None, hss=None, wt=None, stop=600.0, step=0.01, all_laws=False,
+                      prefixes=None):
+    """ISC and HSSPFC (with all_laws the laws of COMPARED, or the given prefixes) side by side in the same wind."""
     wind = [("wind", "TurbulentWind", dict(seed=seed, V_hub=v_hub, T_record=max(600.0, stop)))]
     v0 = first_wind_sample(seed, v_hub, stop)
     fmus, conns, sig = list(wind), [], ["wind.v"]
+    chosen = prefixes or (COMPARED if all_laws else ("isc", "hss"))
     for prefix, law, params, _ in LAWS:
-        if prefix not in ("isc", "hss") and not all_laws:
+        if prefix not in chosen:
             continue
         pfc = dict(params)
         pfc.update({"isc": isc, "hss": hss}.get(prefix) or {})
@@ -194,6 +201,7 @@ def metrics(d, prefix):
         at_power_limit=counted(d, prefix, "time_at_power_limit"),
         at_floor=counted(d, prefix, "time_at_torque_floor"),
         j_range=(float(np.min(d[f"{prefix}_pfc.J_T_hat"])) / J_T, float(np.max(d[f"{prefix}_pfc.J_T_hat"])) / J_T),
+        k_range=(float(np.min(d[f"{prefix}_pfc.K_T_hat"])) / K_T, float(np.max(d[f"{prefix}_pfc.K_T_hat"])) / K_T),
     )
 
 
@@ -273,8 +281,12 @@ def main():
     # (the seed-1 run's own mean is hindsight for that record only).
     apriori = [(f"paper_seed_{s}", f"coupled system, seed {s}", paper_system(p_base, stop=args.stop, seed=s))
                for s in range(2, args.seeds + 1)]
-    jobs = [("paper", "coupled system", paper_system(p_base, stop=args.stop))] + cases[1:] + seeds + apriori
-    n_jobs += len(apriori)
+    # 1 h of the paper's wind, seeds 1-3: the adaptation's drift, robust vs the paper's law
+    drift = [] if args.no_sensitivity else [
+        (f"drift_seed_{s}", f"wind seed {s}, 3600 s", comparison_system(s, stop=3600.0, prefixes=DRIFT))
+        for s in range(1, 4)]
+    jobs = [("paper", "coupled system", paper_system(p_base, stop=args.stop))] + drift + cases[1:] + seeds + apriori
+    n_jobs += len(apriori) + len(drift)
     with cf.ThreadPoolExecutor(max_workers=args.jobs) as ex:
         futs = {ex.submit(run, n, s, outdir): n for n, _, s in jobs}
         for k, f in enumerate(cf.as_completed(futs), 2):
@@ -374,7 +386,7 @@ def main():
         f"each rotor starts on the optimal speed of the first wind sample, {float(v[0]):.3f} m/s. "
         f"P_base = {p_base / 1e3:.2f} kW maps the turbine's mean power under HSSPFC to P_mref = {P_MREF} pu.\n")
     add("## Wind turbine: every torque law in the same wind (paper Sec. V.A, seed 1)\n")
-    prefixes = [p for p, _, _, _ in LAWS]
+    prefixes = list(COMPARED)
     mb = {p: metrics(base, p) for p in prefixes}
     add("| law | mean P_e [kW] | vs ISC [%] | mean C_P | rms(omega_r - omega_opt) [rad/s] | rms dT_g/dt [kN.m/s] | "
         "std P_e [kW] | max P_e [kW] | zero-power time [s] | time at the torque floor [s] | time at the power ceiling [s] |")
@@ -494,6 +506,22 @@ def main():
         comp.append(f"| {desc_text} | " + " | ".join(cells) + " |")
     comp.append("| mean change vs ISC | " + " | ".join(f"{np.mean(law_gains[p]):+.2f} %" for p in prefixes) + " |")
     comp.append("")
+    if drift:
+        comp.append("## Adaptation over 1 h of the paper's wind (seeds 1-3)\n")
+        comp.append("Range of J_T_hat / J_T and K_T_hat / K_T over the whole hour, and the mean power. Projection "
+                    "bounds [0.5, 1.5]; the robust law's dead zone, sigma-modification and excitation gate are the "
+                    "defaults.\n")
+        comp.append("| seed | ISC mean P [kW] | robust adaptive HSSPFC: J, K range; mean P [kW] | "
+                    "non-adaptive HSSPFC mean P [kW] | paper's adaptation: J, K range; mean P [kW] |")
+        comp.append("|---|---|---|---|---|")
+        for name, desc_text, _ in drift:
+            dd = results[name]
+            ms = {p: metrics(dd, p) for p in DRIFT}
+            rng = lambda p: (f"J [{ms[p]['j_range'][0]:.3f}, {ms[p]['j_range'][1]:.3f}], "
+                             f"K [{ms[p]['k_range'][0]:.3f}, {ms[p]['k_range'][1]:.3f}]")
+            comp.append(f"| {desc_text} | {ms['isc']['p_mean'] / 1e3:.2f} | {rng('hss')}; {ms['hss']['p_mean'] / 1e3:.2f} | "
+                        f"{ms['hna']['p_mean'] / 1e3:.2f} | {rng('hpa')}; {ms['hpa']['p_mean'] / 1e3:.2f} |")
+        comp.append("")
     comp.append("## ISC vs HSSPFC: sensitivity\n")
     comp += ["| case | ISC mean P [kW] | HSSPFC mean P [kW] | gain [%] | ISC capture of ceiling [%] | "
              "rms speed error ISC / HSSPFC [rad/s] | rms dT_g/dt ISC / HSSPFC [kN.m/s] | "
