@@ -132,7 +132,8 @@ fn main() -> ExitCode {
                 Ok(s) => s,
                 Err(p) => {
                     print_problems(&p);
-                    return ExitCode::FAILURE;
+                    // Libraries of the FMUs that did load may still be mapped.
+                    exit_without_library_destructors(false);
                 }
             };
             if explain {
