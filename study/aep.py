@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import csv
 import math
-from collections import defaultdict
 from pathlib import Path
 from typing import Any, Dict, Iterable, List, Mapping, Sequence, Tuple
 
@@ -192,7 +191,19 @@ def _fmt(x: float, digits: int = 1) -> str:
     return "n/a" if not math.isfinite(x) else f"{x:,.{digits}f}"
 
 
-def markdown(r: Rows, figures: Sequence[str]) -> str:
+def _grid_note(s: Study) -> str:
+    """How the turbine feeds the OMIB grid in this study, in words."""
+    common = ("The turbine is the machine of the one-machine infinite-bus grid (P_m = P_e / P_base, "
+              "P_base = the turbine's default 600 kW), the UPFC dispatched at P_mref = the steady power at the bin's mean wind. ")
+    if s.feedforward:
+        return common + ("UPFC: nonlinear PID feedback (13) and the feedforward (16) of P_m - P_mref (the paper's "
+                         "delta_2 case): the storage absorbs the turbulent deviation, the rotor angle stays at "
+                         "delta_s, so the margin of (14) stays near 1.")
+    return common + ("UPFC: nonlinear PID feedback (13) only (the paper's delta_1 case): the rotor angle swings "
+                     "with P_m and the margin of (14) measures how far it gets from the potential barrier.")
+
+
+def markdown(r: Rows, figures: Sequence[str], note: str = "") -> str:
     s = r.study
     ref = s.reference
     n_runs = len(r.by)
@@ -202,9 +213,19 @@ def markdown(r: Rows, figures: Sequence[str]) -> str:
         f"Written by `cargo xtask sweep{' --quick' if s.quick else ''}` from `runs.parquet` "
         f"({n_runs} scenarios: {len(r.laws)} laws x {len(r.v_hub)} wind bins x {len(r.seeds)} seeds, "
         f"{s.duration:g} s each, statistics after {s.transient:g} s; NTM class {s.turbulence_class}, "
-        f"I_ref = {s.i_ref}). IEC 61400-1 DLC 1.2: V_hub {r.v_hub[0]:g} to {r.v_hub[-1]:g} m/s "
+        f"I_ref = {s.i_ref}). Wind bins: V_hub {r.v_hub[0]:g} to {r.v_hub[-1]:g} m/s "
         f"in {s.bin_width:g} m/s bins.",
         "",
+        f"FMU build {', '.join(sorted({str(x.get('build', '?')) for x in r.by.values()}))} "
+        "(a hash of the four .fmu files)." + (f" {note}" if note else ""),
+        "",
+    ]
+    missing = [x.name for x in s.laws if x.name not in r.laws]
+    if missing:
+        lines += [f"Laws of the study without rows (not offered by this build, or failed): "
+                  f"{', '.join(missing)}.", ""]
+    lines += [_grid_note(s), ""]
+    lines += [
         "AEP by the method of bins under a Rayleigh distribution of the class's annual mean wind "
         "(IEC 61400-1 classes; IEC 61400-12-1 bins), no availability or loss factors. "
         "Gains: mean of the paired per-seed AEP ratios, 95 % Student t interval over seeds.",
@@ -256,8 +277,9 @@ def markdown(r: Rows, figures: Sequence[str]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_report(study: Study, rows: Iterable[Mapping[str, Any]], out: Path) -> str:
-    """Write aep.md, the figures and their CSVs to `out`; returns what was written."""
+def write_report(study: Study, rows: Iterable[Mapping[str, Any]], out: Path, note: str = "") -> str:
+    """Write aep.md (with `note` after its introduction), the figures and their CSVs to
+    `out`; returns what was written."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -267,7 +289,7 @@ def write_report(study: Study, rows: Iterable[Mapping[str, Any]], out: Path) -> 
     figures = [figure_power_curve(r, out), figure_gain(r, out), figure_storage(r, out)]
     _write_aep_csv(r, out)
     tmp = out / ".aep.md.tmp"
-    tmp.write_text(markdown(r, figures))
+    tmp.write_text(markdown(r, figures, note))
     tmp.replace(out / "aep.md")
     return "aep.md, aep_by_class.csv, " + ", ".join(figures) + " (with CSVs)"
 

@@ -44,7 +44,11 @@ def sweep_command(args) -> int:
                        progress=not args.no_progress, checkpoint_seconds=args.checkpoint_seconds)
     print(report.summary())
     if report.rows:
-        written = aep.write_report(study, report.rows, out)
+        note = ""
+        if report.ran == report.total:
+            note = (f"This sweep ran all {report.total} scenarios in {report.wall_time:.0f} s "
+                    f"on {report.workers} workers.")
+        written = aep.write_report(study, report.rows, out, note)
         print(f"sweep: wrote {out / 'runs.parquet'}, {written}")
     return 1 if report.failures else 0
 

@@ -150,11 +150,11 @@ def run_sweep(study: Study, out_dir: Path, fmu_dir: Path = ROOT / "target" / "fm
     todo = [s for s in grid if s.key(build.digest) not in done]
     report = Report(total=len(grid), skipped=len(grid) - len(todo), ran=0, skipped_laws=skipped_laws)
 
-    own_cluster = None
     if not todo:
         report.rows = [r for r in rows if r["key"] in {s.key(build.digest) for s in grid}]
         report.wall_time = time.perf_counter() - started
         return report
+    own_cluster = None
     own_client = client is None
     if own_client:
         if scheduler:
@@ -165,8 +165,7 @@ def run_sweep(study: Study, out_dir: Path, fmu_dir: Path = ROOT / "target" / "fm
             client = Client(own_cluster)
     try:
         report.workers = len(client.scheduler_info(n_workers=-1)["workers"])
-        _run_on(client, study, build, todo, report, rows, path, progress,
-                           checkpoint_seconds, on_result)
+        _run_on(client, study, build, todo, report, rows, path, progress, checkpoint_seconds, on_result)
     finally:
         if own_client:
             client.close()
