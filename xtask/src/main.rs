@@ -106,11 +106,12 @@ fn bench() -> Result<()> {
 }
 
 /// The cargo-fuzz (libFuzzer) targets in `fuzz/`, run by [`fuzz`].
-const FUZZ_TARGETS: [&str; 4] = [
+const FUZZ_TARGETS: [&str; 5] = [
     "state_deserialize",
     "wind_file",
     "cp_table",
     "call_sequence",
+    "master_loading",
 ];
 
 /// Installs cargo-fuzz if missing, builds the targets (nightly flags on the
