@@ -1,9 +1,14 @@
-//! PowerFlowController: the wind turbine's generator-torque controller of
-//! paper Sec. III, Indirect Speed Control (law 1, the baseline) and the
-//! adaptive Hamiltonian surface shaping power flow controller (law 2), as an
-//! FMI 2.0 Co-Simulation FMU.
+//! PowerFlowController: the wind turbine's generator-torque and pitch
+//! controller from cut-in to cut-out, as an FMI 2.0 Co-Simulation FMU. Torque
+//! laws: paper Sec. III's Indirect Speed Control (law 1, the baseline) and
+//! adaptive Hamiltonian surface shaping power flow controller (law 2), ROSCO's
+//! TSR-tracking PI (law 3) and K ω² with the reduced gain (law 4); all under a
+//! rated-power ceiling with a gain-scheduled PI pitch loop above rated.
 //!
 //! - [`control_laws`]: the laws as small pure functions with units.
+//! - [`control_blocks`]: saturation, dead zone, rate-limited actuator, PI
+//!   controller, low pass, interpolation.
+//! - [`pitch_schedule`]: the pitch gains from dP/dβ of the C_P surface.
 //! - [`controller`]: parameters, states and the held-input step that
 //!   integrates the controller over one communication step.
 //! - this file: maps the controller onto the FMU's variables (generated from
