@@ -103,3 +103,85 @@ def test_fig9_bus_power_is_wind_plus_upfc_power(study):
     assert np.max(np.abs(f9["P_bus_2"][late] - 1.1)) < 1e-6
     # the opposite sign would leave the fluctuation in twice over
     assert np.std(f9["P_wind"][late] - f9["P_upfc_2"][late]) > 100 * np.std(f9["P_bus_2"][late])
+
+
+def _rosco_table(path):
+    """Pitch [deg], TSR and C_P matrix (rows TSR, columns pitch) of a ROSCO Cp_Ct_Cq file."""
+    lines = path.read_text().splitlines()
+    beta = np.array(lines[2].split(), float)
+    tsr = np.array(lines[4].split(), float)
+    i = next(k for k, line in enumerate(lines) if line.startswith("# Power coefficient")) + 2
+    cp = np.array([lines[i + r].split() for r in range(len(tsr))], float)
+    return beta, tsr, cp
+
+
+@pytest.mark.parametrize("v", [5.0, 9.0, 12.0, 13.5])
+def test_steady_operating_points_through_the_fmus_with_the_rosco_table(tmp_path, v):
+    """WindTurbine with the shipped ROSCO-format table (cp_table), constant wind, every law with pitch wired:
+    power, speed and pitch at the end of 300 s against the operating point solved here from the table alone
+    (cubic spline, bisection): below rated the law's own curve, above rated rated speed and 600 kW with
+    the pitch that sheds the rest (table pitch range 0-15 deg, so up to 13.5 m/s)."""
+    from scipy.interpolate import RectBivariateSpline
+
+    rho, radius, k_t, p_rated = 1.225, 21.65, 400.0, 600e3
+    omega_rated = 41.7 * math.pi / 30
+    table = ROOT / "fmus" / "wind_turbine" / "resources" / "Cp_Ct_Cq.CART_analytic.txt"
+    beta_deg, tsr, cp = _rosco_table(table)
+    spline = RectBivariateSpline(tsr, beta_deg, cp, kx=3, ky=3)
+    p_aero = lambda w, b: 0.5 * rho * math.pi * radius ** 2 * float(spline(w * radius / v, b)[0, 0]) * v ** 3
+
+    def bisect(f, lo, hi):
+        flo = f(lo)
+        assert flo * f(hi) <= 0, (lo, hi)
+        for _ in range(80):
+            mid = 0.5 * (lo + hi)
+            if (f(mid) > 0) == (flo > 0):
+                lo = mid
+            else:
+                hi = mid
+        return 0.5 * (lo + hi)
+
+    k_opt = 0.5 * rho * math.pi * radius ** 5 * 0.480011903 / 7.7 ** 3
+    curves = {1: k_opt, 2: None, 3: None, 4: 0.95 * k_opt}
+
+    def expected(law):
+        k = curves[law]
+        w2 = 7.7 * v / radius if k is None else bisect(lambda w: p_aero(w, 0) / w - k * w * w, 0.9 * 7.7 * v / radius,
+                                                        3 * 7.7 * v / radius)
+        p2 = p_aero(w2, 0) - k_t * w2 ** 2
+        if p2 <= p_rated and w2 <= omega_rated:
+            return w2, 0.0, p2
+        excess = lambda w: p_aero(w, 0) - k_t * w * w - p_rated
+        if excess(omega_rated) < 0:
+            return bisect(excess, min(w2, omega_rated), omega_rated), 0.0, p_rated
+        return omega_rated, bisect(lambda b: p_aero(omega_rated, b) - k_t * omega_rated ** 2 - p_rated, 0, 15), p_rated
+
+    lines = ["[experiment]", "stop = 300.0", "step = 0.02", 'output = "run.csv"', "",
+             "[[fmu]]", 'name = "wind"', f'path = "{fmu_path("TurbulentWind")}"', "[fmu.parameters]",
+             f"V_hub = {v}", "I_ref = 0.0", ""]
+    conns, sig = [], ["wind.v"]
+    for law in (1, 2, 3, 4):
+        w0 = expected(law)[0]
+        lines += ["[[fmu]]", f'name = "pfc{law}"', f'path = "{fmu_path("PowerFlowController")}"', "[fmu.parameters]",
+                  f"law = {law}", "", "[[fmu]]", f'name = "wt{law}"', f'path = "{fmu_path("WindTurbine")}"',
+                  "[fmu.parameters]", f'cp_table = "{table}"', f"omega_r_start = {0.95 * w0}", ""]
+        conns += [("wind.v", f"pfc{law}.v_meas"), ("wind.v", f"wt{law}.v"), (f"wt{law}.omega_r", f"pfc{law}.omega_r"),
+                  (f"pfc{law}.T_g", f"wt{law}.T_g"), (f"pfc{law}.beta", f"wt{law}.beta")]
+        sig += [f"wt{law}.omega_r", f"wt{law}.P_e", f"pfc{law}.beta"]
+    for a, b in conns:
+        lines += ["[[connection]]", f'from = "{a}"', f'to = "{b}"', ""]
+    lines += ["[record]", "signals = [" + ", ".join(f'"{s}"' for s in sig) + "]", ""]
+    desc = tmp_path / "steady.toml"
+    desc.write_text("\n".join(lines))
+    subprocess.run([str(ROOT / "target" / "release" / "cosim"), "run", "--quiet", str(desc)], check=True,
+                   capture_output=True, text=True)
+    d = np.genfromtxt(tmp_path / "run.csv", delimiter=",", names=True, deletechars="")
+    tail = d["time"] >= 260.0
+    for law in (1, 2, 3, 4):
+        w_e, b_e, p_e = expected(law)
+        w, b, p = (float(np.mean(d[f"wt{law}.omega_r"][tail])), math.degrees(float(np.mean(d[f"pfc{law}.beta"][tail]))),
+                   float(np.mean(d[f"wt{law}.P_e"][tail])))
+        assert abs(p - p_e) < 5e-3 * p_rated, (law, v, p, p_e)
+        assert abs(b - b_e) < 0.3, (law, v, b, b_e)
+        assert abs(w / w_e - 1) < 0.01, (law, v, w, w_e)
+        assert np.max(d[f"wt{law}.P_e"]) <= 1.005 * p_rated
