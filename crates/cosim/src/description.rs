@@ -124,6 +124,130 @@ impl Experiment {
     }
 }
 
+/// The most macro steps an experiment may have: `(stop - start) / step` at most 10⁹.
+pub const MAX_STEPS: u64 = 1_000_000_000;
+
+/// The most memory the recorded table may take: rows × columns × 8 bytes (rows = steps + 1,
+/// columns = `time` + the recorded signals) at most 4 GiB. The `cosim` binary streams rows
+/// to the CSV and holds none of them, but the budget is checked for every run alike, so that
+/// a description `cosim check` accepts runs in [`crate::System::run`] too (and the CSV stays
+/// within about 24 bytes per value of that).
+pub const MAX_TABLE_BYTES: u64 = 4 << 30;
+
+/// Why `start`, `stop`, `step` (finite, `stop > start`, `step > 0`) with `columns` recorded
+/// columns cannot run: more than [`MAX_STEPS`] steps, not a whole number of steps (to 10⁻⁶
+/// of the count, and at most 10⁻³ of one step), or a table over [`MAX_TABLE_BYTES`].
+pub fn step_count_problem(start: f64, stop: f64, step: f64, columns: usize) -> Option<String> {
+    let n = (stop - start) / step;
+    // Also catches an overflow to infinity (stop = 1e300, step = 1e-300).
+    if !(n.is_finite() && n <= MAX_STEPS as f64 + 0.5) {
+        return Some(format!(
+            "(stop - start) / step = {n:e} macro steps, more than the limit of {MAX_STEPS:e}"
+        ));
+    }
+    let tolerance = (1e-6 * n.max(1.0)).min(1e-3);
+    if (n - n.round()).abs() > tolerance {
+        return Some(format!(
+            "stop - start = {} is not a whole number of steps of {step}",
+            stop - start
+        ));
+    }
+    let rows = n.round() as u64 + 1;
+    let bytes = rows.saturating_mul(columns as u64).saturating_mul(8);
+    if bytes > MAX_TABLE_BYTES {
+        return Some(format!(
+            "the recorded table would take {rows} rows × {columns} columns × 8 bytes = {:.1} GiB, \
+             more than the budget of {} GiB: record fewer signals, or use a longer step or a \
+             shorter run",
+            bytes as f64 / (1u64 << 30) as f64,
+            MAX_TABLE_BYTES >> 30
+        ));
+    }
+    None
+}
+
+/// `path` with its folder resolved (symlinks, `..`) as far as it exists, for comparing paths
+/// that may not exist yet.
+fn resolved(path: &Path) -> PathBuf {
+    if let Ok(p) = std::fs::canonicalize(path) {
+        return p;
+    }
+    match (path.parent(), path.file_name()) {
+        (Some(dir), Some(name)) => {
+            let dir = if dir.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                dir
+            };
+            resolved(dir).join(name)
+        }
+        _ => std::path::absolute(path).unwrap_or_else(|_| path.to_owned()),
+    }
+}
+
+/// Why `output` may not be written: it is the description file, one of the FMUs, or a
+/// folder; or its folder (the nearest one that exists, when it is to be created) is not a
+/// folder or not writable (a temporary file is created there and removed).
+pub fn output_problem(output: &Path, description: &Path, fmus: &[&Path]) -> Option<String> {
+    let shown = output.display();
+    if output.is_dir() {
+        return Some(format!("output {shown} is a folder"));
+    }
+    let target = resolved(output);
+    if target == resolved(description) {
+        return Some(format!("output {shown} is the description file itself"));
+    }
+    if let Some(f) = fmus.iter().find(|f| resolved(f) == target) {
+        return Some(format!(
+            "output {shown} is the FMU {} of this description",
+            f.display()
+        ));
+    }
+    let mut dir = target.parent().map(Path::to_owned);
+    while let Some(d) = dir {
+        if d.exists() {
+            if !d.is_dir() {
+                return Some(format!(
+                    "output {shown}: {} is not a folder",
+                    d.display()
+                ));
+            }
+            return match tempfile::Builder::new()
+                .prefix(".cosim-write-check")
+                .tempfile_in(&d)
+            {
+                Ok(_) => None,
+                Err(e) => Some(format!(
+                    "output {shown}: cannot write in {}: {e}",
+                    d.display()
+                )),
+            };
+        }
+        dir = d.parent().map(Path::to_owned);
+    }
+    None
+}
+
+/// A String parameter's value as passed to the FMU: a relative path naming an existing
+/// regular file next to the description file (`base` is its folder) becomes that file's
+/// absolute path; anything else is passed unchanged (an FMU resolves a relative path
+/// against its own resources folder).
+fn resolve_file_parameter(base: &Path, value: &str) -> String {
+    let p = Path::new(value);
+    if value.is_empty() || !p.is_relative() {
+        return value.to_owned();
+    }
+    let candidate = base.join(p);
+    if candidate.is_file() {
+        if let Ok(abs) = std::path::absolute(&candidate) {
+            if let Some(s) = abs.to_str() {
+                return s.to_owned();
+            }
+        }
+    }
+    value.to_owned()
+}
+
 /// A validated `[[fmu]]` entry.
 #[derive(Debug, Clone)]
 pub struct FmuSpec {
@@ -232,6 +356,11 @@ impl Plan {
         stop: Option<f64>,
     ) -> Result<Plan, Vec<Problem>> {
         let mut problems = Vec::new();
+        let base = self
+            .file
+            .parent()
+            .map(Path::to_owned)
+            .unwrap_or_else(|| PathBuf::from("."));
         let mut report = |entry: String, message: String| {
             problems.push(Problem {
                 file: self.file.clone(),
@@ -281,7 +410,7 @@ impl Plan {
                 }
                 (VarType::Boolean, Value::Boolean(b)) => Some(Value::Boolean(*b)),
                 (VarType::String, Value::String(s)) if !s.contains('\0') => {
-                    Some(Value::String(s.clone()))
+                    Some(Value::String(resolve_file_parameter(&base, s)))
                 }
                 _ => None,
             };
@@ -302,21 +431,15 @@ impl Plan {
         }
         if let Some(stop) = stop {
             let e = &self.experiment;
-            let n = (stop - e.start) / e.step;
             if !(stop.is_finite() && stop > e.start) {
                 report(
                     "override stop".into(),
                     format!("stop = {stop} must be after start = {}", e.start),
                 );
-            } else if (n - n.round()).abs() > 1e-6 * n.max(1.0) {
-                report(
-                    "override stop".into(),
-                    format!(
-                        "stop - start = {} is not a whole number of steps of {}",
-                        stop - e.start,
-                        e.step
-                    ),
-                );
+            } else if let Some(message) =
+                step_count_problem(e.start, stop, e.step, 1 + self.record.len())
+            {
+                report("override stop".into(), message);
             } else {
                 self.experiment.stop = stop;
             }
@@ -390,18 +513,10 @@ impl Validator<'_> {
                 entry,
                 format!("stop = {} must be after start = {}", e.stop, e.start),
             );
-        } else if e.step > 0.0 {
-            let n = (e.stop - e.start) / e.step;
-            if (n - n.round()).abs() > 1e-6 * n.max(1.0) {
-                self.report(
-                    espan.clone(),
-                    entry,
-                    format!(
-                        "stop - start = {} is not a whole number of steps of {}",
-                        e.stop - e.start,
-                        e.step
-                    ),
-                );
+        } else if e.step.is_finite() && e.step > 0.0 {
+            let columns = 1 + raw.record.as_ref().map_or(0, |r| r.get_ref().signals.len());
+            if let Some(message) = step_count_problem(e.start, e.stop, e.step, columns) {
+                self.report(espan.clone(), entry, message);
             }
         }
         let experiment = Experiment {
@@ -415,6 +530,7 @@ impl Validator<'_> {
         // [[fmu]]
         let mut fmus: Vec<Option<FmuSpec>> = Vec::new();
         let mut names: HashMap<String, usize> = HashMap::new();
+        let mut fmu_paths: Vec<PathBuf> = Vec::new();
         for (i, f) in raw.fmu.into_iter().enumerate() {
             let f = f.into_inner();
             let name = f.name.get_ref().clone();
@@ -436,6 +552,7 @@ impl Validator<'_> {
                 names.insert(name.clone(), i);
             }
             let path = base.join(f.path.get_ref());
+            fmu_paths.push(path.clone());
             let model = if !path.exists() {
                 self.report(
                     f.path.span(),
@@ -620,6 +737,13 @@ impl Validator<'_> {
             }
         }
 
+        if let Some(out) = &experiment.output {
+            let paths: Vec<&Path> = fmu_paths.iter().map(PathBuf::as_path).collect();
+            if let Some(message) = output_problem(out, &self.file, &paths) {
+                self.report(espan.clone(), "[experiment]", message);
+            }
+        }
+
         Plan {
             file: self.file.clone(),
             experiment,
@@ -735,7 +859,7 @@ impl Validator<'_> {
                     if s.contains('\0') {
                         None
                     } else {
-                        Some(Value::String(s.clone()))
+                        Some(Value::String(resolve_file_parameter(&self.base(), s)))
                     }
                 }
                 _ => None,

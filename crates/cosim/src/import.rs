@@ -448,6 +448,7 @@ impl Library {
             states: Vec::new(),
             _callbacks: callbacks,
             environment,
+            fatal: false,
         })
     }
 }
@@ -515,6 +516,8 @@ pub struct Instance {
     states: Vec<Pointer>,
     _callbacks: Box<CallbackFunctions>,
     environment: Box<logger::Environment>,
+    /// A call returned fmi2Fatal: no further call reaches the FMU, fmi2FreeInstance included.
+    fatal: bool,
 }
 
 // SAFETY: FMI 2.0 allows an instance to be used from another thread as long as calls
@@ -553,6 +556,18 @@ macro_rules! get_set {
 }
 
 impl Instance {
+    /// Record that a call returned fmi2Fatal: the FMI 2.0 standard allows no further call,
+    /// so dropping the instance will not call fmi2FreeInstance (its memory is left to the
+    /// process's end).
+    pub fn mark_fatal(&mut self) {
+        self.fatal = true;
+    }
+
+    /// Whether [`Instance::mark_fatal`] was called.
+    pub fn is_fatal(&self) -> bool {
+        self.fatal
+    }
+
     pub fn name(&self) -> &str {
         &self.environment.instance_name
     }
@@ -750,6 +765,10 @@ impl Instance {
 
 impl Drop for Instance {
     fn drop(&mut self) {
+        if self.fatal {
+            // Not freed: its slot stays taken.
+            return;
+        }
         for mut state in std::mem::take(&mut self.states) {
             // SAFETY: live states of this component, each freed once.
             let _ = unsafe { (self.library.api.free_fmu_state)(self.component, &mut state) };

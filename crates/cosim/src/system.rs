@@ -6,7 +6,10 @@ use std::{
     fmt,
     io::Write,
     path::{Path, PathBuf},
-    sync::Arc,
+    sync::{
+        atomic::{AtomicBool, Ordering},
+        Arc,
+    },
     time::{Duration, Instant},
 };
 
@@ -32,6 +35,13 @@ pub enum Error {
         path: PathBuf,
         error: std::io::Error,
     },
+    /// The interrupt flag given to [`System::run_with`] was set (SIGINT, SIGTERM in the
+    /// `cosim` binary); the macro step from `time` was not taken.
+    Interrupted { time: f64 },
+    /// The recorded table does not fit in memory.
+    OutOfMemory { bytes: u64 },
+    /// An earlier call returned fmi2Fatal: the system cannot run again.
+    Unusable { fmu: String },
 }
 
 impl fmt::Display for Error {
@@ -44,6 +54,14 @@ impl fmt::Display for Error {
                 status,
             } => write!(f, "FMU \"{fmu}\": {call} at t = {time} returned {status}"),
             Error::Io { path, error } => write!(f, "{}: {error}", path.display()),
+            Error::Interrupted { time } => write!(f, "interrupted at t = {time}"),
+            Error::OutOfMemory { bytes } => {
+                write!(f, "cannot allocate {bytes} bytes for the recorded table")
+            }
+            Error::Unusable { fmu } => write!(
+                f,
+                "FMU \"{fmu}\" returned fmi2Fatal earlier: no further call is allowed"
+            ),
         }
     }
 }
@@ -123,19 +141,199 @@ impl Table {
 
     /// Write as CSV with full precision (shortest representation that round-trips).
     pub fn write_csv(&self, w: &mut impl Write) -> std::io::Result<()> {
-        let header: Vec<std::borrow::Cow<str>> =
-            self.columns.iter().map(|c| csv_field(c)).collect();
-        writeln!(w, "{}", header.join(","))?;
+        write_csv_header(w, &self.columns)?;
         for r in 0..self.n_rows() {
-            for (j, x) in self.row(r).iter().enumerate() {
-                if j > 0 {
-                    w.write_all(b",")?;
-                }
-                write!(w, "{x:?}")?;
-            }
-            w.write_all(b"\n")?;
+            write_csv_row(w, self.row(r))?;
         }
         Ok(())
+    }
+}
+
+fn write_csv_header(w: &mut impl Write, columns: &[String]) -> std::io::Result<()> {
+    let header: Vec<std::borrow::Cow<str>> = columns.iter().map(|c| csv_field(c)).collect();
+    writeln!(w, "{}", header.join(","))
+}
+
+fn write_csv_row(w: &mut impl Write, row: &[f64]) -> std::io::Result<()> {
+    for (j, x) in row.iter().enumerate() {
+        if j > 0 {
+            w.write_all(b",")?;
+        }
+        write!(w, "{x:?}")?;
+    }
+    w.write_all(b"\n")
+}
+
+/// Where the rows of a run go: [`MemoryRecorder`] (a [`Table`], what [`System::run`] uses)
+/// or [`CsvRecorder`] (streamed to a CSV file, what the `cosim` binary uses).
+pub trait Recorder {
+    /// Called once per run before the first row: the column names and the number of rows a
+    /// complete run records.
+    fn begin(&mut self, columns: &[String], rows: u64) -> Result<(), Error>;
+    /// One row: the time, then the recorded signals.
+    fn row(&mut self, values: &[f64]) -> Result<(), Error>;
+}
+
+/// Keeps the rows in a [`Table`] (allocated once, up front, or [`Error::OutOfMemory`]).
+#[derive(Debug, Default)]
+pub struct MemoryRecorder {
+    pub table: Table,
+}
+
+impl Recorder for MemoryRecorder {
+    fn begin(&mut self, columns: &[String], rows: u64) -> Result<(), Error> {
+        let values = rows.saturating_mul(columns.len() as u64);
+        let bytes = values.saturating_mul(8);
+        self.table = Table {
+            columns: columns.to_vec(),
+            data: Vec::new(),
+        };
+        usize::try_from(values)
+            .ok()
+            .and_then(|v| self.table.data.try_reserve_exact(v).ok())
+            .ok_or(Error::OutOfMemory { bytes })
+    }
+    fn row(&mut self, values: &[f64]) -> Result<(), Error> {
+        self.table.data.extend_from_slice(values);
+        Ok(())
+    }
+}
+
+/// Streams rows to a CSV file: they are written to a temporary file in the output's folder
+/// (`.<name>.<pid>.part`, created with its folder by [`CsvRecorder::create`]), which
+/// [`CsvRecorder::commit`] renames into place. Until then an earlier file at the output is
+/// untouched; dropped without a commit, the temporary file is removed.
+pub struct CsvRecorder {
+    path: PathBuf,
+    temp: PathBuf,
+    writer: Option<std::io::BufWriter<std::fs::File>>,
+    rows: u64,
+    last_time: Option<f64>,
+    flush_each_row: bool,
+}
+
+impl CsvRecorder {
+    /// Create the temporary file next to `path` (and the folder, if needed).
+    pub fn create(path: &Path) -> Result<CsvRecorder, Error> {
+        let io_err = |error| Error::Io {
+            path: path.to_owned(),
+            error,
+        };
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
+            _ => PathBuf::from("."),
+        };
+        std::fs::create_dir_all(&dir).map_err(io_err)?;
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "output".into());
+        let mut attempt = 0u32;
+        loop {
+            let temp = dir.join(format!(".{name}.{}.{attempt}.part", std::process::id()));
+            match std::fs::File::create_new(&temp) {
+                Ok(file) => {
+                    return Ok(CsvRecorder {
+                        path: path.to_owned(),
+                        temp,
+                        writer: Some(std::io::BufWriter::new(file)),
+                        rows: 0,
+                        last_time: None,
+                        flush_each_row: false,
+                    })
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && attempt < 100 => {
+                    attempt += 1
+                }
+                Err(e) => return Err(io_err(e)),
+            }
+        }
+    }
+
+    /// Flush every row to the temporary file at once (for a watchdog that may have to
+    /// commit from another thread, see [`CsvRecorder::temp_path`]).
+    pub fn set_flush_each_row(&mut self, on: bool) {
+        self.flush_each_row = on;
+    }
+
+    /// The final path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The temporary file the rows are written to.
+    pub fn temp_path(&self) -> &Path {
+        &self.temp
+    }
+
+    /// Rows written so far.
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+
+    /// Time of the last row written.
+    pub fn last_time(&self) -> Option<f64> {
+        self.last_time
+    }
+
+    /// Flush, close and rename the temporary file into place.
+    pub fn commit(mut self) -> Result<PathBuf, Error> {
+        let io_err = |error| Error::Io {
+            path: self.path.clone(),
+            error,
+        };
+        if let Some(w) = self.writer.take() {
+            // Flushed and closed here (a process killed later leaves a complete file).
+            if let Err(e) = w.into_inner() {
+                let _ = std::fs::remove_file(&self.temp);
+                return Err(io_err(e.into_error()));
+            }
+        }
+        if let Err(e) = std::fs::rename(&self.temp, &self.path) {
+            let _ = std::fs::remove_file(&self.temp);
+            return Err(io_err(e));
+        }
+        Ok(self.path.clone())
+    }
+}
+
+impl Recorder for CsvRecorder {
+    fn begin(&mut self, columns: &[String], _rows: u64) -> Result<(), Error> {
+        let Some(w) = self.writer.as_mut() else {
+            return Err(Error::Io {
+                path: self.path.clone(),
+                error: std::io::Error::other("already committed"),
+            });
+        };
+        write_csv_header(w, columns).map_err(|error| Error::Io {
+            path: self.path.clone(),
+            error,
+        })
+    }
+    fn row(&mut self, values: &[f64]) -> Result<(), Error> {
+        let flush = self.flush_each_row;
+        let Some(w) = self.writer.as_mut() else {
+            return Err(Error::Io {
+                path: self.path.clone(),
+                error: std::io::Error::other("already committed"),
+            });
+        };
+        let r = write_csv_row(w, values).and_then(|()| if flush { w.flush() } else { Ok(()) });
+        r.map_err(|error| Error::Io {
+            path: self.path.clone(),
+            error,
+        })?;
+        self.rows += 1;
+        self.last_time = values.first().copied();
+        Ok(())
+    }
+}
+
+impl Drop for CsvRecorder {
+    fn drop(&mut self) {
+        if self.writer.take().is_some() {
+            let _ = std::fs::remove_file(&self.temp);
+        }
     }
 }
 
@@ -243,6 +441,8 @@ pub struct System {
     record: Vec<(usize, Slot)>,
     used: bool,
     timing: bool,
+    /// The row being recorded.
+    row: Vec<f64>,
 }
 
 fn fmi_err<'a>(fmu: &'a str, call: &'static str, time: f64) -> impl Fn(Status) -> Error + 'a {
@@ -378,6 +578,7 @@ impl System {
             record,
             used: false,
             timing: false,
+            row: Vec::new(),
         })
     }
 
@@ -499,22 +700,107 @@ impl System {
         Ok(())
     }
 
-    fn push_row(&self, t: f64, data: &mut Vec<f64>) {
-        data.push(t);
+    fn push_row(&mut self, t: f64, recorder: &mut dyn Recorder) -> Result<(), Error> {
+        self.row.clear();
+        self.row.push(t);
         for &(fmu, slot) in &self.record {
             let io = &self.io[fmu];
-            data.push(match slot {
+            self.row.push(match slot {
                 Slot::Real(i) => io.out_real[i],
                 Slot::Int(i) => io.out_int[i] as f64,
                 Slot::Bool(i) => (io.out_bool[i] != 0) as i32 as f64,
             });
         }
+        recorder.row(&self.row)
     }
 
     /// Run the experiment: (reset if run before,) set parameters, initialize, step, terminate,
-    /// write the CSV if an output is given. `progress` is called with the fraction done
-    /// (0..=1) about every 1 % of the steps.
+    /// and return the rows in [`RunSummary::table`]; the CSV is written if an output is
+    /// given (through a temporary file renamed into place). `progress` is called with the
+    /// fraction done (0..=1) about every 0.1 % of the steps (at least every 10,000 steps).
+    ///
+    /// On a failure part-way (an FMI call returning fmi2Discard, fmi2Error or fmi2Fatal)
+    /// the rows computed so far are still written to the output, the FMUs are terminated as
+    /// far as the FMI 2.0 standard allows (see [`System::run_with`]) and the error returned.
     pub fn run(&mut self, progress: &mut dyn FnMut(f64)) -> Result<RunSummary, Error> {
+        let mut memory = MemoryRecorder::default();
+        let result = self.run_with(&mut memory, progress, None);
+        if let Some(out) = &self.plan.experiment.output {
+            if memory.table.n_rows() > 0 {
+                let written = write_csv_file(&memory.table, out);
+                // A failed run reports its own error; the partial CSV is what could be saved.
+                if result.is_ok() {
+                    written?;
+                } else if let Err(w) = written {
+                    log::error!(target: "cosim", "{w}");
+                }
+            }
+        }
+        result.map(|mut summary| {
+            summary.table = memory.table;
+            summary
+        })
+    }
+
+    /// Run the experiment as [`System::run`], with the rows going to `recorder`
+    /// ([`RunSummary::table`] then has the columns and no rows, and nothing is written to
+    /// the description's output: a [`CsvRecorder`] does that). `interrupt`, if given, is
+    /// checked before every macro step: once set, the run stops with
+    /// [`Error::Interrupted`].
+    ///
+    /// On any failure the rows computed so far are in `recorder`, and the FMUs are left as
+    /// the FMI 2.0 standard allows: fmi2Terminate is called on every initialized FMU except
+    /// one whose call returned fmi2Error or fmi2Fatal; an FMU that returned fmi2Fatal gets
+    /// no further call at all (not even fmi2FreeInstance when the system is dropped), and the
+    /// system then refuses to run again ([`Error::Unusable`]). The others are freed when
+    /// the system is dropped.
+    pub fn run_with(
+        &mut self,
+        recorder: &mut dyn Recorder,
+        progress: &mut dyn FnMut(f64),
+        interrupt: Option<&AtomicBool>,
+    ) -> Result<RunSummary, Error> {
+        if let Some(f) = self.fmus.iter().find(|f| f.instance.is_fatal()) {
+            return Err(Error::Unusable {
+                fmu: f.name.clone(),
+            });
+        }
+        let mut initialized = false;
+        let result = self.run_inner(recorder, progress, interrupt, &mut initialized);
+        if let Err(error) = &result {
+            let (failed, status) = match error {
+                Error::Fmi { fmu, status, .. } => (Some(fmu.as_str()), Some(*status)),
+                _ => (None, None),
+            };
+            for f in &mut self.fmus {
+                let this = failed == Some(f.name.as_str());
+                if this && status == Some(Status::Fatal) {
+                    f.instance.mark_fatal();
+                    continue;
+                }
+                if this && status == Some(Status::Error) {
+                    continue;
+                }
+                if initialized {
+                    if let Err(s) = f.instance.terminate() {
+                        log::warn!(target: f.name.as_str(), "fmi2Terminate after the failure returned {s}");
+                        if s == Status::Fatal {
+                            f.instance.mark_fatal();
+                        }
+                    }
+                }
+            }
+        }
+        result
+    }
+
+    fn run_inner(
+        &mut self,
+        recorder: &mut dyn Recorder,
+        progress: &mut dyn FnMut(f64),
+        interrupt: Option<&AtomicBool>,
+        initialized: &mut bool,
+    ) -> Result<RunSummary, Error> {
         let wall = Instant::now();
         if self.used {
             self.reset()?;
@@ -523,6 +809,8 @@ impl System {
         let e = self.plan.experiment.clone();
         let n_steps = e.n_steps();
         let stop = e.start + n_steps as f64 * e.step;
+        let columns = self.columns();
+        recorder.begin(&columns, n_steps.saturating_add(1))?;
         self.set_parameters()?;
         for f in &mut self.fmus {
             f.instance
@@ -576,18 +864,20 @@ impl System {
                 e.start,
             ))?;
         }
+        *initialized = true;
         for i in 0..n {
             Self::get_outputs(&mut self.fmus[i], &mut self.io[i], e.start)?;
         }
 
-        let columns = self.columns();
-        let mut data = Vec::with_capacity((n_steps as usize + 1) * columns.len());
-        self.push_row(e.start, &mut data);
+        self.push_row(e.start, recorder)?;
 
-        let report_every = (n_steps / 100).max(1);
+        let report_every = (n_steps / 1000).clamp(1, 10_000);
         let mut fmu_times = vec![Duration::ZERO; if self.timing { n } else { 0 }];
         for k in 0..n_steps {
             let t = e.start + k as f64 * e.step;
+            if interrupt.is_some_and(|flag| flag.load(Ordering::Relaxed)) {
+                return Err(Error::Interrupted { time: t });
+            }
             for i in 0..n {
                 Self::propagate(&mut self.io, &self.links[i], i);
                 let started = self.timing.then(Instant::now);
@@ -601,21 +891,31 @@ impl System {
                     fmu_times[i] += started.elapsed();
                 }
             }
-            self.push_row(e.start + (k + 1) as f64 * e.step, &mut data);
+            self.push_row(e.start + (k + 1) as f64 * e.step, recorder)?;
             if (k + 1) % report_every == 0 {
                 progress((k + 1) as f64 / n_steps as f64);
             }
         }
+        // Every FMU is terminated; the first failure is returned.
+        *initialized = false;
+        let mut terminated = Ok(());
         for f in &mut self.fmus {
-            f.instance
+            if let Err(error) = f
+                .instance
                 .terminate()
-                .map_err(fmi_err(&f.name, "fmi2Terminate", stop))?;
+                .map_err(fmi_err(&f.name, "fmi2Terminate", stop))
+            {
+                if terminated.is_ok() {
+                    terminated = Err(error);
+                }
+            }
         }
+        terminated?;
         let wall_time = wall.elapsed();
-        let table = Table { columns, data };
-        if let Some(out) = &e.output {
-            write_csv_file(&table, out)?;
-        }
+        let table = Table {
+            columns,
+            data: Vec::new(),
+        };
         let secs = wall_time.as_secs_f64().max(1e-12);
         let do_steps = n_steps * n as u64;
         Ok(RunSummary {
@@ -645,21 +945,15 @@ impl System {
     }
 }
 
-/// Write a table to a CSV file, creating its folder.
+/// Write a table to a CSV file, creating its folder, through a temporary file in the same
+/// folder renamed into place (see [`CsvRecorder`]).
 pub fn write_csv_file(table: &Table, path: &Path) -> Result<(), Error> {
-    let io_err = |error| Error::Io {
-        path: path.to_owned(),
-        error,
-    };
-    if let Some(dir) = path.parent() {
-        if !dir.as_os_str().is_empty() {
-            std::fs::create_dir_all(dir).map_err(io_err)?;
-        }
+    let mut csv = CsvRecorder::create(path)?;
+    csv.begin(&table.columns, table.n_rows() as u64)?;
+    for r in 0..table.n_rows() {
+        csv.row(table.row(r))?;
     }
-    let file = std::fs::File::create(path).map_err(io_err)?;
-    let mut w = std::io::BufWriter::new(file);
-    table.write_csv(&mut w).map_err(io_err)?;
-    w.flush().map_err(io_err)
+    csv.commit().map(|_| ())
 }
 
 /// The schedule of a plan in words.
