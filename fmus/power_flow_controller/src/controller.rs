@@ -50,11 +50,11 @@
 //! which leaves a residual `J_T e (dω_ref/dt|filtered - dω_ref/dt|true)` in dH/dt
 //! and biases K̂_T under periodic wind (the tests measure it).
 
+use crate::control_blocks::{at_rate_limit, dead_zone, low_pass, rate_limited_lag, PiController};
 use crate::control_laws::{
     aero_torque, damping_adaptation_rate, hamiltonian, hsspfc_torque, inertia_adaptation_rate,
     isc_torque, k_opt, passivity_rate,
 };
-use crate::control_blocks::{at_rate_limit, dead_zone, low_pass, rate_limited_lag, PiController};
 use crate::pitch_schedule::{PitchSchedule, ScheduleInputs};
 use numerics::{integrate, OdeStats, OdeSystem, Tolerances};
 
@@ -1051,7 +1051,11 @@ impl Controller {
             }
         };
         let t_g = self.state[idx::T_G];
-        count(d, didx::TIME_ZERO_POWER, t_g <= ZERO_TORQUE && self.omega > p.omega_cut_in);
+        count(
+            d,
+            didx::TIME_ZERO_POWER,
+            t_g <= ZERO_TORQUE && self.omega > p.omega_cut_in,
+        );
         count(d, didx::TIME_TORQUE_FLOOR, eval.u <= eval.t_lower);
         let power_ceiling = p.p_rated / self.omega.max(OMEGA_FLOOR);
         count(d, didx::TIME_POWER_LIMIT, eval.u >= power_ceiling);
@@ -1192,7 +1196,10 @@ impl Controller {
     pub fn torque_limits(&self, omega: f64, omega_ref: f64) -> (f64, f64) {
         let p = &self.params;
         let upper = p.t_g_max.min(p.p_rated / omega.max(OMEGA_FLOOR));
-        let tracking = matches!(p.law, ControlLaw::AdaptiveHsspfc | ControlLaw::TsrTrackingPi);
+        let tracking = matches!(
+            p.law,
+            ControlLaw::AdaptiveHsspfc | ControlLaw::TsrTrackingPi
+        );
         let lower = if tracking && p.braking_limits {
             let release = if p.law == ControlLaw::AdaptiveHsspfc {
                 ((omega / omega_ref.max(OMEGA_FLOOR) - FLOOR_RELEASE_END)
@@ -1295,7 +1302,15 @@ impl Controller {
                 }
                 // hsspfc_torque with the (bounded) feedforward written as
                 // j_hat = 1, domega_ref_dt = feedforward.
-                hsspfc_torque(aero_torque_estimate, k_hat, 1.0, p.k_d, omega, omega_ref, feedforward)
+                hsspfc_torque(
+                    aero_torque_estimate,
+                    k_hat,
+                    1.0,
+                    p.k_d,
+                    omega,
+                    omega_ref,
+                    feedforward,
+                )
             }
         };
         // Torque limits, then the actuator with its rate limit.

@@ -50,7 +50,6 @@ impl OdeSystem<1> for HeldTurbine {
 #[derive(Clone, Copy, Debug)]
 struct Sample {
     t: f64,
-    v: f64,
     omega: f64,
     t_g: f64,
     beta: f64,
@@ -87,7 +86,6 @@ fn simulate(
         let o = c.outputs();
         out.push(Sample {
             t,
-            v,
             omega: omega[0],
             t_g: o.t_g,
             beta: o.beta,
@@ -185,10 +183,16 @@ fn steady_operating_points_from_3_to_25_m_s_match_the_cp_surface_under_every_law
         for v in (3..=25).map(f64::from) {
             let (omega_e, beta_e, p_e) = expected_operating_point(v, k_curve(law));
             // From 10 % below the expected speed (5 % above at rated speed).
-            let omega_0 = if omega_e < OMEGA_RATED { 0.9 * omega_e } else { 1.05 * omega_e };
+            let omega_0 = if omega_e < OMEGA_RATED {
+                0.9 * omega_e
+            } else {
+                1.05 * omega_e
+            };
             let (run, c) = simulate(params(law), &|_| v, omega_0, 240.0, 0.02);
             let tail: Vec<_> = run.iter().filter(|s| s.t >= 200.0).collect();
-            let mean = |f: &dyn Fn(&Sample) -> f64| tail.iter().map(|s| f(s)).sum::<f64>() / tail.len() as f64;
+            let mean = |f: &dyn Fn(&Sample) -> f64| {
+                tail.iter().map(|s| f(s)).sum::<f64>() / tail.len() as f64
+            };
             let (omega, beta, p) = (mean(&|s| s.omega), mean(&|s| s.beta), mean(&|s| s.power()));
             let (dp, db, dw) = (
                 (p - p_e).abs() / P_RATED,
@@ -207,13 +211,25 @@ fn steady_operating_points_from_3_to_25_m_s_match_the_cp_surface_under_every_law
             // Within the ratings at every sample, and never stopped or NaN.
             for s in &run {
                 assert!(s.power().is_finite() && s.beta.is_finite());
-                assert!(s.power() <= P_RATED * 1.005, "{law:?} {v} m/s t {}: {}", s.t, s.power());
+                assert!(
+                    s.power() <= P_RATED * 1.005,
+                    "{law:?} {v} m/s t {}: {}",
+                    s.t,
+                    s.power()
+                );
                 assert!(s.omega <= OMEGA_RATED * 1.06 && s.omega > 0.5 * omega_e.min(OMEGA_RATED));
             }
-            assert_eq!(c.discrete_state()[didx::TIME_ZERO_POWER], 0.0, "{law:?} {v}");
+            assert_eq!(
+                c.discrete_state()[didx::TIME_ZERO_POWER],
+                0.0,
+                "{law:?} {v}"
+            );
         }
     }
-    eprintln!("worst: power {:.2e} of rated, pitch {:.3} deg, speed {:.2e}", worst.0, worst.1, worst.2);
+    eprintln!(
+        "worst: power {:.2e} of rated, pitch {:.3} deg, speed {:.2e}",
+        worst.0, worst.1, worst.2
+    );
 }
 
 /// Deterministic turbulent wind: the IEC 61400-1 Kaimal spectrum of the
@@ -236,7 +252,9 @@ impl KaimalWind {
         let mut samples = vec![mean; n_t];
         for k in 1..=n_f {
             let f = k as f64 * df;
-            let s = 4.0 * sigma * sigma * length / mean / (1.0 + 6.0 * f * length / mean).powf(5.0 / 3.0);
+            let s = 4.0 * sigma * sigma * length
+                / mean
+                / (1.0 + 6.0 * f * length / mean).powf(5.0 / 3.0);
             let amplitude = (2.0 * s * df).sqrt();
             state = state
                 .wrapping_mul(6364136223846793005)
@@ -247,7 +265,10 @@ impl KaimalWind {
             let (mut s_now, mut c_now) = phase.sin_cos();
             for x in samples.iter_mut() {
                 *x += amplitude * s_now;
-                (s_now, c_now) = (s_now * c_step + c_now * s_step, c_now * c_step - s_now * s_step);
+                (s_now, c_now) = (
+                    s_now * c_step + c_now * s_step,
+                    c_now * c_step - s_now * s_step,
+                );
             }
         }
         for x in samples.iter_mut() {
@@ -328,12 +349,37 @@ fn stats(run: &[Sample], c: &Controller, t_skip: f64) -> RunStats {
 fn probe_recorded_wind() {
     let path = std::env::var("PFC_WIND_CSV").expect("PFC_WIND_CSV");
     let wind = KaimalWind::from_csv(&path);
-    let t_end = std::env::var("PFC_T_END").map(|s| s.parse().unwrap()).unwrap_or(wind.duration());
+    let t_end = std::env::var("PFC_T_END")
+        .map(|s| s.parse().unwrap())
+        .unwrap_or(wind.duration());
     let omega0 = LAMBDA_OPT * 7.0 / RADIUS;
-    let mut cases: Vec<(String, ControllerParams)> = LAWS.iter().map(|&l| (format!("{l:?}"), params(l))).collect();
-    cases.push(("HSSPFC non-adaptive".into(), ControllerParams { gamma_1: 0.0, gamma_2: 0.0, ..params(ControlLaw::AdaptiveHsspfc) }));
-    cases.push(("HSSPFC paper adaptation".into(), ControllerParams { adaptation: AdaptationLaw::Paper, ..params(ControlLaw::AdaptiveHsspfc) }));
-    cases.push(("HSSPFC literal".into(), ControllerParams { adaptation: AdaptationLaw::Paper, braking_limits: false, ..params(ControlLaw::AdaptiveHsspfc) }));
+    let mut cases: Vec<(String, ControllerParams)> = LAWS
+        .iter()
+        .map(|&l| (format!("{l:?}"), params(l)))
+        .collect();
+    cases.push((
+        "HSSPFC non-adaptive".into(),
+        ControllerParams {
+            gamma_1: 0.0,
+            gamma_2: 0.0,
+            ..params(ControlLaw::AdaptiveHsspfc)
+        },
+    ));
+    cases.push((
+        "HSSPFC paper adaptation".into(),
+        ControllerParams {
+            adaptation: AdaptationLaw::Paper,
+            ..params(ControlLaw::AdaptiveHsspfc)
+        },
+    ));
+    cases.push((
+        "HSSPFC literal".into(),
+        ControllerParams {
+            adaptation: AdaptationLaw::Paper,
+            braking_limits: false,
+            ..params(ControlLaw::AdaptiveHsspfc)
+        },
+    ));
     if let Ok(extra) = std::env::var("PFC_SWEEP") {
         // e.g. "sigma=0.001,0.003;dead_zone=0.01"
         for item in extra.split(';') {
@@ -347,7 +393,10 @@ fn probe_recorded_wind() {
                     "pe_threshold" => p.pe_threshold = x,
                     "gamma_1" => p.gamma_1 = x,
                     "gamma_2" => p.gamma_2 = x,
-                    "K_reduction" => { p.law = ControlLaw::ReducedGainKOmega2; p.k_reduction = x }
+                    "K_reduction" => {
+                        p.law = ControlLaw::ReducedGainKOmega2;
+                        p.k_reduction = x
+                    }
                     "floor" => p.torque_floor_fraction = x,
                     "ff" => p.feedforward_max = x,
                     _ => panic!("{name}"),
@@ -391,12 +440,30 @@ fn turbulent_wind_from_4_to_25_m_s_stays_within_rated_power_and_speed_under_ever
                 "{mean:5.1} m/s {law:?}: P {:.1} kW (max {:.1}), w [{:.3}, {:.3}], beta max {:.1} deg",
                 s.mean_power / 1e3, s.max_power / 1e3, s.min_omega, s.max_omega, s.max_beta_deg
             );
-            assert!(run.iter().all(|x| x.power().is_finite() && x.beta.is_finite()));
-            assert!(s.max_omega <= 1.10 * OMEGA_RATED, "{mean} {law:?}: {}", s.max_omega);
-            assert!(s.max_power <= 1.02 * P_RATED, "{mean} {law:?}: {}", s.max_power);
-            assert!(s.min_omega > 0.25 * omega_0, "{mean} {law:?}: {}", s.min_omega);
+            assert!(run
+                .iter()
+                .all(|x| x.power().is_finite() && x.beta.is_finite()));
+            assert!(
+                s.max_omega <= 1.10 * OMEGA_RATED,
+                "{mean} {law:?}: {}",
+                s.max_omega
+            );
+            assert!(
+                s.max_power <= 1.02 * P_RATED,
+                "{mean} {law:?}: {}",
+                s.max_power
+            );
+            assert!(
+                s.min_omega > 0.25 * omega_0,
+                "{mean} {law:?}: {}",
+                s.min_omega
+            );
             if mean >= 16.0 {
-                assert!((s.mean_power / P_RATED - 1.0).abs() < 0.02, "{mean} {law:?}: {}", s.mean_power);
+                assert!(
+                    (s.mean_power / P_RATED - 1.0).abs() < 0.02,
+                    "{mean} {law:?}: {}",
+                    s.mean_power
+                );
             }
             assert_eq!(s.zero_power_time, 0.0, "{mean} {law:?}");
         }
@@ -515,13 +582,25 @@ fn the_excitation_monitor_freezes_the_adaptation_in_steady_wind() {
         for k in 1200..1300 {
             c.step(k as f64 * 0.1, 0.1, omega + 0.3, v).unwrap();
         }
-        (before, c.outputs(), c.discrete_state()[didx::TIME_ADAPTATION_FROZEN])
+        (
+            before,
+            c.outputs(),
+            c.discrete_state()[didx::TIME_ADAPTATION_FROZEN],
+        )
     };
     let (before, after, frozen) = run(AdaptationLaw::Robust);
     assert_eq!(before.adaptation_gate, 0.0);
     assert!(frozen > 50.0, "{frozen}");
-    assert_eq!((after.j_t_hat, after.k_t_hat), (before.j_t_hat, before.k_t_hat));
+    assert_eq!(
+        (after.j_t_hat, after.k_t_hat),
+        (before.j_t_hat, before.k_t_hat)
+    );
     let (before, after, _) = run(AdaptationLaw::Paper);
     assert_eq!(before.adaptation_gate, 1.0);
-    assert!(after.k_t_hat < before.k_t_hat - 10.0, "{} {}", after.k_t_hat, before.k_t_hat);
+    assert!(
+        after.k_t_hat < before.k_t_hat - 10.0,
+        "{} {}",
+        after.k_t_hat,
+        before.k_t_hat
+    );
 }

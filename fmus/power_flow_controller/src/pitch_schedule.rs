@@ -55,7 +55,11 @@ pub struct PitchSchedule {
 
 impl ScheduleInputs {
     fn aero_power(&self, omega: f64, v: f64, beta: f64) -> f64 {
-        0.5 * self.rho * PI * self.radius.powi(2) * (self.cp)(omega * self.radius / v, beta) * v.powi(3)
+        0.5 * self.rho
+            * PI
+            * self.radius.powi(2)
+            * (self.cp)(omega * self.radius / v, beta)
+            * v.powi(3)
     }
 
     /// The wind speed [m/s] at which the rotor at ω_rated and pitch `beta`

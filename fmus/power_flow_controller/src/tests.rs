@@ -235,7 +235,11 @@ fn xml_start_values_are_the_controller_defaults() {
         ("pitch_omega_n", p.pitch_omega_n, d.pitch_omega_n),
         ("pitch_zeta", p.pitch_zeta, d.pitch_zeta),
         ("feedforward_max", p.feedforward_max, d.feedforward_max),
-        ("torque_floor_fraction", p.torque_floor_fraction, d.torque_floor_fraction),
+        (
+            "torque_floor_fraction",
+            p.torque_floor_fraction,
+            d.torque_floor_fraction,
+        ),
         ("sigma", p.sigma, d.sigma),
         ("dead_zone", p.dead_zone, d.dead_zone),
         ("pe_time_constant", p.pe_time_constant, d.pe_time_constant),
