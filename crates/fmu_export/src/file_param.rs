@@ -255,6 +255,18 @@ fn check_text(bytes: &[u8], max_line: usize) -> Result<(), FileError> {
     Ok(())
 }
 
+/// A number for an error message, short: as `{}` prints it between 1e-4
+/// and 1e16 in magnitude (and 0), else in exponent form (`1e-300`, not 300
+/// digits).
+pub fn number(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || !x.is_finite() || (1e-4..1e16).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// Longest path an error message shows, in characters.
 pub const SHOWN_PATH_CHARS: usize = 256;
 
@@ -499,6 +511,17 @@ mod tests {
         assert_eq!(e, format!("\"{}\"...", "x".repeat(EXCERPT_CHARS)));
         let nul = "\0".repeat(1 << 20);
         assert!(excerpt(&nul).len() < 10 * EXCERPT_CHARS);
+    }
+
+    #[test]
+    fn numbers_are_shown_short() {
+        assert_eq!(number(1.0), "1");
+        assert_eq!(number(-0.5), "-0.5");
+        assert_eq!(number(0.0), "0");
+        assert_eq!(number(f64::NAN), "NaN");
+        assert_eq!(number(1e-300), "1e-300");
+        assert_eq!(number(-1.7e308), "-1.7e308");
+        assert_eq!(number(123456.25), "123456.25");
     }
 
     #[test]

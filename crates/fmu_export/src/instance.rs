@@ -106,32 +106,35 @@ fn model_tag<M: Model>() -> u64 {
 /// fmi2DoStep would have: finite start, positive finite tolerance, stop not
 /// before start, and the time finite and within [start, stop].
 fn check_restored_time(time: f64, env: &Environment) -> Result<(), String> {
+    use crate::file_param::number as n;
     let start = env.start_time;
     if !start.is_finite() {
-        return Err(format!("startTime {start} is not finite"));
+        return Err(format!("startTime {} is not finite", n(start)));
     }
     if let Some(t) = env.tolerance {
         if !(t > 0.0 && t.is_finite()) {
-            return Err(format!("tolerance {t} must be positive and finite"));
+            return Err(format!("tolerance {} must be positive and finite", n(t)));
         }
     }
     if let Some(stop) = env.stop_time {
-        if !(stop >= start && stop.is_finite()) {
+        if !(stop >= start) {
             return Err(format!(
-                "stopTime {stop} is not a finite time after startTime {start}"
+                "stopTime {} is before startTime {}",
+                n(stop),
+                n(start)
             ));
         }
     }
     if !time.is_finite() {
-        return Err(format!("time {time} is not finite"));
+        return Err(format!("time {} is not finite", n(time)));
     }
     let slack = |x: f64| 1e-9 * x.abs().max(1.0);
     if time < start - slack(start) {
-        return Err(format!("time {time} is before startTime {start}"));
+        return Err(format!("time {} is before startTime {}", n(time), n(start)));
     }
     if let Some(stop) = env.stop_time {
         if time > stop + slack(stop) {
-            return Err(format!("time {time} is after stopTime {stop}"));
+            return Err(format!("time {} is after stopTime {}", n(time), n(stop)));
         }
     }
     Ok(())

@@ -807,3 +807,14 @@ fn a_state_past_initialization_with_invalid_parameters_is_refused() {
     let e = m.check_restored(&Environment::default()).unwrap_err();
     assert!(e.contains("V_hub"), "{e}");
 }
+
+#[test]
+fn a_state_with_the_experiments_that_setup_accepts_restores() {
+    // fmi2SetupExperiment accepts an infinite stopTime: its states restore.
+    for stop in [None, Some(f64::INFINITY), Some(0.0), Some(1e3)] {
+        let mut i = instance(Environment::default());
+        assert_eq!(i.setup_experiment(Some(1e-4), 0.0, stop), Status::Ok);
+        let bytes = Instance::<TurbulentWind>::serialize(&i.get_fmu_state().unwrap());
+        assert!(i.deserialize(&bytes).is_ok(), "stop {stop:?}");
+    }
+}

@@ -19,7 +19,7 @@
 
 use crate::record::WindRecord;
 use fmu_export::excerpt;
-use fmu_export::file_param::MAX_FIELDS_PER_LINE;
+use fmu_export::file_param::{number, MAX_FIELDS_PER_LINE};
 use fmu_export::memory::try_with_capacity;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -166,27 +166,30 @@ fn parse_samples(text: &str, format: Format) -> Result<(Vec<f64>, Vec<f64>), Par
             .map_err(|r| (Some(line_number), r))?;
         let speed = parse_number(fields[1], "wind speed", content, format, quote)
             .map_err(|r| (Some(line_number), r))?;
+        // Numbers in messages, short (1e-300 as such, not 300 digits).
+        let (ts, vs) = (number(time), number(speed));
         if speed < 0.0 {
-            return fail(format!("wind speed {speed} m/s is negative"));
+            return fail(format!("wind speed {vs} m/s is negative"));
         }
         if speed > MAX_WIND_SPEED {
             return fail(format!(
-                "wind speed {speed} m/s is above {MAX_WIND_SPEED} m/s: not a wind speed"
+                "wind speed {vs} m/s is above {MAX_WIND_SPEED} m/s: not a wind speed"
             ));
         }
         if time.abs() > MAX_TIME {
-            return fail(format!("time {time} s is beyond ±{MAX_TIME:e} s"));
+            return fail(format!("time {ts} s is beyond ±{MAX_TIME:e} s"));
         }
         if let Some(&last) = times.last() {
-            if time <= last {
+            let last = number(last);
+            if time <= times[times.len() - 1] {
                 return fail(format!(
-                    "time {time} s is not after the previous sample's {last} s (line {previous_line}); \
+                    "time {ts} s is not after the previous sample's {last} s (line {previous_line}); \
                      times must be strictly increasing"
                 ));
             }
-            if time - last < MIN_TIME_STEP {
+            if time - times[times.len() - 1] < MIN_TIME_STEP {
                 return fail(format!(
-                    "time {time} s follows the previous sample's {last} s (line {previous_line}) by less \
+                    "time {ts} s follows the previous sample's {last} s (line {previous_line}) by less \
                      than {MIN_TIME_STEP:e} s"
                 ));
             }
@@ -269,7 +272,7 @@ fn parse_number(
     }
     match field.parse::<f64>() {
         Ok(value) if value.is_finite() => Ok(value),
-        Ok(value) => Err(format!("{what} {value} is not a finite number")),
+        Ok(value) => Err(format!("{what} {} is not a finite number", number(value))),
         Err(_) if quote => Err(format!(
             "{what} {} is not a number{}",
             excerpt(field),

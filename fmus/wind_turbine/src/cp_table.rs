@@ -40,7 +40,7 @@
 //! i.e. the edge value is held (the slope across the edge becomes zero).
 
 use fmu_export::excerpt;
-use fmu_export::file_param::MAX_FIELDS_PER_LINE;
+use fmu_export::file_param::{number, MAX_FIELDS_PER_LINE};
 use fmu_export::memory::{alloc_error, try_vec};
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -380,22 +380,22 @@ fn check_axis(values: &[f64], sec: Section) -> Result<(), String> {
         return Err(format!(
             "the {} is not strictly increasing ({} then {})",
             sec.name(),
-            values[w],
-            values[w + 1]
+            number(values[w]),
+            number(values[w + 1])
         ));
     }
     if let Some(w) = values.windows(2).position(|w| w[1] - w[0] < 1e-6) {
         return Err(format!(
             "the {} has a spacing below 1e-6 ({} then {})",
             sec.name(),
-            values[w],
-            values[w + 1]
+            number(values[w]),
+            number(values[w + 1])
         ));
     }
     if sec == Section::Tsr && values[0] < 0.0 {
         return Err(format!(
             "negative tip-speed ratio {} in the TSR vector",
-            values[0]
+            number(values[0])
         ));
     }
     Ok(())
