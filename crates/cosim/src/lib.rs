@@ -96,7 +96,10 @@ pub mod system;
 pub use description::{ConnectionSpec, Experiment, FmuSpec, Plan, Problem, Value, VarRef};
 pub use import::{FmuState, Instance, Library, Status};
 pub use model::{Causality, ModelDescription, VarType, Variability, Variable};
-pub use system::{csv_field, explain_plan, write_csv_file, Error, Fmu, RunSummary, System, Table};
+pub use system::{
+    csv_field, explain_plan, write_csv_file, CsvRecorder, Error, Fmu, MemoryRecorder, Recorder,
+    RunSummary, System, Table,
+};
 
 /// How the master steps and where feedback loops are broken (the text `cosim --explain`
 /// prints before the schedule of a particular description).
