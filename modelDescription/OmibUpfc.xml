@@ -32,6 +32,8 @@
     <Unit name="1/(rad.s)"><BaseUnit s="-1" rad="-1"/></Unit>
     <Unit name="pu"/>
     <Unit name="pu.s"/>
+    <Unit name="pu.rad"/>
+    <Unit name="pu.rad/s"/>
     <Unit name="pu.s2/rad"/>
     <Unit name="pu.s/rad"/>
   </UnitDefinitions>
@@ -67,12 +69,12 @@
     <!-- 22 --><ScalarVariable name="u_e2" valueReference="21" causality="output" variability="continuous" initial="calculated" description="UPFC control signal u_e2, Eqs. (13) and (16)"><Real unit="1"/></ScalarVariable>
     <!-- 23 --><ScalarVariable name="P_upfc" valueReference="22" causality="output" variability="continuous" initial="calculated" description="Power the UPFC storage injects (+) or stores (-): -P_ec (u_e1 sin(delta) - u_e2 cos(delta))"><Real unit="pu"/></ScalarVariable>
     <!-- 24 --><ScalarVariable name="E_upfc" valueReference="23" causality="output" variability="continuous" initial="calculated" description="Energy the UPFC storage has delivered since the start, integral of P_upfc"><Real unit="pu.s"/></ScalarVariable>
-    <!-- 25 --><ScalarVariable name="H" valueReference="24" causality="output" variability="continuous" initial="calculated" description="Static-stability Hamiltonian, Eq. (14): J ddelta^2/2 + P_ec (1 + K_Pe)(1 - cos(delta - delta_s))"><Real unit="pu.s"/></ScalarVariable>
-    <!-- 26 --><ScalarVariable name="H_total" valueReference="25" causality="output" variability="continuous" initial="calculated" description="Closed-loop energy function J ddelta^2/2 + P_ec (cos(delta_s) - cos(delta)) - P_mref (delta - delta_s) + P_ec K_Pe (1 - cos(delta - delta_s)); non-increasing for K_Ie = 0 and P_m = P_mref"><Real unit="pu.s"/></ScalarVariable>
-    <!-- 27 --><ScalarVariable name="P_diss" valueReference="26" causality="output" variability="continuous" initial="calculated" description="Dissipation rate of Eq. (15), (B + P_ec K_De) ddelta^2"><Real unit="pu"/></ScalarVariable>
-    <!-- 28 --><ScalarVariable name="P_int" valueReference="27" causality="output" variability="continuous" initial="calculated" description="Integral-action power term of Eq. (15), P_ec K_Ie ddelta times the integral of (delta - delta_s)"><Real unit="pu"/></ScalarVariable>
-    <!-- 29 --><ScalarVariable name="W_diss" valueReference="28" causality="output" variability="continuous" initial="calculated" description="Running integral of P_diss since the start (left side of Eq. 15)"><Real unit="pu.s"/></ScalarVariable>
-    <!-- 30 --><ScalarVariable name="W_int" valueReference="29" causality="output" variability="continuous" initial="calculated" description="Running integral of P_int since the start (Eq. 15 holds while W_diss > -W_int)"><Real unit="pu.s"/></ScalarVariable>
+    <!-- 25 --><ScalarVariable name="H" valueReference="24" causality="output" variability="continuous" initial="calculated" description="Static-stability Hamiltonian, Eq. (14): J ddelta^2/2 + P_ec (1 + K_Pe)(1 - cos(delta - delta_s))"><Real unit="pu.rad"/></ScalarVariable>
+    <!-- 26 --><ScalarVariable name="H_total" valueReference="25" causality="output" variability="continuous" initial="calculated" description="Closed-loop energy function J ddelta^2/2 + P_ec (cos(delta_s) - cos(delta)) - P_mref (delta - delta_s) + P_ec K_Pe (1 - cos(delta - delta_s)); non-increasing for K_Ie = 0 and P_m = P_mref"><Real unit="pu.rad"/></ScalarVariable>
+    <!-- 27 --><ScalarVariable name="P_diss" valueReference="26" causality="output" variability="continuous" initial="calculated" description="Dissipation rate of Eq. (15), (B + P_ec K_De) ddelta^2"><Real unit="pu.rad/s"/></ScalarVariable>
+    <!-- 28 --><ScalarVariable name="P_int" valueReference="27" causality="output" variability="continuous" initial="calculated" description="Integral-action power term of Eq. (15), P_ec K_Ie ddelta times the integral of (delta - delta_s)"><Real unit="pu.rad/s"/></ScalarVariable>
+    <!-- 29 --><ScalarVariable name="W_diss" valueReference="28" causality="output" variability="continuous" initial="calculated" description="Running integral of P_diss since the start (left side of Eq. 15)"><Real unit="pu.rad"/></ScalarVariable>
+    <!-- 30 --><ScalarVariable name="W_int" valueReference="29" causality="output" variability="continuous" initial="calculated" description="Running integral of P_int since the start (Eq. 15 holds while W_diss > -W_int)"><Real unit="pu.rad"/></ScalarVariable>
     <!-- 31 --><ScalarVariable name="int_delta" valueReference="30" causality="output" variability="continuous" initial="calculated" description="Integral of (delta - delta_s), the state of the integral action"><Real unit="rad.s"/></ScalarVariable>
     <!-- 32 --><ScalarVariable name="dynamic_condition" valueReference="31" causality="output" variability="discrete" initial="calculated" description="True while the dynamic stability condition (15) holds along the run: W_diss + W_int >= 0"><Boolean/></ScalarVariable>
     <!-- 33 --><ScalarVariable name="synchronism_lost" valueReference="32" causality="output" variability="discrete" initial="calculated" description="Latched true once delta has left the interval between the closed loop's unstable equilibria (pole slip)"><Boolean/></ScalarVariable>

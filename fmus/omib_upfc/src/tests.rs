@@ -95,6 +95,45 @@ fn small_signal_mode_with_pid_feedback_matches_linearisation() {
     check_small_signal(true);
 }
 
+/// The documentation's closed-loop poles at the default gains (K_Ie = 5 included):
+/// −22.2 ± 25.4j and −3.85 1/s, the roots of
+/// J s³ + (B + P_ec K_De) s² + P_ec (cos δs + K_Pe) s + P_ec K_Ie.
+#[test]
+fn documented_closed_loop_poles_at_the_default_gains() {
+    let mut m = model(|v| v.delta_start = (1.1f64 / P_MAX).asin() + 1e-3);
+    let p = m.params.unwrap();
+    let coefficients = [
+        p.j,
+        p.total_damping(),
+        p.synchronizing_coefficient(),
+        p.p_max * p.k_ie,
+    ];
+    // |polynomial(root)| relative to the size of its terms at that root.
+    let residual = |re: f64, im: f64| {
+        let (mut a, mut b, mut size) = (0.0f64, 0.0f64, 0.0f64);
+        for c in coefficients {
+            (a, b) = (a * re - b * im + c, a * im + b * re);
+            size = size * (re * re + im * im).sqrt() + c.abs();
+        }
+        (a * a + b * b).sqrt() / size
+    };
+    assert!(residual(-22.177, 25.407) < 1e-4, "{}", residual(-22.177, 25.407));
+    assert!(residual(-3.8507, 0.0) < 1e-4, "{}", residual(-3.8507, 0.0));
+    let omega_n = (22.177f64.powi(2) + 25.407f64.powi(2)).sqrt();
+    assert!((omega_n / (2.0 * PI) - 5.37).abs() < 0.005);
+    // The nonlinear model from a small offset: once the oscillatory mode (22 1/s) has
+    // died out, the deviation decays with the integral pole alone.
+    let ds = p.delta_s;
+    let mut samples = Vec::new();
+    run(&mut m, 2.0, 1e-3, |t, v| {
+        if (t - 1.5).abs() < 5e-4 || (t - 2.0).abs() < 5e-4 {
+            samples.push(v.delta - ds);
+        }
+    });
+    let decay = (samples[0] / samples[1]).ln() / 0.5;
+    assert!((decay - 3.8507).abs() < 0.01, "integral pole {decay} 1/s");
+}
+
 #[test]
 fn energy_function_is_non_increasing_under_pd_feedback() {
     let mut m = model(|v| {
