@@ -33,7 +33,7 @@ from . import system
 from .metrics import row_metrics
 from .spec import Scenario, Study, scenarios
 from .sweep import ROOT, local_cluster, make_bundle, offered_laws, run_sweep
-from .tasks import unpack
+from .tasks import prefer_memory_temp, unpack
 
 
 def bench_scenarios(study: Study, build: system.Build, n: int) -> List[Scenario]:
@@ -50,7 +50,8 @@ def package_loop(build: system.Build, study: Study, chosen: List[Scenario]) -> D
     import hsspfc_cosim
 
     description = unpack(make_bundle(build, study))
-    total, sim, validate, load = [], [], [], []
+    prefer_memory_temp()  # as the sweep's tasks do
+    total, sim, validate, load, free = [], [], [], [], []
     for s in chosen:
         t = time.perf_counter()
         r = hsspfc_cosim.run(description, system.overrides(build, s), stop=s.duration)
@@ -58,6 +59,7 @@ def package_loop(build: system.Build, study: Study, chosen: List[Scenario]) -> D
         sim.append(r.stats["wall_time"])
         validate.append(r.stats["validate_time"])
         load.append(r.stats["load_time"])
+        free.append(r.stats["free_time"])
     total, sim = np.array(total), np.array(sim)
     return {
         "runs": len(chosen),
@@ -65,6 +67,7 @@ def package_loop(build: system.Build, study: Study, chosen: List[Scenario]) -> D
         "cosimulation_s": float(sim.mean()),
         "validate_s": float(np.mean(validate)),
         "load_s": float(np.mean(load)),
+        "free_s": float(np.mean(free)),
         "overhead_s": float((total - sim).mean()),
         "overhead_fraction": float((total - sim).sum() / sim.sum()),
         "scenarios_per_s": float(len(chosen) / total.sum()),
@@ -84,6 +87,8 @@ def cluster_sweep(build: system.Build, study: Study, chosen: List[Scenario], wor
                            checkpoint_seconds=1e9, select=lambda s: s.key(build.digest) in keep)
         elapsed = time.perf_counter() - t
     rows = [r for r in report.rows if r["key"] in keep]
+    if not rows:
+        raise RuntimeError("the FMUs changed while the benchmark ran (another bundle?): run it again")
     task = float(np.mean([r["wall_time"] for r in rows]))
     return {
         "workers": workers,
@@ -102,6 +107,7 @@ def binary_loop(build: system.Build, study: Study, chosen: List[Scenario]) -> Di
     if not cosim.exists():
         raise FileNotFoundError(f"{cosim} is missing: cargo build --release -p cosim")
     p_base = build.start("wt", "P_base")
+    fmu_dir = unpack(make_bundle(build, study)).parent  # the bytes the other measurements run
     times = []
     with tempfile.TemporaryDirectory() as tmp:
         for i, s in enumerate(chosen):
@@ -109,7 +115,7 @@ def binary_loop(build: system.Build, study: Study, chosen: List[Scenario]) -> Di
             desc = system.description(build, s.step, s.duration)
             params = system.overrides(build, s)
             for f in desc["fmu"]:
-                f["path"] = str(build.fmu_dir / f["path"])
+                f["path"] = str(fmu_dir / f["path"])
                 f["parameters"] = {**f.get("parameters", {}),
                                    **{k.split(".", 1)[1]: v for k, v in params.items()
                                       if k.split(".", 1)[0] == f["name"]}}
@@ -163,7 +169,8 @@ def bench_markdown(r: Dict[str, Any], n: int) -> str:
         f"- package per-run overhead: {1e3 * p['overhead_s']:.1f} ms against {1e3 * p['cosimulation_s']:.1f} ms of "
         f"co-simulation (initialization and stepping), **{100 * p['overhead_fraction']:.1f} %**; of it validation "
         f"{1e3 * p['validate_s']:.1f} ms and loading the four FMUs (archive extraction, library load, "
-        f"instantiation) {1e3 * p['load_s']:.1f} ms, the rest freeing them and handing back the arrays",
+        f"instantiation) {1e3 * p['load_s']:.1f} ms, freeing them (instances, libraries, extracted folders) "
+        f"{1e3 * p['free_s']:.1f} ms, the rest the arrays and the call",
     ]
     for d in r["dask"]:
         lines.append(f"- dask per-task overhead with {d['workers']} worker(s): "

@@ -84,7 +84,7 @@ def write_rows(path: Path, rows: List[Dict[str, Any]]) -> None:
 
 
 def make_bundle(build: system.Build, study: Study) -> Bundle:
-    files = {f"{m}.fmu": (build.fmu_dir / f"{m}.fmu").read_bytes() for m in system.FMUS.values()}
+    files = dict(build.files)
     text = system.description_text(build, study.step, study.duration)
     return Bundle(build.digest, files, text)
 

@@ -19,6 +19,7 @@ time-at-limit counters are used where they exist.
 from __future__ import annotations
 
 import hashlib
+import io
 import math
 import xml.etree.ElementTree as ET
 import zipfile
@@ -54,9 +55,9 @@ class Variable:
     maximum: Optional[str]
 
 
-def model_variables(fmu: Path) -> Dict[str, Variable]:
-    """The variables of an .fmu's modelDescription.xml, by name."""
-    with zipfile.ZipFile(fmu) as z:
+def model_variables(fmu: bytes) -> Dict[str, Variable]:
+    """The variables of an .fmu's modelDescription.xml (the archive's bytes), by name."""
+    with zipfile.ZipFile(io.BytesIO(fmu)) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
     out = {}
     for sv in root.iter("ScalarVariable"):
@@ -70,11 +71,13 @@ def model_variables(fmu: Path) -> Dict[str, Variable]:
 
 @dataclass(frozen=True)
 class Build:
-    """The FMUs a sweep runs: their folder, bytes' hash and what they offer."""
+    """The FMUs a sweep runs: their folder, their bytes (read once: a bundle rewritten
+    while the sweep runs does not reach it), the bytes' hash and what they offer."""
 
     fmu_dir: Path
     digest: str
     variables: Mapping[str, Mapping[str, Variable]]  # instance name -> variables
+    files: Mapping[str, bytes]  # "<Id>.fmu" -> archive
 
     @property
     def laws(self) -> Tuple[int, int]:
@@ -92,14 +95,19 @@ class Build:
 def load_build(fmu_dir: Path) -> Build:
     """Read the four FMUs of `fmu_dir`; the digest is a SHA-256 of their bytes."""
     h = hashlib.sha256()
-    variables = {}
+    variables, files = {}, {}
     for instance, model in FMUS.items():
         path = fmu_dir / f"{model}.fmu"
         if not path.exists():
             raise FileNotFoundError(f"{path} is missing: build the FMUs first (cargo xtask bundle --host-only)")
-        h.update(model.encode() + b"\0" + path.read_bytes())
-        variables[instance] = model_variables(path)
-    return Build(fmu_dir, h.hexdigest()[:16], variables)
+        data = path.read_bytes()
+        h.update(model.encode() + b"\0" + data)
+        try:
+            variables[instance] = model_variables(data)
+        except (zipfile.BadZipFile, KeyError, ET.ParseError) as e:
+            raise FileNotFoundError(f"{path}: not a readable FMU ({e}); is a bundle being written?") from None
+        files[path.name] = data
+    return Build(fmu_dir, h.hexdigest()[:16], variables, files)
 
 
 def recorded_signals(build: Build) -> List[str]:

@@ -47,6 +47,21 @@ def unpack(bundle: Bundle) -> Path:
     return description
 
 
+#: A RAM-backed folder for the archives each run extracts, where the machine has one.
+MEMORY_TEMP = Path("/dev/shm")
+
+
+def prefer_memory_temp() -> None:
+    """Let each run extract its FMU archives into RAM (/dev/shm) unless TMPDIR is set.
+
+    Every run unpacks the four archives into a temporary folder and removes it at the end.
+    On a disk mounted with online discard (common on cloud VMs) removing those files
+    waits for the device, about 50 ms a run here; in tmpfs it costs about 1 ms.
+    """
+    if "TMPDIR" not in os.environ and MEMORY_TEMP.is_dir() and os.access(MEMORY_TEMP, os.W_OK):
+        os.environ["TMPDIR"] = str(MEMORY_TEMP)
+
+
 def run_scenario(scenario: Scenario, parameters: Mapping[str, Any], build: str,
                  p_base: float, beta_max: float, bundle: Bundle) -> Dict[str, Any]:
     """One row of runs.parquet: the scenario's inputs, its key, the metrics of its
@@ -55,7 +70,9 @@ def run_scenario(scenario: Scenario, parameters: Mapping[str, Any], build: str,
     import hsspfc_cosim
 
     started = time.perf_counter()
-    result = hsspfc_cosim.run(unpack(bundle), dict(parameters), stop=scenario.duration)
+    description = unpack(bundle)
+    prefer_memory_temp()
+    result = hsspfc_cosim.run(description, dict(parameters), stop=scenario.duration)
     row = {"key": scenario.key(build), "build": build, **scenario.inputs()}
     row.update(row_metrics(result.signals, scenario.transient, p_base, beta_max))
     row["sim_wall_time"] = float(result.stats["wall_time"])

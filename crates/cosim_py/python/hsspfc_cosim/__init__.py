@@ -8,6 +8,11 @@
 The values are bit-for-bit those of `target/release/cosim run` on the same
 description (its CSV writes every float in a form that parses back exactly).
 The interpreter is released while the FMUs are loaded and stepped.
+
+Each run extracts the FMU archives into a new folder under the temporary
+directory (TMPDIR, else /tmp) and removes it at the end; on a disk mounted with
+online discard that removal waits for the device (tens of ms a run), so point
+TMPDIR at a RAM-backed folder such as /dev/shm for many short runs.
 """
 
 from __future__ import annotations
