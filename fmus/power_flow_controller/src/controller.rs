@@ -293,7 +293,7 @@ pub fn default_power_coefficient(lambda: f64) -> f64 {
 }
 
 /// The controller's parameters. Field names follow the FMI variable names
-/// (INTERFACES.md) in snake case. Defaults: see [`ControllerParams::default`].
+/// users wire by, in snake case. Defaults: see [`ControllerParams::default`].
 #[derive(Clone, Copy, Debug)]
 pub struct ControllerParams {
     /// `law`: 1 = ISC baseline, 2 = adaptive HSSPFC (default).
@@ -405,7 +405,7 @@ pub struct ControllerParams {
 }
 
 impl Default for ControllerParams {
-    /// CART defaults (paper Table I, GUIDE.md §2: R = 21.65 m, ρ = 1.225,
+    /// CART defaults (paper Table I: R = 21.65 m; ρ = 1.225,
     /// J_T = 3.9e5 kg.m², T_g_max = 162 kN.m; λ_opt = 7.7 and C_Pmax =
     /// 0.480 of the built-in `aero` surface, giving K_opt ≈ 9.6e3
     /// N.m.s²/rad²) and gains chosen for that rotor:

@@ -253,7 +253,7 @@ fn xml_start_values_are_the_controller_defaults() {
     assert_eq!(d.t_g_max, 162e3);
     assert!((v.omega_r - omega_opt(7.0)).abs() < 1e-12);
     assert_eq!(v.v_meas, 7.0);
-    // The public names of INTERFACES.md exist with their causality.
+    // The public variable names users wire by exist with their causality.
     use fmu_export::Causality::*;
     let expect = [
         ("omega_r", Input, "rad/s"),

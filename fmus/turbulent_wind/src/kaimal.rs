@@ -61,7 +61,7 @@ pub fn kaimal_spectrum(f: f64, sigma: f64, length: f64, v_hub: f64) -> f64 {
     sigma * sigma * 4.0 * time_scale / (1.0 + 6.0 * f * time_scale).powf(5.0 / 3.0)
 }
 
-/// Parameters of an NTM hub-height synthesis (names as in INTERFACES.md).
+/// Parameters of an NTM hub-height synthesis (named as the FMU's variables).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NtmParams {
     /// Mean wind speed at hub height `V_hub` [m/s].

@@ -34,11 +34,11 @@ use numerics::{integrate, IntegrationError, OdeStats, OdeSystem, Tolerances};
 pub const CART_GEAR_RATIO: f64 = 43.165;
 
 /// Total rotor-side inertia `J_T` of the 2-bladed CART \[kg.m^2\]: the order used
-/// by published CART studies (GUIDE.md section 2), generator included.
+/// by published studies of the 2-bladed CART, generator included.
 pub const CART_J_T: f64 = 3.9e5;
 
-/// Generator inertia on the high-speed shaft \[kg.m^2\] (GUIDE.md section 2:
-/// about 46 kg.m^2, i.e. `n_g^2 J_g = 8.57e4 kg.m^2` referred to the rotor).
+/// Generator inertia on the high-speed shaft \[kg.m^2\] (CART: about
+/// 46 kg.m^2, i.e. `n_g^2 J_g = 8.57e4 kg.m^2` referred to the rotor).
 pub const CART_J_G: f64 = 46.0;
 
 /// Total viscous friction `K_T` referred to the rotor shaft \[N.m.s/rad\].

@@ -21,8 +21,8 @@ pub const V_MIN: f64 = 0.1;
 /// Rotor radius of the CART \[m\]: paper Table I, rotor diameter 43.3 m.
 pub const CART_RADIUS: f64 = 21.65;
 
-/// Air density \[kg/m^3\]: the usual sea-level default (GUIDE.md section 2; the
-/// CART site near 1850 m is nearer 1.0).
+/// Air density \[kg/m^3\]: the usual sea-level default (the CART site in
+/// Colorado, near 1850 m, is nearer 1.0).
 pub const AIR_DENSITY: f64 = 1.225;
 
 /// Below this tip-speed ratio a table's torque coefficient is held (see [`CpSource::coefficients`]).
