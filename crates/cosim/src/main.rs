@@ -360,7 +360,12 @@ fn run(
                     e.start,
                     o.display()
                 ),
-                _ => eprintln!("cosim: the run stopped before any row was recorded; no output written"),
+                _ if e.output.is_none() => eprintln!(
+                    "cosim: the run stopped after {rows} rows (no output file is given)"
+                ),
+                _ => eprintln!(
+                    "cosim: the run stopped before any row was recorded; no output written"
+                ),
             }
             if interrupted {
                 130
