@@ -459,8 +459,13 @@ pub fn render(md: &ModelDescription) -> Result<String, String> {
         .unwrap();
     }
     writeln!(w, "];").unwrap();
-    // The VarTable impl: lookups are matches on the value reference.
-    writeln!(w, "impl fmu_export::VarTable for Vars {{").unwrap();
+    // The VarTable impl: lookups are matches on the value reference. A model without
+    // variables of some type gets a match with the fallback arm alone.
+    writeln!(
+        w,
+        "#[allow(clippy::match_single_binding)]\nimpl fmu_export::VarTable for Vars {{"
+    )
+    .unwrap();
     writeln!(w, "    const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;\n    const GUID: &'static str = GUID;\n    const LAYOUT_HASH: u64 = LAYOUT_HASH;\n    const LOG_CATEGORIES: &'static [&'static str] = LOG_CATEGORIES;").unwrap();
     writeln!(
         w,
