@@ -51,18 +51,25 @@ fn p_m_series() -> Vec<f64> {
         .collect()
 }
 
+/// The OMIB without feedforward at the given integration tolerance.
+fn vars_at(tolerance: f64) -> Vars {
+    Vars {
+        feedforward: false,
+        tolerance,
+        ..Vars::default()
+    }
+}
+
 fn run(p_m: &[f64], tolerance: f64) -> (Vec<f64>, f64) {
-    let mut v = Vars::default();
-    v.feedforward = false;
-    v.tolerance = tolerance;
+    let v = vars_at(tolerance);
     let mut m = OmibUpfc::new(v, &Environment::default());
     let mut rep = SilentReport::default();
     m.initialize(&Environment::default(), &mut rep).unwrap();
     let n = N.min(p_m.len() - 1);
     let mut delta = Vec::with_capacity(n);
     let start = Instant::now();
-    for k in 0..n {
-        m.v.P_m = p_m[k];
+    for (k, &p) in p_m.iter().enumerate().take(n) {
+        m.v.P_m = p;
         m.do_step(k as f64 * H, H, &mut rep).unwrap();
         delta.push(m.v.delta);
     }
@@ -70,9 +77,7 @@ fn run(p_m: &[f64], tolerance: f64) -> (Vec<f64>, f64) {
 }
 
 fn internal_steps(p_m: &[f64], tolerance: f64) -> (f64, f64, f64) {
-    let mut v = Vars::default();
-    v.feedforward = false;
-    v.tolerance = tolerance;
+    let v = vars_at(tolerance);
     let mut m = OmibUpfc::new(v, &Environment::default());
     m.initialize(&Environment::default(), &mut SilentReport::default())
         .unwrap();

@@ -280,7 +280,8 @@ fn stiff_gain_is_stable_and_accurate_at_every_communication_step() {
 
 #[test]
 fn invalid_parameters_are_refused_with_a_reason() {
-    let cases: [(&str, fn(&mut Vars)); 6] = [
+    type Mistake = (&'static str, fn(&mut Vars));
+    let cases: [Mistake; 6] = [
         ("H_inertia", |v| v.H_inertia = 0.0),
         ("H_inertia", |v| v.H_inertia = -1.0),
         ("no equilibrium", |v| v.P_mref = 1.3),
