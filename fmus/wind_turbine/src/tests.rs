@@ -435,7 +435,8 @@ fn non_finite_inputs_are_an_error_and_leave_the_state() {
 
 #[test]
 fn invalid_parameters_are_refused_by_name() {
-    let cases: [(&str, fn(&mut Vars)); 20] = [
+    type Mistake = (&'static str, fn(&mut Vars));
+    let cases: [Mistake; 20] = [
         ("parameter R", |v| v.R = 0.0),
         ("parameter R", |v| v.R = f64::NAN),
         ("parameter rho", |v| v.rho = -1.225),
