@@ -214,13 +214,46 @@ def write_ssp(path, fmu_dir=ROOT / "target" / "fmu", stop=600.0, step=0.01, cons
     if missing:
         raise FileNotFoundError(f"{fmu_dir}: missing {', '.join(m + '.fmu' for m in missing)} "
                                 "(run `cargo xtask bundle`)")
+    check_output(path, [fmu_dir / f"{m}.fmu" for m in models])
     path.parent.mkdir(parents=True, exist_ok=True)
-    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
-        starts = consistent_input_starts(fmu_dir) if consistent_inputs else None
-        z.writestr("SystemStructure.ssd", ssd(stop=stop, step=step, input_starts=starts))
-        for m in models:
-            z.write(fmu_dir / f"{m}.fmu", f"resources/{m}.fmu")
+    # Written to a temporary file in the same folder and renamed at the end: a failure
+    # (fmpy missing, an FMU refusing its parameters, a full disk) leaves an existing
+    # archive at `path` as it was.
+    import os
+    import tempfile
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    os.close(fd)
+    try:
+        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+            starts = consistent_input_starts(fmu_dir) if consistent_inputs else None
+            z.writestr("SystemStructure.ssd", ssd(stop=stop, step=step, input_starts=starts))
+            for m in models:
+                z.write(fmu_dir / f"{m}.fmu", f"resources/{m}.fmu")
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
     return path
+
+
+def _umask():
+    import os
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def check_output(path, inputs):
+    """Refuse an output that is a folder or one of the input FMUs (also through a symlink
+    or `..`), as the Rust master refuses an output over its inputs."""
+    path = Path(path)
+    if path.is_dir():
+        raise IsADirectoryError(f"{path}: the output is a folder")
+    target = path.resolve()
+    for f in inputs:
+        if Path(f).resolve() == target:
+            raise ValueError(f"{path}: the output is the input FMU {f}; choose another name")
 
 
 def fmpy_parameter_set(ssp_path):
@@ -258,7 +291,11 @@ def main():
     ap.add_argument("--no-input-starts", action="store_true",
                     help="do not bind the connected inputs to their sources' initial outputs (needs no fmpy)")
     args = ap.parse_args()
-    p = write_ssp(args.out, args.fmu_dir, stop=args.stop, step=args.step, consistent_inputs=not args.no_input_starts)
+    try:
+        p = write_ssp(args.out, args.fmu_dir, stop=args.stop, step=args.step,
+                      consistent_inputs=not args.no_input_starts)
+    except (OSError, ValueError) as e:
+        raise SystemExit(f"make_ssp: error: {e}")
     print(f"make_ssp: wrote {p} (P_base = {P_BASE:.3f} W)")
 
 

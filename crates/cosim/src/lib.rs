@@ -21,6 +21,7 @@
 //! step = 0.01              # fixed communication step; (stop - start) / step must be whole
 //! tolerance = 1e-6         # optional, passed to fmi2SetupExperiment
 //! output = "results/run.csv"   # optional; relative to the description file's folder
+//!                              # (its folder is created if needed)
 //!
 //! [[fmu]]                  # stepping order = declaration order
 //! name = "grid"            # instance name; no '.' in it
@@ -29,6 +30,7 @@
 //! [fmu.parameters]         # causality="parameter" only; Real, Integer, Boolean, String
 //! feedforward = true
 //! K_Pe = 1.0
+//! # wind_file = "data/wind.csv"  # a file parameter: see "File parameters" below
 //!
 //! [[connection]]
 //! from = "turbine.P_e_pu"  # an output
@@ -43,6 +45,55 @@
 //! The CSV has the header `time,<fmu>.<var>,...`, one row at `start` (after initialization)
 //! and one after every macro step; values are written in the shortest form that parses back
 //! to the same `f64`. Booleans are recorded as 0/1.
+//!
+//! ## File parameters
+//!
+//! A String parameter whose value is a relative path naming an existing regular file
+//! relative to the description file's folder (`wind_file = "data/wind.csv"` next to
+//! `study.toml`) is passed to the FMU as that file's absolute path, whatever the working
+//! folder. Any other String (empty, absolute, or a relative name with no such file next to
+//! the description) is passed unchanged; the project's FMUs resolve a relative file name
+//! against their own `resources` folder (e.g. the C_P table WindTurbine ships). The same
+//! rule applies to [`Plan::with_overrides`].
+//!
+//! ## Limits
+//!
+//! An experiment has at most [`description::MAX_STEPS`] (10⁹) macro steps; `(stop - start)
+//! / step` must be whole to 10⁻⁶ of the count and at most 10⁻³ of one step (a ratio that
+//! overflows, e.g. `stop = 1e300, step = 1e-300`, is refused); and the recorded table,
+//! (steps + 1) rows × (1 + recorded signals) columns × 8 bytes, must fit
+//! [`description::MAX_TABLE_BYTES`] (4 GiB). `cosim check` and `cosim run` refuse anything
+//! beyond, with the file and `[experiment]`; [`Plan::with_overrides`] checks a new `stop`
+//! the same way.
+//!
+//! ## Outputs
+//!
+//! Refused in validation, before anything is loaded or stepped: an `output` that resolves
+//! (through symlinks and `..`) to the description file, to one of its `.fmu` files, or to a
+//! folder; and one whose folder (the nearest existing one, if it is to be created) is not a
+//! folder or not writable (a temporary file is created there and removed). Rows go through a
+//! [`Recorder`]: [`System::run`] keeps them in a [`Table`] ([`MemoryRecorder`]) and writes
+//! the CSV at the end; the `cosim` binary streams them ([`CsvRecorder`]) and holds none.
+//! Either way the CSV is written to a temporary file `.<name>.<pid>.<n>.part` in the
+//! output's folder and renamed into place at the end, so an earlier file at the output stays
+//! whole until the new one is complete.
+//!
+//! ## Failures and signals
+//!
+//! Nothing computed is lost. When an FMI call returns fmi2Discard, fmi2Error or fmi2Fatal
+//! part-way, the rows up to the last complete macro step are written to the output (renamed
+//! into place as above), fmi2Terminate is called on the FMUs the FMI 2.0 standard allows
+//! (not on the one that returned fmi2Error or fmi2Fatal), every instance is freed when the
+//! system is dropped except one that returned fmi2Fatal (no call at all reaches it), and the
+//! error names the FMU, the call, the time and the status. [`System::run_with`] takes an
+//! interrupt flag checked before every macro step; the `cosim` binary sets it on SIGINT and
+//! SIGTERM (a second signal ends the process at once), so a signal ends the run the same
+//! way, and the run returns normally: the extracted FMUs' temporary folders are removed.
+//! `cosim run` exits with 0 (done), 1 (refused or failed), 3 (`--timeout`: a macro step or
+//! the initialization took longer than the given wall time; the rows so far are saved, the
+//! extracted folders removed, and the hung FMU is not waited for) or 130 (interrupted), and
+//! prints the time and the reason, the rows saved and where, on stderr. It reports progress
+//! on stderr every 10 % and at least every 10 s once a run takes longer than half a second.
 //!
 //! ## Validation
 //!
@@ -78,7 +129,8 @@
 //! and macro step there is at most one `fmi2SetReal`/`Integer`/`Boolean` for all its connected
 //! inputs, one `fmi2DoStep`, and one `fmi2GetReal`/`Integer`/`Boolean` for everything needed
 //! from it (outputs feeding connections and recorded signals). The recorded table is
-//! preallocated; nothing is allocated per step.
+//! preallocated (with `try_reserve`: a table that does not fit in memory is an
+//! [`Error::OutOfMemory`], not an abort); nothing is allocated per step.
 //!
 //! ## Logging
 //!

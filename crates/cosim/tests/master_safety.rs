@@ -452,3 +452,71 @@ fn timeout_saves_the_rows_so_far_and_exits_with_status_3() {
     assert!(part_files(dir.path()).is_empty());
     assert!(std::fs::read_dir(&tmp).unwrap().next().is_none());
 }
+
+/// examples/ssp/make_ssp.py with the FMUs copied to `dir`, or `None` without python3 or the
+/// bundled FMUs.
+fn make_ssp_setup(dir: &Path) -> Option<PathBuf> {
+    if Command::new("python3").arg("--version").output().is_err() {
+        eprintln!("skipped: no python3");
+        return None;
+    }
+    for m in ["TurbulentWind", "PowerFlowController", "WindTurbine", "OmibUpfc"] {
+        std::fs::copy(bundled_fmu(m)?, dir.join(format!("{m}.fmu"))).unwrap();
+    }
+    Some(common::workspace_root().join("examples/ssp"))
+}
+
+#[test]
+fn make_ssp_refuses_an_input_fmu_as_output_and_keeps_an_archive_on_failure() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(ssp_dir) = make_ssp_setup(dir.path()) else {
+        return;
+    };
+    let omib = dir.path().join("OmibUpfc.fmu");
+    let before = std::fs::read(&omib).unwrap();
+    let out = Command::new("python3")
+        .arg(ssp_dir.join("make_ssp.py"))
+        .arg(&omib)
+        .arg("--fmu-dir")
+        .arg(dir.path())
+        .arg("--no-input-starts")
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("is the input FMU"));
+    assert_eq!(std::fs::read(&omib).unwrap(), before, "the FMU was overwritten");
+    // A failure while writing (here: the SSD cannot be made) leaves the archive in place.
+    let ssp = dir.path().join("coupled.ssp");
+    std::fs::write(&ssp, "previous archive").unwrap();
+    let script = format!(
+        "import sys; sys.path.insert(0, {dir:?}); import make_ssp\n\
+         def broken(**kw): raise RuntimeError('no SSD')\n\
+         make_ssp.ssd = broken\n\
+         try:\n    make_ssp.write_ssp({ssp:?}, {fmus:?}, consistent_inputs=False)\n\
+         except RuntimeError:\n    sys.exit(7)\n",
+        dir = ssp_dir.display().to_string(),
+        ssp = ssp.display().to_string(),
+        fmus = dir.path().display().to_string(),
+    );
+    let out = Command::new("python3").args(["-c", &script]).output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(7),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(std::fs::read_to_string(&ssp).unwrap(), "previous archive");
+    assert!(part_files(dir.path()).is_empty());
+    // And a good run replaces it.
+    let out = Command::new("python3")
+        .arg(ssp_dir.join("make_ssp.py"))
+        .arg(&ssp)
+        .arg("--fmu-dir")
+        .arg(dir.path())
+        .arg("--no-input-starts")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(std::fs::read(&ssp).unwrap().starts_with(b"PK"));
+    assert!(part_files(dir.path()).is_empty());
+}
