@@ -19,6 +19,7 @@ Writes bench.md and bench.json in the output folder.
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import tempfile
 import time
@@ -94,9 +95,12 @@ def cluster_sweep(build: system.Build, study: Study, chosen: List[Scenario], wor
         "workers": workers,
         "scenarios": len(rows),
         "elapsed_s": elapsed,
+        "compute_s": report.compute_time,
         "scenarios_per_s": len(rows) / elapsed,
+        "scenarios_per_s_compute": len(rows) / report.compute_time,
         "task_wall_s": task,
-        "dask_overhead_per_task_s": elapsed * workers / len(rows) - task,
+        "dask_overhead_per_task_s": report.compute_time * workers / len(rows) - task,
+        "fixed_s": elapsed - report.compute_time,
     }
 
 
@@ -130,15 +134,18 @@ def binary_loop(build: system.Build, study: Study, chosen: List[Scenario]) -> Di
             "scenarios_per_s": float(len(chosen) / np.sum(times))}
 
 
-def run_bench(study: Study, out: Path, fmu_dir: Path, n: int = 16) -> str:
+def run_bench(study: Study, out: Path, fmu_dir: Path, n: int = 24) -> str:
     build = system.load_build(Path(fmu_dir))
     chosen = bench_scenarios(study, build, n)
-    result: Dict[str, Any] = {"study": study.name, "duration_s": study.duration, "build": build.digest}
+    result: Dict[str, Any] = {"study": study.name, "duration_s": study.duration, "build": build.digest,
+                              "cores": os.cpu_count(), "load_average_before": os.getloadavg()}
     result["package"] = package_loop(build, study, chosen)
     result["dask"] = [cluster_sweep(build, study, chosen, w) for w in (1, 2)]
     result["binary"] = binary_loop(build, study, chosen)
+    result["load_average_after"] = os.getloadavg()
     d1, d2 = result["dask"]
     result["scaling_2_over_1"] = d2["scenarios_per_s"] / d1["scenarios_per_s"]
+    result["scaling_2_over_1_compute"] = d2["scenarios_per_s_compute"] / d1["scenarios_per_s_compute"]
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "bench.json").write_text(json.dumps(result, indent=2) + "\n")
@@ -152,20 +159,23 @@ def bench_markdown(r: Dict[str, Any], n: int) -> str:
     lines = [
         f"# Sweep benchmark: {n} scenarios of `{r['study']}`, {r['duration_s']:g} s each",
         "",
-        "Written by `cargo xtask sweep --bench` (study/bench.py) on this machine.",
+        "Written by `cargo xtask sweep --bench` (study/bench.py) on this machine "
+        f"({r['cores']} cores; load average {r['load_average_before'][0]:.1f} before, "
+        f"{r['load_average_after'][0]:.1f} after: other jobs share the cores).",
         "",
-        "| how | scenarios/s | per scenario [s] |",
+        "| how | scenarios/s, whole sweep | scenarios/s, tasks only |",
         "|---|---|---|",
-        f"| package, serial loop in one process | {p['scenarios_per_s']:.2f} | {p['run_total_s']:.3f} |",
+        f"| package, serial loop in one process | {p['scenarios_per_s']:.2f} | |",
     ]
     for d in r["dask"]:
         lines.append(f"| dask LocalCluster, {d['workers']} worker(s) | {d['scenarios_per_s']:.2f} | "
-                     f"{d['elapsed_s'] / d['scenarios']:.3f} (wall) |")
+                     f"{d['scenarios_per_s_compute']:.2f} |")
     lines += [
-        f"| `cosim` binary, serial loop (description + CSV per run) | {b['scenarios_per_s']:.2f} | "
-        f"{b['run_total_s']:.3f} |",
+        f"| `cosim` binary, serial loop (description + CSV per run) | {b['scenarios_per_s']:.2f} | |",
         "",
-        f"- scaling from 1 to 2 workers: **{r['scaling_2_over_1']:.2f}x**",
+        f"- scaling from 1 to 2 workers: **{r['scaling_2_over_1']:.2f}x** for the whole sweep, "
+        f"**{r['scaling_2_over_1_compute']:.2f}x** from the first task to the last result "
+        "(the second figure leaves out the cluster start and the once-per-sweep costs)",
         f"- package per-run overhead: {1e3 * p['overhead_s']:.1f} ms against {1e3 * p['cosimulation_s']:.1f} ms of "
         f"co-simulation (initialization and stepping), **{100 * p['overhead_fraction']:.1f} %**; of it validation "
         f"{1e3 * p['validate_s']:.1f} ms and loading the four FMUs (archive extraction, library load, "
@@ -173,7 +183,9 @@ def bench_markdown(r: Dict[str, Any], n: int) -> str:
         f"{1e3 * p['free_s']:.1f} ms, the rest the arrays and the call",
     ]
     for d in r["dask"]:
-        lines.append(f"- dask per-task overhead with {d['workers']} worker(s): "
-                     f"{1e3 * d['dask_overhead_per_task_s']:.1f} ms per task against a task of "
-                     f"{1e3 * d['task_wall_s']:.1f} ms")
+        lines.append(f"- dask with {d['workers']} worker(s): {1e3 * d['dask_overhead_per_task_s']:.1f} ms of "
+                     f"overhead per task (worker-seconds from the first submission to the last result, "
+                     f"beyond the tasks' own wall time) against a task of {1e3 * d['task_wall_s']:.1f} ms "
+                     f"(run and metrics); once per sweep {d['fixed_s']:.2f} s (the build's hash, the FMUs "
+                     f"repacked and sent to the workers, runs.parquet)")
     return "\n".join(lines) + "\n"

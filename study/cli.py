@@ -30,7 +30,7 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--study", type=Path, default=DEFAULT_STUDY)
     b.add_argument("--out", type=Path, default=DEFAULT_OUT / "bench")
     b.add_argument("--fmu-dir", type=Path, default=ROOT / "target" / "fmu")
-    b.add_argument("--scenarios", type=int, default=16, help="scenarios per measurement")
+    b.add_argument("--scenarios", type=int, default=24, help="scenarios per measurement")
     return p
 
 

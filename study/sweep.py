@@ -55,6 +55,8 @@ class Report:
     failures: List[Failure] = field(default_factory=list)
     skipped_laws: List[str] = field(default_factory=list)
     wall_time: float = 0.0
+    #: from the first task submitted to the last result (no cluster start, build or scatter)
+    compute_time: float = 0.0
     workers: int = 0
     rows: List[Dict[str, Any]] = field(default_factory=list)
 
@@ -83,8 +85,21 @@ def write_rows(path: Path, rows: List[Dict[str, Any]]) -> None:
     os.replace(tmp, path)
 
 
+def stored(fmu: bytes) -> bytes:
+    """The same FMU archive with every entry stored, not deflated: each run extracts the
+    archives anew, and inflating them was half of loading (about 10 ms a run here)."""
+    out = io.BytesIO()
+    with zipfile.ZipFile(io.BytesIO(fmu)) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_STORED) as dst:
+        for info in src.infolist():
+            copy = zipfile.ZipInfo(info.filename, info.date_time)
+            copy.external_attr = info.external_attr
+            dst.writestr(copy, src.read(info), compress_type=zipfile.ZIP_STORED)
+    return out.getvalue()
+
+
 def make_bundle(build: system.Build, study: Study) -> Bundle:
-    files = dict(build.files)
+    """What the workers get: the build's FMUs (uncompressed) and the description."""
+    files = {name: stored(data) for name, data in build.files.items()}
     text = system.description_text(build, study.step, study.duration)
     return Bundle(build.digest, files, text)
 
@@ -184,6 +199,7 @@ def _run_on(client, study, build, todo, report, rows, path, progress, checkpoint
     p_base = build.start("wt", "P_base")
     beta_max = build.start("pfc", "beta_max") if build.has("pfc", "beta_max") else math.nan
     futures = {}
+    submitted = time.perf_counter()
     for s in todo:
         f = client.submit(run_scenario, s, system.overrides(build, s), build.digest, p_base, beta_max,
                           bundle, key=f"scenario-{s.key(build.digest)}", retries=2, pure=False)
@@ -206,6 +222,7 @@ def _run_on(client, study, build, todo, report, rows, path, progress, checkpoint
                 write_rows(path, rows + new_rows)
                 last_write = time.monotonic()
     finally:
+        report.compute_time = time.perf_counter() - submitted
         bar.close()
         if new_rows:
             write_rows(path, rows + new_rows)

@@ -18,6 +18,10 @@ from .metrics import row_metrics
 from .spec import Scenario
 
 
+#: Changes whenever what a bundle holds for the same build changes (2: stored archives).
+BUNDLE_FORMAT = 2
+
+
 @dataclass(frozen=True)
 class Bundle:
     """The build's FMU files (name -> bytes) and the description text beside them."""
@@ -30,7 +34,7 @@ class Bundle:
 def unpack(bundle: Bundle) -> Path:
     """The description file of `bundle` on this machine, written once per build and
     process-safely (a folder filled under a temporary name, then renamed)."""
-    folder = Path(tempfile.gettempdir()) / f"hsspfc-sweep-{bundle.digest}"
+    folder = Path(tempfile.gettempdir()) / f"hsspfc-sweep-{bundle.digest}-{BUNDLE_FORMAT}"
     description = folder / "description.toml"
     if description.exists():
         return description

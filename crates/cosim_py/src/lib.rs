@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use cosim::{Plan, Problem, RunSummary, System, Value};
+use cosim::{Plan, Problem, RunSummary, System, Table, Value};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -23,6 +23,8 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
 /// instances and their extracted archives after it.
 struct Timed {
     summary: RunSummary,
+    /// The recorded table column by column (the summary's table is then empty).
+    columns: Vec<(String, Vec<f64>)>,
     validate_time: f64,
     load_time: f64,
     free_time: f64,
@@ -107,21 +109,35 @@ fn simulate(
         .map_err(|e| Failure::Run(format!("the co-simulation failed: {e}")))?;
     let freeing = Instant::now();
     drop(system);
+    let free_time = freeing.elapsed().as_secs_f64();
+    let mut summary = summary;
+    let columns = by_column(std::mem::take(&mut summary.table));
     Ok(Timed {
         summary,
+        columns,
         validate_time,
         load_time,
-        free_time: freeing.elapsed().as_secs_f64(),
+        free_time,
     })
 }
 
-/// The recorded table as `{column: numpy.ndarray[float64]}`, `time` first.
-fn signals<'py>(py: Python<'py>, summary: &RunSummary) -> PyResult<Bound<'py, PyDict>> {
-    let table = &summary.table;
+/// The row-major table as one vector per column, in one pass over the rows.
+fn by_column(table: Table) -> Vec<(String, Vec<f64>)> {
+    let n_rows = table.n_rows();
+    let mut columns: Vec<Vec<f64>> = table.columns.iter().map(|_| Vec::with_capacity(n_rows)).collect();
+    for row in table.data.chunks_exact(table.columns.len().max(1)) {
+        for (column, &value) in columns.iter_mut().zip(row) {
+            column.push(value);
+        }
+    }
+    table.columns.into_iter().zip(columns).collect()
+}
+
+/// The recorded columns as `{name: numpy.ndarray[float64]}`, `time` first; the arrays
+/// take the vectors over without a copy.
+fn signals<'py>(py: Python<'py>, columns: Vec<(String, Vec<f64>)>) -> PyResult<Bound<'py, PyDict>> {
     let dict = PyDict::new(py);
-    for (j, name) in table.columns.iter().enumerate() {
-        let n = table.columns.len();
-        let column: Vec<f64> = table.data.iter().skip(j).step_by(n).copied().collect();
+    for (name, column) in columns {
         dict.set_item(name, PyArray1::from_vec(py, column))?;
     }
     Ok(dict)
@@ -160,7 +176,8 @@ fn run<'py>(
     let overrides = overrides(parameters)?;
     // Loading and stepping run detached from the interpreter (PyO3's `allow_threads`).
     let timed = py.detach(move || simulate(description, overrides, stop))?;
-    Ok((signals(py, &timed.summary)?, stats(py, &timed)?))
+    let stats = stats(py, &timed)?;
+    Ok((signals(py, timed.columns)?, stats))
 }
 
 #[pymodule]
