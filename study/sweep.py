@@ -67,7 +67,8 @@ class Report:
             lines.append("laws this build does not offer (skipped): " + ", ".join(self.skipped_laws))
         if self.failures:
             lines.append("failures:")
-            lines += [f"  {f}" for f in self.failures]
+            order = sorted(self.failures, key=lambda f: (f.scenario.law, f.scenario.v_hub, f.scenario.seed_index))
+            lines += [f"  {f}" for f in order]
         return "\n".join(lines)
 
 

@@ -338,3 +338,20 @@ def test_the_default_study_is_dlc12():
     assert {x.name for x in s.laws} >= {"ISC", "HSSPFC", "HSSPFC non-adaptive"}
     q = load_study(ROOT / "study" / "dlc12.toml", quick=True)
     assert len(scenarios(q)) * q.duration <= 8 * 60
+
+
+def test_failures_are_summarized_with_their_scenario_and_not_kept(tmp_path):
+    """A scenario the FMUs refuse (a negative time constant) fails after its retries;
+    the others are kept, and the summary names the failed ones."""
+    study = parse_study(toy_study(law=[{"name": "ISC", "law": 1},
+                                       {"name": "broken", "law": 2, "parameters": {"tau_v": -1.0}}],
+                                  aep={"reference": "ISC"}), "<toy-broken>")
+    report = run_sweep(study, tmp_path, FMU_DIR, workers=2, progress=False)
+    assert report.ran == 4 and len(report.failures) == 4
+    assert all(f.scenario.law == "broken" for f in report.failures)
+    summary = report.summary()
+    assert "4 failed" in summary
+    assert "law 'broken', V_hub 6.0 m/s, seed #0" in summary and "RuntimeError" in summary
+    assert {r["law"] for r in read_rows(tmp_path / RUNS)} == {"ISC"}
+    again = run_sweep(study, tmp_path, FMU_DIR, workers=1, progress=False)
+    assert (again.skipped, again.ran, len(again.failures)) == (4, 0, 4)
