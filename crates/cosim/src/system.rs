@@ -354,7 +354,8 @@ pub struct RunSummary {
     pub steps: u64,
     /// fmi2DoStep calls (steps × FMUs).
     pub do_steps: u64,
-    /// Wall time of initialization and stepping (CSV writing excluded).
+    /// Wall time of initialization and stepping (with [`System::run`], writing the CSV is
+    /// excluded; with [`System::run_with`], the recorder's work is included).
     pub wall_time: Duration,
     pub do_steps_per_second: f64,
     /// Simulated time / wall time.

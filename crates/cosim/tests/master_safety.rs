@@ -199,7 +199,7 @@ fn signal_stops_the_binary(signal: &str) {
     );
     let csv = dir.path().join("long.csv");
     std::fs::write(&csv, "previous results\n").unwrap();
-    let mut child = Command::new(cosim_bin())
+    let child = Command::new(cosim_bin())
         .args(["run", path.to_str().unwrap()])
         .env("TMPDIR", &tmp)
         .stderr(std::process::Stdio::piped())
@@ -519,4 +519,26 @@ fn make_ssp_refuses_an_input_fmu_as_output_and_keeps_an_archive_on_failure() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(std::fs::read(&ssp).unwrap().starts_with(b"PK"));
     assert!(part_files(dir.path()).is_empty());
+}
+
+#[test]
+fn long_runs_report_progress() {
+    let dir = tempfile::tempdir().unwrap();
+    // 3·10⁶ doSteps: over a second of wall time.
+    let path = omib_description(dir.path(), "progress.toml", "stop = 30000.0\nstep = 0.01");
+    let out = Command::new(cosim_bin())
+        .args(["run", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("100.0 %  t = 30000 s"), "{stderr}");
+    let lines = stderr.lines().filter(|l| l.contains(" %  t = ")).count();
+    assert!(lines >= 2, "{stderr}");
+    // --quiet prints none.
+    let out = Command::new(cosim_bin())
+        .args(["run", "--quiet", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
 }
