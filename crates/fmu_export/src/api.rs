@@ -111,7 +111,7 @@ pub fn resource_path_from_uri(uri: &str) -> Option<PathBuf> {
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;
     while i < bytes.len() {
-        if bytes[i] == b'%' && i + 2 < bytes.len() {
+        if bytes[i] == b'%' && i + 3 <= bytes.len() {
             let h = std::str::from_utf8(&bytes[i + 1..i + 3]).ok()?;
             out.push(u8::from_str_radix(h, 16).ok()?);
             i += 3;
@@ -121,7 +121,19 @@ pub fn resource_path_from_uri(uri: &str) -> Option<PathBuf> {
         }
     }
     let s = String::from_utf8(out).ok()?;
-    Some(PathBuf::from(s))
+    Some(PathBuf::from(without_slash_before_drive(&s)))
+}
+
+/// `/C:/dir` is how a file URI spells the Windows path `C:/dir`; elsewhere the
+/// leading slash stays.
+fn without_slash_before_drive(path: &str) -> &str {
+    let b = path.as_bytes();
+    let is_drive = b.len() >= 3 && b[0] == b'/' && b[1].is_ascii_alphabetic() && b[2] == b':';
+    if cfg!(windows) && is_drive {
+        &path[1..]
+    } else {
+        path
+    }
 }
 
 pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
@@ -800,5 +812,32 @@ pub unsafe extern "C" fn fmi2GetStringStatus<M: Model>(
                 &format!("status kind {s} has no String value (no pending status)"),
             )
         })
+    }
+}
+
+#[cfg(test)]
+mod uri_tests {
+    use super::resource_path_from_uri;
+    use std::path::PathBuf;
+
+    #[test]
+    fn file_uris_of_both_forms_decode_their_escapes_to_the_end() {
+        let expect = Some(PathBuf::from("/tmp/my resources/a "));
+        assert_eq!(resource_path_from_uri("file:///tmp/my%20resources/a%20"), expect);
+        assert_eq!(resource_path_from_uri("file:/tmp/my%20resources/a%20"), expect);
+        assert_eq!(resource_path_from_uri("file://localhost/tmp/my%20resources/a%20"), expect);
+        assert_eq!(resource_path_from_uri("file://elsewhere/tmp"), None);
+        assert_eq!(resource_path_from_uri("http:///tmp"), None);
+        assert_eq!(resource_path_from_uri("file:///tmp/%zz"), None);
+    }
+
+    #[test]
+    fn a_drive_letter_loses_the_uri_slash_on_windows_only() {
+        let path = resource_path_from_uri("file:///C:/fmu/resources").unwrap();
+        if cfg!(windows) {
+            assert_eq!(path, PathBuf::from("C:/fmu/resources"));
+        } else {
+            assert_eq!(path, PathBuf::from("/C:/fmu/resources"));
+        }
     }
 }
