@@ -345,8 +345,10 @@ impl Plan {
     /// file's own entries are: each `("<fmu>.<parameter>", value)` replaces that FMU's
     /// `[fmu.parameters]` entry (or adds one, set after the file's); the variable must be
     /// `causality="parameter"`, not constant, and the value of its type (an `Integer` value
-    /// is accepted for a `Real` parameter; Strings may not contain NUL). `stop` (in seconds
-    /// of simulated time) must be after `start` and a whole number of steps from it. All
+    /// is accepted for a `Real` parameter; Strings may not contain NUL; a String naming a
+    /// file next to the description is resolved as in the file, see the crate docs). `stop`
+    /// (in seconds of simulated time) must be after `start`, a whole number of steps from it,
+    /// and within the limits of [`step_count_problem`] (steps, table memory). All
     /// problems are returned, each with the entry `override "<name>"` or `override stop`
     /// and no line. Used by programs that run one description many times with changes,
     /// without writing a file per run.
