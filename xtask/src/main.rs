@@ -106,12 +106,13 @@ fn bench() -> Result<()> {
 }
 
 /// The cargo-fuzz (libFuzzer) targets in `fuzz/`, run by [`fuzz`].
-const FUZZ_TARGETS: [&str; 5] = [
+const FUZZ_TARGETS: [&str; 6] = [
     "state_deserialize",
     "wind_file",
     "cp_table",
     "call_sequence",
     "master_loading",
+    "description",
 ];
 
 /// Installs cargo-fuzz if missing, builds the targets (nightly flags on the
