@@ -175,7 +175,9 @@ def bench_markdown(r: Dict[str, Any], n: int) -> str:
         "",
         f"- scaling from 1 to 2 workers: **{r['scaling_2_over_1']:.2f}x** for the whole sweep, "
         f"**{r['scaling_2_over_1_compute']:.2f}x** from the first task to the last result "
-        "(the second figure leaves out the cluster start and the once-per-sweep costs)",
+        "(the second figure leaves out the cluster start and the once-per-sweep costs); a task itself took "
+        f"{r['dask'][1]['task_wall_s'] / r['dask'][0]['task_wall_s']:.2f}x as long with 2 workers as with 1 "
+        "(above 1: the two cores were not both free for them)",
         f"- package per-run overhead: {1e3 * p['overhead_s']:.1f} ms against {1e3 * p['cosimulation_s']:.1f} ms of "
         f"co-simulation (initialization and stepping), **{100 * p['overhead_fraction']:.1f} %**; of it validation "
         f"{1e3 * p['validate_s']:.1f} ms and loading the four FMUs (archive extraction, library load, "

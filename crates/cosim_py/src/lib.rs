@@ -12,10 +12,10 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use cosim::{Plan, Problem, RunSummary, System, Table, Value};
-use numpy::PyArray1;
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PySlice, PyString};
 
 /// A run's table and statistics, with the wall time [s] of validation (reading the
 /// description and the FMUs' model descriptions) and of loading (extracting the
@@ -23,8 +23,8 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
 /// instances and their extracted archives after it.
 struct Timed {
     summary: RunSummary,
-    /// The recorded table column by column (the summary's table is then empty).
-    columns: Vec<(String, Vec<f64>)>,
+    /// The recorded table (taken out of the summary).
+    table: Table,
     validate_time: f64,
     load_time: f64,
     free_time: f64,
@@ -111,34 +111,26 @@ fn simulate(
     drop(system);
     let free_time = freeing.elapsed().as_secs_f64();
     let mut summary = summary;
-    let columns = by_column(std::mem::take(&mut summary.table));
+    let table = std::mem::take(&mut summary.table);
     Ok(Timed {
         summary,
-        columns,
+        table,
         validate_time,
         load_time,
         free_time,
     })
 }
 
-/// The row-major table as one vector per column, in one pass over the rows.
-fn by_column(table: Table) -> Vec<(String, Vec<f64>)> {
-    let n_rows = table.n_rows();
-    let mut columns: Vec<Vec<f64>> = table.columns.iter().map(|_| Vec::with_capacity(n_rows)).collect();
-    for row in table.data.chunks_exact(table.columns.len().max(1)) {
-        for (column, &value) in columns.iter_mut().zip(row) {
-            column.push(value);
-        }
-    }
-    table.columns.into_iter().zip(columns).collect()
-}
-
-/// The recorded columns as `{name: numpy.ndarray[float64]}`, `time` first; the arrays
-/// take the vectors over without a copy.
-fn signals<'py>(py: Python<'py>, columns: Vec<(String, Vec<f64>)>) -> PyResult<Bound<'py, PyDict>> {
+/// The recorded table as `{name: numpy.ndarray[float64]}`, `time` first: one
+/// (rows x columns) array that takes the table's buffer over without a copy, and each
+/// signal a column view of it.
+fn signals<'py>(py: Python<'py>, table: Table) -> PyResult<Bound<'py, PyDict>> {
+    let (n_rows, n_columns) = (table.n_rows(), table.columns.len());
+    let all = PyArray1::from_vec(py, table.data).reshape([n_rows, n_columns])?;
     let dict = PyDict::new(py);
-    for (name, column) in columns {
-        dict.set_item(name, PyArray1::from_vec(py, column))?;
+    let every_row = PySlice::full(py);
+    for (j, name) in table.columns.into_iter().enumerate() {
+        dict.set_item(name, all.get_item((&every_row, j))?)?;
     }
     Ok(dict)
 }
@@ -177,7 +169,7 @@ fn run<'py>(
     // Loading and stepping run detached from the interpreter (PyO3's `allow_threads`).
     let timed = py.detach(move || simulate(description, overrides, stop))?;
     let stats = stats(py, &timed)?;
-    Ok((signals(py, timed.columns)?, stats))
+    Ok((signals(py, timed.table)?, stats))
 }
 
 #[pymodule]

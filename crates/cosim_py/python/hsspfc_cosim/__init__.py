@@ -37,7 +37,10 @@ class Result:
 
     signals: column name ("time" [s], then "<fmu>.<variable>" in the
         description's [record] order) -> 1-D float64 array, one value at start
-        and one after every communication step; Booleans as 0.0/1.0.
+        and one after every communication step; Booleans as 0.0/1.0. The arrays
+        are column views of one (steps + 1) x (signals + 1) array that took the
+        master's table over without a copy (np.ascontiguousarray for a
+        contiguous copy of one).
     stats: "steps" (communication steps), "do_steps" (fmi2DoStep calls),
         "wall_time" [s] (initialization and stepping), "real_time_factor"
         [1] (simulated / wall time), "simulated_time" [s].
