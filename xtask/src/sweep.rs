@@ -44,6 +44,7 @@ fn ensure_fmus() -> Result<()> {
     {
         return Ok(());
     }
+    env::ensure_system_packages()?;
     bundle::bundle_all(Platforms::HostOnly).map(|_| ())
 }
 
