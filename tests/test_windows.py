@@ -116,13 +116,40 @@ def test_reference_experiment_under_wine_equals_linux(model, work):
         assert deviation(wine_column, ref[n]) <= RTOL, f"{model}.{n} under wine against the shipped reference"
 
 
+def test_a_table_from_the_resources_folder_under_wine_equals_linux(work):
+    """WindTurbine reading its C_P table from resources/: the FMU turns the master's
+    file URI (file:///Z:/... under wine) into a Windows path."""
+    tmp_path = work
+    text = reference_description("WindTurbine")
+    path_line = next(l for l in text.splitlines() if l.startswith("path ="))
+    text = text.replace(path_line, path_line + '\n[fmu.parameters]\ncp_table = "Cp_Ct_Cq.CART_analytic.txt"', 1)
+    results = {}
+    for platform in ("linux", "wine"):
+        desc = tmp_path / "runs" / f"table_{platform}.toml"
+        out = f"table_{platform}.csv"
+        lines = [f'output = "{out}"' if l.startswith("output =") else l for l in text.splitlines()]
+        desc.write_text("\n".join(lines) + "\n")
+        (run_linux(desc) if platform == "linux" else run_wine(desc))
+        results[platform] = read_csv(tmp_path / "runs" / out)
+    assert np.ptp(results["linux"]["m.P_aero"]) > 0
+    assert_same(results["linux"], results["wine"], "WindTurbine with the table from resources/")
+    # The table was read: its interpolated surface differs from the built-in one.
+    with zipfile.ZipFile(FMU_DIR / "WindTurbine.fmu") as z:
+        (tmp_path / "builtin.csv").write_bytes(z.read("extra/org.fmi-standard.fmi-ls-ref/WindTurbine_ref.csv"))
+    builtin = read_csv(tmp_path / "builtin.csv")
+    assert deviation(results["wine"]["m.P_aero"], builtin["P_aero"]) > 1e-9
+
+
 def test_coupled_paper_scenario_under_wine_equals_linux(work):
     tmp_path = work
     sys.path.insert(0, str(ROOT / "examples"))
     import paper_study
 
-    paper_study.FMU_DIR = Path("../fmu")
+    # Building the system runs the Linux master once (the wind's first sample);
+    # the descriptions written then name the FMUs relative to runs/.
+    paper_study.FMU_DIR, paper_study.COSIM = FMU_DIR, COSIM_LINUX
     fmus, conns, sig, stop, step = paper_study.paper_system(152.5e3, stop=600.0)
+    paper_study.FMU_DIR = Path("../fmu")
     data = {}
     for platform in ("linux", "wine"):
         desc = tmp_path / "runs" / f"paper_{platform}.toml"
