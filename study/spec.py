@@ -229,11 +229,16 @@ def _apply_quick(study: Study, raw: Any, source: str) -> Study:
     for n in names:
         if n not in [x.name for x in study.laws]:
             q.fail("laws", f"{n!r} is not a [[law]] name")
+    seeds = q.get("seeds_per_bin", int, default=study.seeds_per_bin, required=False)
+    if seeds < 1:
+        q.fail("seeds_per_bin", f"must be positive, got {seeds}")
+    if not names:
+        q.fail("laws", "at least one law is needed")
     return replace(
         study,
         name=study.name + "-quick",
         v_hub=tuple(float(v) for v in v_hub),
-        seeds_per_bin=q.get("seeds_per_bin", int, default=study.seeds_per_bin, required=False),
+        seeds_per_bin=seeds,
         laws=tuple(x for x in study.laws if x.name in names),
         duration=float(q.get("duration", float, default=study.duration, required=False)),
         quick=True,
@@ -246,8 +251,6 @@ def _check(study: Study, run: _Reader, a: _Reader) -> None:
     n = study.duration / study.step
     if abs(n - round(n)) > 1e-6 * n:
         run.fail("step", f"duration {study.duration} s is not a whole number of steps of {study.step} s")
-    if study.seeds_per_bin < 1:
-        run.fail("seeds_per_bin", "must be at least 1")
     if study.reference not in [x.name for x in study.laws]:
         a.fail("reference", f"{study.reference!r} is not a [[law]] name of the study")
 

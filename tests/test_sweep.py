@@ -355,3 +355,12 @@ def test_failures_are_summarized_with_their_scenario_and_not_kept(tmp_path):
     assert {r["law"] for r in read_rows(tmp_path / RUNS)} == {"ISC"}
     again = run_sweep(study, tmp_path, FMU_DIR, workers=1, progress=False)
     assert (again.skipped, again.ran, len(again.failures)) == (4, 0, 4)
+
+
+def test_quick_table_mistakes_are_refused():
+    with pytest.raises(StudyError, match=r"\[quick\] laws: 'PID' is not a \[\[law\]\] name"):
+        parse_study({**toy_study(), "quick": {"laws": ["PID"]}}, "study/bad.toml", quick=True)
+    with pytest.raises(StudyError, match=r"\[quick\] seeds_per_bin: must be positive"):
+        parse_study({**toy_study(), "quick": {"seeds_per_bin": 0}}, "study/bad.toml", quick=True)
+    with pytest.raises(StudyError, match="--quick needs a \\[quick\\] table"):
+        parse_study(toy_study(), "study/bad.toml", quick=True)
