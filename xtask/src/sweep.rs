@@ -22,10 +22,9 @@ const SWEPT_FMUS: [&str; 4] = [
 pub fn install_cosim_py(py: &Path) -> Result<()> {
     step("the Rust master as a Python package (pip install ./crates/cosim_py, maturin)");
     let venv_bin = py.parent().ok_or("the venv's python has no folder")?;
-    let path = std::env::join_paths(
-        std::iter::once(venv_bin.to_path_buf())
-            .chain(std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default())),
-    )
+    let path = std::env::join_paths(std::iter::once(venv_bin.to_path_buf()).chain(
+        std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default()),
+    ))
     .map_err(|e| e.to_string())?;
     run(Command::new(py)
         .args(["-m", "pip", "install", "-q", "--no-build-isolation"])

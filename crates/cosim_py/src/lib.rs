@@ -59,7 +59,9 @@ fn to_value(name: &str, value: &Bound<'_, PyAny>) -> PyResult<Value> {
     } else if value.is_instance_of::<PyInt>() {
         let i: i64 = value.extract()?;
         i32::try_from(i).map(Value::Integer).map_err(|_| {
-            PyValueError::new_err(format!("parameter {name:?}: {i} does not fit a 32-bit Integer"))
+            PyValueError::new_err(format!(
+                "parameter {name:?}: {i} does not fit a 32-bit Integer"
+            ))
         })
     } else if value.is_instance_of::<PyFloat>() {
         Ok(Value::Real(value.extract()?))
@@ -78,9 +80,9 @@ fn overrides(parameters: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(String, Va
     let mut sorted = BTreeMap::new();
     if let Some(dict) = parameters {
         for (k, v) in dict.iter() {
-            let name: String = k
-                .extract()
-                .map_err(|_| PyTypeError::new_err("parameter names must be str \"<fmu>.<param>\""))?;
+            let name: String = k.extract().map_err(|_| {
+                PyTypeError::new_err("parameter names must be str \"<fmu>.<param>\"")
+            })?;
             let value = to_value(&name, &v)?;
             sorted.insert(name, value);
         }
