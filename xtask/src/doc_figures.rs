@@ -83,7 +83,10 @@ fn start_value(md: &fmu_build::ModelDescription, name: &str) -> Result<f64> {
         .iter()
         .find(|v| v.name == name)
         .and_then(|v| v.start.as_deref()?.parse().ok())
-        .ok_or(format!("{}: no numeric start value of {name}", md.model_identifier))
+        .ok_or(format!(
+            "{}: no numeric start value of {name}",
+            md.model_identifier
+        ))
 }
 
 fn wind_spectrum(md: &fmu_build::ModelDescription, reference: &Table) -> Result<String> {

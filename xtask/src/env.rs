@@ -110,7 +110,9 @@ pub fn ensure_rust_targets(targets: &[&str]) -> Result<()> {
     let installed = Command::new("rustup")
         .args(["target", "list", "--installed"])
         .output()
-        .map_err(|e| format!("cannot run rustup (needed to add the cross targets {targets:?}): {e}"))?;
+        .map_err(|e| {
+            format!("cannot run rustup (needed to add the cross targets {targets:?}): {e}")
+        })?;
     let installed = String::from_utf8_lossy(&installed.stdout);
     let missing: Vec<&str> = targets
         .iter()
@@ -121,7 +123,9 @@ pub fn ensure_rust_targets(targets: &[&str]) -> Result<()> {
         return Ok(());
     }
     step(&format!("rustup target add {}", missing.join(" ")));
-    run(Command::new("rustup").args(["target", "add"]).args(&missing))
+    run(Command::new("rustup")
+        .args(["target", "add"])
+        .args(&missing))
 }
 
 /// The venv's Python with one requirements file installed; reinstalls only when it changes.
@@ -138,7 +142,10 @@ pub fn ensure_venv_requirements(requirements: &std::path::Path) -> Result<PathBu
     if std::fs::read_to_string(&stamp).ok().as_deref() == Some(wanted.as_str()) {
         return Ok(py);
     }
-    step(&format!("Python packages of {} into .venv", requirements.display()));
+    step(&format!(
+        "Python packages of {} into .venv",
+        requirements.display()
+    ));
     run(Command::new(&py)
         .args(["-m", "pip", "install", "-q", "-r"])
         .arg(requirements))?;

@@ -6,14 +6,16 @@
 //! - `paper`:  install, bundle, run the paper's study, write `results/`
 //! - `fuzz`:   the libFuzzer targets of `fuzz/` (cargo-fuzz), `[seconds]` each
 
+#![forbid(unsafe_code)]
+
 mod bundle;
 mod doc_figures;
 mod env;
 mod paper;
 mod platforms;
 mod svg;
-mod table;
 mod sweep;
+mod table;
 
 use std::path::PathBuf;
 use std::process::ExitCode;

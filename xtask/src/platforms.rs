@@ -40,7 +40,11 @@ impl Platforms {
         for a in args {
             match a.as_str() {
                 "--host-only" => p = Platforms::HostOnly,
-                other => return Err(format!("bundle: unknown option {other:?} (try --host-only)")),
+                other => {
+                    return Err(format!(
+                        "bundle: unknown option {other:?} (try --host-only)"
+                    ))
+                }
             }
         }
         Ok(p)
@@ -144,7 +148,9 @@ pub fn ensure_cross_tools() -> Result<()> {
 fn remap_path_flags() -> String {
     let cargo_home = std::env::var("CARGO_HOME")
         .map(PathBuf::from)
-        .unwrap_or_else(|_| PathBuf::from(std::env::var("HOME").unwrap_or_default()).join(".cargo"));
+        .unwrap_or_else(|_| {
+            PathBuf::from(std::env::var("HOME").unwrap_or_default()).join(".cargo")
+        });
     format!(
         "--remap-path-prefix={}=. --remap-path-prefix={}=cargo",
         root().display(),
@@ -176,7 +182,12 @@ pub fn build_cross(crates: &[FmuCrate]) -> Result<()> {
     run(&mut cmd)?;
 
     step("win64: cargo build --target x86_64-pc-windows-gnu (MinGW-w64 linker)");
-    build_windows(&crates.iter().map(|c| c.crate_name.as_str()).collect::<Vec<_>>())?;
+    build_windows(
+        &crates
+            .iter()
+            .map(|c| c.crate_name.as_str())
+            .collect::<Vec<_>>(),
+    )?;
 
     step("darwin64: cargo zigbuild rustc for x86_64- and aarch64-apple-darwin (fat LTO), joined into one universal Mach-O");
     for c in crates {
@@ -197,17 +208,28 @@ fn build_darwin_universal(c: &FmuCrate) -> Result<()> {
     let mut fat = fat_macho::FatWriter::new();
     for target in DARWIN_TARGETS {
         let mut cmd = Command::new(root().join(".venv/bin/cargo-zigbuild"));
-        cmd.args(["rustc", "--release", "--target", target, "-p", &c.crate_name])
-            .args(["--lib", "--crate-type", "cdylib"])
-            .env("PATH", venv_path())
-            .env("CARGO_PROFILE_RELEASE_LTO", "fat")
-            .env("RUSTFLAGS", remap_path_flags())
-            .current_dir(root());
+        cmd.args([
+            "rustc",
+            "--release",
+            "--target",
+            target,
+            "-p",
+            &c.crate_name,
+        ])
+        .args(["--lib", "--crate-type", "cdylib"])
+        .env("PATH", venv_path())
+        .env("CARGO_PROFILE_RELEASE_LTO", "fat")
+        .env("RUSTFLAGS", remap_path_flags())
+        .current_dir(root());
         run(&mut cmd)?;
         let thin = root().join(format!("target/{target}/release/lib{}.dylib", c.crate_name));
         let bytes = std::fs::read(&thin).map_err(|e| format!("{}: {e}", thin.display()))?;
-        fat.add(bytes)
-            .map_err(|e| format!("{}: not a Mach-O file fat-macho can join: {e}", thin.display()))?;
+        fat.add(bytes).map_err(|e| {
+            format!(
+                "{}: not a Mach-O file fat-macho can join: {e}",
+                thin.display()
+            )
+        })?;
     }
     let out = Platform::Darwin64.built_file(c, Platforms::All);
     std::fs::create_dir_all(out.parent().unwrap()).map_err(|e| e.to_string())?;

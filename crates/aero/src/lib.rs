@@ -23,6 +23,8 @@
 //! See [`cp_surface`] for the edge behaviour (lambda -> 0, lambda -> infinity,
 //! braking at high tip-speed ratio) and the torque coefficient `C_Q = C_P / lambda`.
 
+#![forbid(unsafe_code)]
+
 pub mod cp_surface;
 
 pub use cp_surface::{

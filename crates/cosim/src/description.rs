@@ -207,10 +207,7 @@ pub fn output_problem(output: &Path, description: &Path, fmus: &[&Path]) -> Opti
     while let Some(d) = dir {
         if d.exists() {
             if !d.is_dir() {
-                return Some(format!(
-                    "output {shown}: {} is not a folder",
-                    d.display()
-                ));
+                return Some(format!("output {shown}: {} is not a folder", d.display()));
             }
             return match tempfile::Builder::new()
                 .prefix(".cosim-write-check")

@@ -258,7 +258,10 @@ fn run(
         Some(out) => match CsvRecorder::create(out) {
             Ok(c) => Some(c),
             Err(err) => {
-                eprintln!("cosim: error: {}", cosim::model::escape_control(&err.to_string()));
+                eprintln!(
+                    "cosim: error: {}",
+                    cosim::model::escape_control(&err.to_string())
+                );
                 return 1;
             }
         },
@@ -431,7 +434,8 @@ impl Recorder for Rows {
         }
         self.rows += 1;
         self.last_time = values.first().copied();
-        self.watch.beat(self.rows, self.last_time.unwrap_or(f64::NAN));
+        self.watch
+            .beat(self.rows, self.last_time.unwrap_or(f64::NAN));
         Ok(())
     }
 }

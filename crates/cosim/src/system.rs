@@ -879,6 +879,9 @@ impl System {
             if interrupt.is_some_and(|flag| flag.load(Ordering::Relaxed)) {
                 return Err(Error::Interrupted { time: t });
             }
+            // `i` indexes the FMUs, their buffers, their links and their timings at once,
+            // and propagate() reads every FMU's buffers.
+            #[allow(clippy::needless_range_loop)]
             for i in 0..n {
                 Self::propagate(&mut self.io, &self.links[i], i);
                 let started = self.timing.then(Instant::now);
@@ -901,10 +904,10 @@ impl System {
         *initialized = false;
         let mut terminated = Ok(());
         for f in &mut self.fmus {
-            if let Err(error) = f
-                .instance
-                .terminate()
-                .map_err(fmi_err(&f.name, "fmi2Terminate", stop))
+            if let Err(error) =
+                f.instance
+                    .terminate()
+                    .map_err(fmi_err(&f.name, "fmi2Terminate", stop))
             {
                 if terminated.is_ok() {
                     terminated = Err(error);

@@ -42,7 +42,10 @@ fn stair_fmu(dir: &Path, status: i32) -> Option<(PathBuf, PathBuf)> {
     match built {
         Ok(s) if s.success() => {}
         other => {
-            eprintln!("skipped: {cc} could not build {}: {other:?}", source.display());
+            eprintln!(
+                "skipped: {cc} could not build {}: {other:?}",
+                source.display()
+            );
             return None;
         }
     }
@@ -119,14 +122,23 @@ fn fatal_part_way_keeps_the_rows_and_no_call_reaches_that_fmu_again() {
     let mut sys = system(dir.path(), &fmu);
     let err = sys.run(&mut |_| {}).unwrap_err();
     assert!(
-        matches!(&err, Error::Fmi { status: Status::Fatal, .. }),
+        matches!(
+            &err,
+            Error::Fmi {
+                status: Status::Fatal,
+                ..
+            }
+        ),
         "{err}"
     );
     assert_eq!(csv_times(dir.path()).len(), 6);
     // The other FMU was terminated; the system refuses to run again.
     assert!(sys.fmu_mut("grid").unwrap().instance.terminate().is_err());
     let again = sys.run(&mut |_| {}).unwrap_err();
-    assert!(matches!(&again, Error::Unusable { fmu } if fmu == "stair"), "{again}");
+    assert!(
+        matches!(&again, Error::Unusable { fmu } if fmu == "stair"),
+        "{again}"
+    );
     drop(sys);
     // Neither fmi2Terminate nor fmi2FreeInstance reached the FMU after fmi2Fatal.
     assert!(marks(&marker).is_empty(), "{:?}", marks(&marker));

@@ -26,7 +26,7 @@ fn single(dir: &Path, fmu: &Path) -> std::path::PathBuf {
 /// message names the archive and contains `reason`.
 fn refused_by_check_and_run(dir: &Path, fmu: &Path, reason: &str) -> String {
     let desc = single(dir, fmu);
-    let check = Plan::from_file(&desc).err().expect("check refuses it");
+    let check = Plan::from_file(&desc).expect_err("check refuses it");
     let run = System::from_file(&desc).err().expect("run refuses it");
     assert_eq!(check, run, "check and run disagree");
     let message = check[0].to_string();
@@ -285,9 +285,7 @@ fn an_fmu_name_with_nul_or_control_characters_is_refused_by_check() {
                 lit(&gain())
             ),
         );
-        let problems = Plan::from_file(&desc)
-            .err()
-            .expect("check refuses the name");
+        let problems = Plan::from_file(&desc).expect_err("check refuses the name");
         let shown = problems[0].to_string();
         assert!(shown.contains("control character"), "{shown}");
         assert!(

@@ -56,14 +56,17 @@ fn step_counts_are_bounded_in_validation() {
         // 10⁹ steps × 2 columns × 8 bytes = 16 GB.
         ("stop = 1e7\nstep = 0.01", "more than the budget of 4 GiB"),
         // Used to pass: 10⁻⁶ of 10⁶ steps is a whole step.
-        ("stop = 1000000.5\nstep = 1.0", "not a whole number of steps"),
+        (
+            "stop = 1000000.5\nstep = 1.0",
+            "not a whole number of steps",
+        ),
     ] {
         let path = omib_description(dir.path(), "steps.toml", experiment);
         let problems = refused(&path);
         assert!(
-            problems.iter().any(|p| p.file == path
-                && p.entry == "[experiment]"
-                && p.message.contains(needle)),
+            problems
+                .iter()
+                .any(|p| p.file == path && p.entry == "[experiment]" && p.message.contains(needle)),
             "{experiment}: {problems:#?}"
         );
         // `cosim check` says so too.
@@ -131,7 +134,9 @@ fn failure_part_way_keeps_the_rows_and_terminates_the_other_fmus() {
     let err = system.run(&mut |_| {}).unwrap_err();
     let message = err.to_string();
     assert!(
-        message.contains("\"a\"") && message.contains("fmi2DoStep") && message.contains("fmi2Error"),
+        message.contains("\"a\"")
+            && message.contains("fmi2DoStep")
+            && message.contains("fmi2Error"),
         "{message}"
     );
     // Rows at t = 0, 0.1, 0.2, 0.3: all computed before the failing step.
@@ -179,7 +184,10 @@ fn an_interrupt_flag_stops_the_run_with_the_rows_so_far() {
     let err = system
         .run_with(&mut memory, &mut |_| {}, Some(&flag))
         .unwrap_err();
-    assert!(matches!(err, cosim::Error::Interrupted { time } if time == 0.0), "{err}");
+    assert!(
+        matches!(err, cosim::Error::Interrupted { time } if time == 0.0),
+        "{err}"
+    );
     assert_eq!(memory.table.n_rows(), 1);
     // The FMU was terminated: the system runs again (after fmi2Reset) to the end.
     let summary = system.run(&mut |_| {}).unwrap();
@@ -218,7 +226,10 @@ fn signal_stops_the_binary(signal: &str) {
         if size > 100_000 {
             break;
         }
-        assert!(started.elapsed() < Duration::from_secs(60), "no rows written");
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "no rows written"
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
     // The previous results stay in place while the run writes.
@@ -271,7 +282,11 @@ fn the_streamed_csv_equals_the_in_memory_table_bit_for_bit() {
         .args(["run", "--quiet", path.to_str().unwrap()])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let streamed = std::fs::read(dir.path().join("binary.csv")).unwrap();
     let mut system = System::from_file(&path).unwrap();
     let summary = system.run(&mut |_| {}).unwrap();
@@ -280,7 +295,10 @@ fn the_streamed_csv_equals_the_in_memory_table_bit_for_bit() {
     summary.table.write_csv(&mut in_memory).unwrap();
     assert_eq!(streamed, in_memory);
     // System::run wrote the same file (through its temporary file).
-    assert_eq!(std::fs::read(dir.path().join("binary.csv")).unwrap(), in_memory);
+    assert_eq!(
+        std::fs::read(dir.path().join("binary.csv")).unwrap(),
+        in_memory
+    );
     // A second run through a MemoryRecorder gives the same table.
     let mut memory = MemoryRecorder::default();
     system.run_with(&mut memory, &mut |_| {}, None).unwrap();
@@ -410,7 +428,10 @@ fn relative_file_parameters_resolve_against_the_description_folder() {
     // resolves it against its resources folder); an override follows the same rule.
     let plan = plan
         .with_overrides(
-            &[("wind.wind_file".into(), Value::String("nothing_here.csv".into()))],
+            &[(
+                "wind.wind_file".into(),
+                Value::String("nothing_here.csv".into()),
+            )],
             None,
         )
         .unwrap();
@@ -460,7 +481,12 @@ fn make_ssp_setup(dir: &Path) -> Option<PathBuf> {
         eprintln!("skipped: no python3");
         return None;
     }
-    for m in ["TurbulentWind", "PowerFlowController", "WindTurbine", "OmibUpfc"] {
+    for m in [
+        "TurbulentWind",
+        "PowerFlowController",
+        "WindTurbine",
+        "OmibUpfc",
+    ] {
         std::fs::copy(bundled_fmu(m)?, dir.join(format!("{m}.fmu"))).unwrap();
     }
     Some(common::workspace_root().join("examples/ssp"))
@@ -484,7 +510,11 @@ fn make_ssp_refuses_an_input_fmu_as_output_and_keeps_an_archive_on_failure() {
         .unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("is the input FMU"));
-    assert_eq!(std::fs::read(&omib).unwrap(), before, "the FMU was overwritten");
+    assert_eq!(
+        std::fs::read(&omib).unwrap(),
+        before,
+        "the FMU was overwritten"
+    );
     // A failure while writing (here: the SSD cannot be made) leaves the archive in place.
     let ssp = dir.path().join("coupled.ssp");
     std::fs::write(&ssp, "previous archive").unwrap();
@@ -498,7 +528,10 @@ fn make_ssp_refuses_an_input_fmu_as_output_and_keeps_an_archive_on_failure() {
         ssp = ssp.display().to_string(),
         fmus = dir.path().display().to_string(),
     );
-    let out = Command::new("python3").args(["-c", &script]).output().unwrap();
+    let out = Command::new("python3")
+        .args(["-c", &script])
+        .output()
+        .unwrap();
     assert_eq!(
         out.status.code(),
         Some(7),
@@ -516,7 +549,11 @@ fn make_ssp_refuses_an_input_fmu_as_output_and_keeps_an_archive_on_failure() {
         .arg("--no-input-starts")
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(std::fs::read(&ssp).unwrap().starts_with(b"PK"));
     assert!(part_files(dir.path()).is_empty());
 }
@@ -540,5 +577,9 @@ fn long_runs_report_progress() {
         .args(["run", "--quiet", path.to_str().unwrap()])
         .output()
         .unwrap();
-    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }

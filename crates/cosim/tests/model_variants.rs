@@ -368,7 +368,7 @@ fn every_optional_schema_feature_is_accepted_and_changes_no_result() {
         assert!(md.has_model_exchange && md.cs_model_identifier.is_some());
     }
     println!("{checked} variants checked and run bit-identical to their originals");
-    assert!(checked >= 1 + ADDITIONS.len(), "too few FMUs bundled");
+    assert!(checked > ADDITIONS.len(), "too few FMUs bundled");
 }
 
 /// A schema violation applied to OmibUpfc's model description, and what the error must say.

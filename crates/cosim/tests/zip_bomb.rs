@@ -59,9 +59,7 @@ fn a_1_gib_model_description_in_a_small_archive_is_refused_with_bounded_memory()
         assert!(archive_bytes < 16 << 20, "{archive_bytes} bytes");
         let before = peak_rss_kb();
         let started = std::time::Instant::now();
-        let info = ModelDescription::from_fmu(&path)
-            .err()
-            .expect("info refuses it");
+        let info = ModelDescription::from_fmu(&path).expect_err("info refuses it");
         let desc = write_description(
             dir.path(),
             "bomb.toml",
@@ -70,7 +68,7 @@ fn a_1_gib_model_description_in_a_small_archive_is_refused_with_bounded_memory()
                 lit(&path)
             ),
         );
-        let check = Plan::from_file(&desc).err().expect("check refuses it");
+        let check = Plan::from_file(&desc).expect_err("check refuses it");
         let run = System::from_file(&desc).err().expect("run refuses it");
         let after = peak_rss_kb();
         let seconds = started.elapsed().as_secs_f64();

@@ -18,6 +18,8 @@
 //! parameters, every output listed in `<ModelStructure>` with a correct index,
 //! and the log categories the export layer uses.
 
+#![forbid(unsafe_code)]
+
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
 use std::collections::{BTreeMap, BTreeSet};

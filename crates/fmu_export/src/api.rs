@@ -823,9 +823,18 @@ mod uri_tests {
     #[test]
     fn file_uris_of_both_forms_decode_their_escapes_to_the_end() {
         let expect = Some(PathBuf::from("/tmp/my resources/a "));
-        assert_eq!(resource_path_from_uri("file:///tmp/my%20resources/a%20"), expect);
-        assert_eq!(resource_path_from_uri("file:/tmp/my%20resources/a%20"), expect);
-        assert_eq!(resource_path_from_uri("file://localhost/tmp/my%20resources/a%20"), expect);
+        assert_eq!(
+            resource_path_from_uri("file:///tmp/my%20resources/a%20"),
+            expect
+        );
+        assert_eq!(
+            resource_path_from_uri("file:/tmp/my%20resources/a%20"),
+            expect
+        );
+        assert_eq!(
+            resource_path_from_uri("file://localhost/tmp/my%20resources/a%20"),
+            expect
+        );
         assert_eq!(resource_path_from_uri("file://elsewhere/tmp"), None);
         assert_eq!(resource_path_from_uri("http:///tmp"), None);
         assert_eq!(resource_path_from_uri("file:///tmp/%zz"), None);

@@ -2,6 +2,8 @@
 //! the variables come from `modelDescription/Gain.xml`, the FMI glue from
 //! `fmu_export`; this file is the physics.
 
+#![forbid(unsafe_code)]
+
 use fmu_export::{Environment, Model, Report, StateError, StateReader, StateWriter};
 
 mod variables {

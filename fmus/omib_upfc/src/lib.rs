@@ -4,6 +4,8 @@
 //! The equations are in [`swing`]; this file maps them onto the FMU's
 //! variables (generated from `modelDescription/OmibUpfc.xml`).
 
+#![forbid(unsafe_code)]
+
 pub mod swing;
 
 use fmu_export::{Environment, Model, Report, StateError, StateReader, StateWriter};

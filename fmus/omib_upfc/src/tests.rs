@@ -117,7 +117,11 @@ fn documented_closed_loop_poles_at_the_default_gains() {
         }
         (a * a + b * b).sqrt() / size
     };
-    assert!(residual(-22.177, 25.407) < 1e-4, "{}", residual(-22.177, 25.407));
+    assert!(
+        residual(-22.177, 25.407) < 1e-4,
+        "{}",
+        residual(-22.177, 25.407)
+    );
     assert!(residual(-3.8507, 0.0) < 1e-4, "{}", residual(-3.8507, 0.0));
     let omega_n = (22.177f64.powi(2) + 25.407f64.powi(2)).sqrt();
     assert!((omega_n / (2.0 * PI) - 5.37).abs() < 0.005);

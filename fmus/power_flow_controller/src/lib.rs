@@ -14,6 +14,8 @@
 //! - this file: maps the controller onto the FMU's variables (generated from
 //!   `modelDescription/PowerFlowController.xml`) for the shared export layer.
 
+#![forbid(unsafe_code)]
+
 pub mod control_blocks;
 pub mod control_laws;
 pub mod controller;

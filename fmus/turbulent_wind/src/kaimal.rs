@@ -183,7 +183,7 @@ fn fft_plan_points(n: usize) -> usize {
     let mut largest = 1;
     let mut p = 2;
     while p * p <= m {
-        while m % p == 0 {
+        while m.is_multiple_of(p) {
             largest = p;
             m /= p;
         }

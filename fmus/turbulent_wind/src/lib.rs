@@ -10,6 +10,8 @@
 //! `modelDescription/TurbulentWind.xml`): the record is built once at
 //! initialization, and every step only evaluates it at the new time.
 
+#![forbid(unsafe_code)]
+
 pub mod kaimal;
 pub mod record;
 pub mod wind_file;

@@ -296,7 +296,8 @@ fn missing_or_malformed_files_are_refused_with_file_and_line() {
 
 #[test]
 fn invalid_parameters_are_refused_with_their_name() {
-    let cases: [(&str, fn(&mut Vars)); 13] = [
+    type Mistake = (&'static str, fn(&mut Vars));
+    let cases: [Mistake; 13] = [
         ("V_hub", |v| v.V_hub = 0.0),
         ("V_hub", |v| v.V_hub = -3.0),
         ("V_hub", |v| v.V_hub = f64::NAN),

@@ -10,6 +10,8 @@
 //! through an [`Arc`] so FMU states clone cheaply) is built at initialization;
 //! every step integrates the drive train with the inputs held over the step.
 
+#![forbid(unsafe_code)]
+
 pub mod cp_table;
 pub mod drivetrain;
 pub mod rotor;
