@@ -91,8 +91,11 @@
 //! way, and the run returns normally: the extracted FMUs' temporary folders are removed.
 //! `cosim run` exits with 0 (done), 1 (refused or failed), 3 (`--timeout`: a macro step or
 //! the initialization took longer than the given wall time; the rows so far are saved, the
-//! extracted folders removed, and the hung FMU is not waited for) or 130 (interrupted), and
-//! prints the time and the reason, the rows saved and where, on stderr. It reports progress
+//! extracted folders removed, and the hung FMU is not waited for), 4 (`--isolate`: the
+//! child process running the FMUs died from a signal, a segmentation fault or an abort in
+//! an FMU; the master saves every row it had received and removes the child's extracted
+//! FMUs) or 130 (interrupted), and prints the time and the reason, the rows saved and
+//! where, on stderr. It reports progress
 //! on stderr every 10 % and at least every 10 s once a run takes longer than half a second.
 //!
 //! ## Validation
@@ -149,8 +152,8 @@ pub use description::{ConnectionSpec, Experiment, FmuSpec, Plan, Problem, Value,
 pub use import::{FmuState, Instance, Library, Status};
 pub use model::{Causality, ModelDescription, VarType, Variability, Variable};
 pub use system::{
-    csv_field, explain_plan, write_csv_file, CsvRecorder, Error, Fmu, MemoryRecorder, Recorder,
-    RunSummary, System, Table,
+    csv_field, explain_plan, write_csv_file, write_csv_header, write_csv_row, CsvRecorder, Error,
+    Fmu, MemoryRecorder, Recorder, RunSummary, System, Table,
 };
 
 /// How the master steps and where feedback loops are broken (the text `cosim --explain`

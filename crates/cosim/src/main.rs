@@ -38,6 +38,15 @@ enum Command {
         /// waited for).
         #[arg(long, value_name = "SECONDS")]
         timeout: Option<f64>,
+        /// Run the FMUs in a child process: if one crashes (a segmentation fault, an
+        /// abort) the master survives it, writes every row received so far, removes the
+        /// extracted FMUs and reports the signal (exit status 4).
+        #[arg(long)]
+        isolate: bool,
+        /// (The child of --isolate.) Write the rows to standard output, flushed row by
+        /// row, instead of the description's output file.
+        #[arg(long, hide = true)]
+        rows_to_stdout: bool,
     },
     /// Validate a description file only (nothing is loaded or run).
     Check {
@@ -94,6 +103,8 @@ fn exit_without_library_destructors(code: i32) -> ! {
     unsafe { _exit(code) }
 }
 
+mod isolate;
+
 fn print_problems(problems: &[cosim::Problem]) {
     eprintln!("{} problem(s):", problems.len());
     for p in problems {
@@ -134,6 +145,8 @@ fn main() -> ExitCode {
             explain,
             timing,
             timeout,
+            isolate,
+            rows_to_stdout,
         } => {
             if let Some(t) = timeout {
                 if !(t.is_finite() && t > 0.0) {
@@ -141,7 +154,31 @@ fn main() -> ExitCode {
                     return ExitCode::FAILURE;
                 }
             }
-            let code = run(&description, quiet, explain, timing, timeout);
+            if isolate {
+                let mut child_args = Vec::new();
+                for (on, flag) in [
+                    (quiet, "--quiet"),
+                    (explain, "--explain"),
+                    (timing, "--timing"),
+                ] {
+                    if on {
+                        child_args.push(flag.to_owned());
+                    }
+                }
+                if let Some(t) = timeout {
+                    child_args.extend(["--timeout".to_owned(), t.to_string()]);
+                }
+                let code = isolate::supervise(&description, &child_args, quiet);
+                return ExitCode::from(u8::try_from(code).unwrap_or(1));
+            }
+            let options = RunOptions {
+                quiet,
+                explain,
+                timing,
+                timeout,
+                rows_to_stdout,
+            };
+            let code = run(&description, &options);
             exit_without_library_destructors(code)
         }
         Command::Info { fmu } => match ModelDescription::from_fmu(&fmu) {
@@ -223,13 +260,23 @@ fn print_info(md: &ModelDescription) {
 
 /// Status of `cosim run`: 0 done, 1 refused or failed (the rows so far are saved), 3 timed out
 /// (see `--timeout`), 130 interrupted by SIGINT or SIGTERM (the rows so far are saved).
-fn run(
-    description: &std::path::Path,
+/// The flags of `cosim run`.
+struct RunOptions {
     quiet: bool,
     explain: bool,
     timing: bool,
     timeout: Option<f64>,
-) -> i32 {
+    rows_to_stdout: bool,
+}
+
+fn run(description: &std::path::Path, options: &RunOptions) -> i32 {
+    let RunOptions {
+        quiet,
+        explain,
+        timing,
+        timeout,
+        rows_to_stdout,
+    } = *options;
     use std::sync::{atomic::AtomicBool, Arc};
     // The one piece of global state: a flag set by the handler and read before every step.
     // A second signal while the flag is set ends the process at once (exit status 1).
@@ -249,12 +296,18 @@ fn run(
         }
     };
     if explain {
-        println!("{}", cosim::EXPLANATION);
-        println!("{}", system.explain());
+        // Standard output carries the rows in the child of --isolate.
+        let text = format!("{}\n{}", cosim::EXPLANATION, system.explain());
+        if rows_to_stdout {
+            eprintln!("{text}");
+        } else {
+            println!("{text}");
+        }
     }
     system.set_timing(timing);
     let e = system.plan().experiment.clone();
     let csv = match &e.output {
+        _ if rows_to_stdout => None,
         Some(out) => match CsvRecorder::create(out) {
             Ok(c) => Some(c),
             Err(err) => {
@@ -270,6 +323,7 @@ fn run(
     let watch = Arc::new(watchdog::Watch::new());
     let mut recorder = Rows {
         csv,
+        stdout: rows_to_stdout.then(std::io::stdout),
         rows: 0,
         last_time: None,
         watch: Arc::clone(&watch),
@@ -347,7 +401,12 @@ fn run(
                 );
             }
             if let Some(times) = &s.fmu_times {
-                print_timing(&s, times);
+                let text = timing_table(&s, times);
+                if rows_to_stdout {
+                    eprint!("{text}");
+                } else {
+                    print!("{text}");
+                }
             }
             0
         }
@@ -358,6 +417,9 @@ fn run(
                 cosim::model::escape_control(&err.to_string())
             );
             match (&written, last_time) {
+                _ if rows_to_stdout => eprintln!(
+                    "cosim: the run stopped after {rows} rows (sent to the supervising master)"
+                ),
                 (Some(o), Some(t)) => eprintln!(
                     "cosim: the run stopped; wrote the {rows} rows computed so far (t = {} to {t} s) to {}",
                     e.start,
@@ -382,33 +444,41 @@ fn run(
     code
 }
 
-fn print_timing(s: &cosim::RunSummary, times: &[(String, std::time::Duration)]) {
+fn timing_table(s: &cosim::RunSummary, times: &[(String, std::time::Duration)]) -> String {
+    use std::fmt::Write as _;
     let total = s.wall_time.as_secs_f64();
     let per_step = 1e9 / s.steps.max(1) as f64;
     let mut in_fmus = 0.0;
-    println!("FMU                    wall [ms]  share   per doStep [ns]  (set + doStep + get)");
+    let mut t = String::from(
+        "FMU                    wall [ms]  share   per doStep [ns]  (set + doStep + get)\n",
+    );
     for (name, d) in times {
         let d = d.as_secs_f64();
         in_fmus += d;
-        println!(
+        let _ = writeln!(
+            t,
             "{name:<20} {:>11.1} {:>6.1} % {:>12.0}",
             d * 1e3,
             100.0 * d / total,
             d * per_step
         );
     }
-    println!(
+    let _ = writeln!(
+        t,
         "{:<20} {:>11.1} {:>6.1} %  (initialization, links, recording, clock reads)",
         "master and rest",
         (total - in_fmus) * 1e3,
         100.0 * (total - in_fmus) / total
     );
+    t
 }
 
 /// The binary's recorder: rows streamed to the CSV (if an output is given), counted, and a
 /// heartbeat for the watchdog.
 struct Rows {
     csv: Option<CsvRecorder>,
+    /// The child of --isolate: rows to the supervising master, flushed one by one.
+    stdout: Option<std::io::Stdout>,
     rows: u64,
     last_time: Option<f64>,
     watch: std::sync::Arc<watchdog::Watch>,
@@ -416,6 +486,12 @@ struct Rows {
 
 impl Recorder for Rows {
     fn begin(&mut self, columns: &[String], rows: u64) -> Result<(), cosim::Error> {
+        if let Some(out) = &mut self.stdout {
+            let mut out = out.lock();
+            cosim::write_csv_header(&mut out, columns)
+                .and_then(|()| out.flush())
+                .map_err(stdout_error)?;
+        }
         match &mut self.csv {
             Some(c) => c.begin(columns, rows),
             None => Ok(()),
@@ -432,11 +508,24 @@ impl Recorder for Rows {
         if let Some(c) = &mut self.csv {
             c.row(values)?;
         }
+        if let Some(out) = &mut self.stdout {
+            let mut out = out.lock();
+            cosim::write_csv_row(&mut out, values)
+                .and_then(|()| out.flush())
+                .map_err(stdout_error)?;
+        }
         self.rows += 1;
         self.last_time = values.first().copied();
         self.watch
             .beat(self.rows, self.last_time.unwrap_or(f64::NAN));
         Ok(())
+    }
+}
+
+fn stdout_error(error: std::io::Error) -> cosim::Error {
+    cosim::Error::Io {
+        path: "<standard output>".into(),
+        error,
     }
 }
 

@@ -149,12 +149,14 @@ impl Table {
     }
 }
 
-fn write_csv_header(w: &mut impl Write, columns: &[String]) -> std::io::Result<()> {
+/// The CSV header line: `time` and the recorded columns, quoted where RFC 4180 needs it.
+pub fn write_csv_header(w: &mut impl Write, columns: &[String]) -> std::io::Result<()> {
     let header: Vec<std::borrow::Cow<str>> = columns.iter().map(|c| csv_field(c)).collect();
     writeln!(w, "{}", header.join(","))
 }
 
-fn write_csv_row(w: &mut impl Write, row: &[f64]) -> std::io::Result<()> {
+/// One CSV row, each value in the shortest form that parses back to the same `f64`.
+pub fn write_csv_row(w: &mut impl Write, row: &[f64]) -> std::io::Result<()> {
     for (j, x) in row.iter().enumerate() {
         if j > 0 {
             w.write_all(b",")?;

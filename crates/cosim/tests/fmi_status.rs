@@ -1,7 +1,9 @@
 //! An FMU that fails part-way (tests/data/stair.c, built here with the host's C compiler):
 //! fmi2Discard and fmi2Fatal from fmi2DoStep at t = 0.5. The rows so far are kept, the
 //! FMUs are terminated as the FMI 2.0 standard allows, and no call reaches an FMU after
-//! fmi2Fatal (fmi2FreeInstance included). Linux only (the archive has binaries/linux64).
+//! fmi2Fatal (fmi2FreeInstance included). An FMU that crashes its process (abort, a
+//! segmentation fault) takes the master down unless it runs with `--isolate`, which saves
+//! the rows and removes the extracted FMUs. Linux only (the archive has binaries/linux64).
 #![cfg(all(target_os = "linux", target_arch = "x86_64"))]
 
 mod common;
@@ -164,4 +166,88 @@ fn the_binary_reports_a_discard_with_time_and_reason_and_exits_1() {
         "{stderr}"
     );
     assert_eq!(csv_times(dir.path()).len(), 6);
+}
+
+/// `cosim run` on stair.toml with `TMPDIR` = `scratch`: (exit status, stderr).
+fn run_binary(dir: &Path, scratch: &Path, extra: &[&str]) -> (Option<i32>, String) {
+    std::fs::create_dir_all(scratch).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .arg("run")
+        .args(extra)
+        .arg(dir.join("stair.toml"))
+        .env("TMPDIR", scratch)
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn entries(dir: &Path) -> usize {
+    std::fs::read_dir(dir).map(|d| d.count()).unwrap_or(0)
+}
+
+fn a_crash_is_survived_with_isolate(status: i32, signal: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let Some((fmu, _)) = stair_fmu(dir.path(), status) else {
+        return;
+    };
+    drop(system(dir.path(), &fmu));
+    // Run directly, the crash ends the master: no exit status, no CSV, the extracted
+    // FMUs left behind.
+    let direct = dir.path().join("direct");
+    let (code, stderr) = run_binary(dir.path(), &direct, &[]);
+    assert_eq!(code, None, "{stderr}");
+    assert!(!dir.path().join("out.csv").exists());
+    assert!(
+        entries(&direct) > 0,
+        "the crash removed the extracted FMUs?"
+    );
+    // With --isolate the master survives, saves the rows and cleans up.
+    let isolated = dir.path().join("isolated");
+    let (code, stderr) = run_binary(dir.path(), &isolated, &["--isolate"]);
+    assert_eq!(code, Some(4), "{stderr}");
+    assert!(
+        stderr.contains(signal) && stderr.contains("wrote the 6 rows received"),
+        "{stderr}"
+    );
+    let times = csv_times(dir.path());
+    assert_eq!(times.len(), 6, "{times:?}");
+    assert!(times[5].starts_with("0.5"), "{times:?}");
+    assert_eq!(
+        entries(&isolated),
+        0,
+        "extracted FMUs left in {}",
+        isolated.display()
+    );
+}
+
+#[test]
+fn a_segmentation_fault_in_an_fmu_is_survived_with_isolate() {
+    a_crash_is_survived_with_isolate(101, "SIGSEGV");
+}
+
+#[test]
+fn an_abort_in_an_fmu_is_survived_with_isolate() {
+    a_crash_is_survived_with_isolate(100, "SIGABRT");
+}
+
+#[test]
+fn isolate_writes_the_same_csv_and_reports_an_fmu_error_like_a_direct_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some((fmu, _)) = stair_fmu(dir.path(), 3) else {
+        return;
+    };
+    drop(system(dir.path(), &fmu));
+    let scratch = dir.path().join("tmp");
+    let (code, stderr) = run_binary(dir.path(), &scratch, &[]);
+    assert_eq!(code, Some(1), "{stderr}");
+    let direct = std::fs::read(dir.path().join("out.csv")).unwrap();
+    std::fs::remove_file(dir.path().join("out.csv")).unwrap();
+    let (code, stderr) = run_binary(dir.path(), &scratch, &["--isolate"]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(stderr.contains("fmi2Error"), "{stderr}");
+    assert_eq!(std::fs::read(dir.path().join("out.csv")).unwrap(), direct);
+    assert_eq!(entries(&scratch), 0);
 }

@@ -1,6 +1,6 @@
 /* A minimal FMI 2.0 Co-Simulation FMU for the master's tests: output y = time; fmi2DoStep
  * returns FAIL_STATUS (2 = fmi2Discard, 3 = fmi2Error, 4 = fmi2Fatal) for a step ending after
- * FAIL_AT. fmi2Terminate and fmi2FreeInstance append "terminate" / "free" to the file MARKER.
+ * FAIL_AT, or crashes the process there (100: abort(), 101: a segmentation fault). fmi2Terminate and fmi2FreeInstance append "terminate" / "free" to the file MARKER.
  * Built by crates/cosim/tests/fmi_status.rs with the host's C compiler. */
 #include <stddef.h>
 #include <stdio.h>
@@ -64,7 +64,11 @@ S fmi2GetRealOutputDerivatives(C c, const unsigned *vr, size_t n, const int *o, 
     return 3;
 }
 S fmi2DoStep(C c, double t, double h, int no_prior) {
-    if (t + h > FAIL_AT + 1e-9) return FAIL_STATUS;
+    if (t + h > FAIL_AT + 1e-9) {
+        if (FAIL_STATUS == 100) abort();
+        if (FAIL_STATUS == 101) *(volatile int *)NULL = 1; /* a real fault */
+        return FAIL_STATUS;
+    }
     ((Inst *)c)->t = t + h;
     return 0;
 }
