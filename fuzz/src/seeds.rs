@@ -168,5 +168,27 @@ fn main() {
     if let Ok(text) = std::fs::read(&cart) {
         write(&dir, "cp_table", "cart", &text);
     }
+    // master_loading: the first byte picks the mode (0 model description, 2 it inside an
+    // archive, 3 a description file).
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    for id in ["Gain", "OmibUpfc", "WindTurbine"] {
+        if let Ok(xml) = std::fs::read(root.join(format!("modelDescription/{id}.xml"))) {
+            write(&dir, "master_loading", &format!("md-{id}"), &[&[0], &xml[..]].concat());
+            write(&dir, "master_loading", &format!("archive-{id}"), &[&[2], &xml[..]].concat());
+        }
+    }
+    let plan = "[experiment]\nstop = 1.0\nstep = 0.1\noutput = \"out.csv\"\n";
+    write(&dir, "master_loading", "plan", &[&[3], plan.as_bytes()].concat());
+    // description: appended to the [[fmu]] entries "grid" (OmibUpfc) and "g" (Gain); the
+    // first 8 bytes are also a stop override.
+    for (name, text) in [
+        ("parameters", "\n[fmu.parameters]\nK_Pe = 2.0\n"),
+        (
+            "connection",
+            "\n[[connection]]\nfrom = \"grid.P_e\"\nto = \"g.u\"\n\n[record]\nsignals = [\"grid.delta\", \"g.y\"]\n",
+        ),
+    ] {
+        write(&dir, "description", name, &[&[0u8; 8], text.as_bytes()].concat());
+    }
     println!("seeds written to {}", dir.display());
 }

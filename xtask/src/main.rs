@@ -154,8 +154,11 @@ fn fuzz(seconds: u64) -> Result<()> {
         env::step(&format!("fuzz {t} for {seconds} s"));
         // New inputs go to corpus/<t>; regressions/<t> holds the reproducers
         // of past findings, run first.
+        // A target without generated seeds starts from an empty corpus.
+        let corpus = dir.join("corpus").join(t);
+        std::fs::create_dir_all(&corpus).map_err(|e| format!("{}: {e}", corpus.display()))?;
         let mut cmd = Command::new(env::cargo());
-        cmd.args(["fuzz", "run", t]).arg(dir.join("corpus").join(t));
+        cmd.args(["fuzz", "run", t]).arg(&corpus);
         let regressions = dir.join("regressions").join(t);
         if regressions.is_dir() {
             cmd.arg(regressions);
