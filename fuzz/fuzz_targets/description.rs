@@ -30,7 +30,8 @@ fn archive(path: &Path, xml: &str, id: &str) {
     let opts = zip::write::SimpleFileOptions::default();
     zip.start_file("modelDescription.xml", opts).unwrap();
     zip.write_all(xml.as_bytes()).unwrap();
-    zip.start_file(format!("binaries/linux64/{id}.so"), opts).unwrap();
+    zip.start_file(format!("binaries/linux64/{id}.so"), opts)
+        .unwrap();
     zip.finish().unwrap();
 }
 
@@ -56,7 +57,10 @@ const PREFIX: &str = "[[fmu]]\nname = \"grid\"\npath = \"OmibUpfc.fmu\"\n\n\
 fn check_problems(problems: &[cosim::Problem]) {
     for p in problems {
         let s = p.to_string();
-        assert!(!s.chars().any(|c| c.is_control() && c != '\n'), "raw control characters: {s:?}");
+        assert!(
+            !s.chars().any(|c| c.is_control() && c != '\n'),
+            "raw control characters: {s:?}"
+        );
     }
 }
 
@@ -65,12 +69,19 @@ fn check_plan(plan: &cosim::Plan, s: &Setup) {
     let n = e.n_steps();
     assert!(n <= cosim::description::MAX_STEPS, "{n} steps accepted");
     let bytes = (n + 1) * (1 + plan.record.len() as u64) * 8;
-    assert!(bytes <= cosim::description::MAX_TABLE_BYTES, "{bytes} bytes accepted");
+    assert!(
+        bytes <= cosim::description::MAX_TABLE_BYTES,
+        "{bytes} bytes accepted"
+    );
     if let Some(out) = &e.output {
         let out = std::fs::canonicalize(out).unwrap_or_else(|_| out.clone());
         assert!(!out.is_dir(), "a folder accepted as output");
         for f in s.fmus.iter().chain([&s.description]) {
-            assert_ne!(std::fs::canonicalize(f).ok().as_ref(), Some(&out), "output over an input");
+            assert_ne!(
+                std::fs::canonicalize(f).ok().as_ref(),
+                Some(&out),
+                "output over an input"
+            );
         }
     }
 }
@@ -80,7 +91,11 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     // No device, FIFO or file of the machine is opened: paths stay in the temp folder.
-    if text.contains("/dev") || text.contains("/proc") || text.contains("/sys") || text.contains("..") {
+    if text.contains("/dev")
+        || text.contains("/proc")
+        || text.contains("/sys")
+        || text.contains("..")
+    {
         return;
     }
     let s = setup();

@@ -13,12 +13,20 @@ use libfuzzer_sys::fuzz_target;
 
 fn temp_dir() -> &'static std::path::Path {
     static DIR: std::sync::OnceLock<tempfile::TempDir> = std::sync::OnceLock::new();
-    DIR.get_or_init(|| tempfile::tempdir().expect("a temporary folder")).path()
+    DIR.get_or_init(|| tempfile::tempdir().expect("a temporary folder"))
+        .path()
 }
 
 fn check_error(e: &str, input_len: usize) {
-    assert!(!e.chars().any(|c| c.is_control() && c != '\n'), "raw control characters: {e:?}");
-    assert!(e.len() < 2_000 + input_len.min(200), "a long error: {} bytes", e.len());
+    assert!(
+        !e.chars().any(|c| c.is_control() && c != '\n'),
+        "raw control characters: {e:?}"
+    );
+    assert!(
+        e.len() < 2_000 + input_len.min(200),
+        "a long error: {} bytes",
+        e.len()
+    );
 }
 
 fn archive_with_model_description(xml: &[u8]) -> Vec<u8> {
@@ -39,7 +47,10 @@ fuzz_target!(|data: &[u8]| {
             Ok(md) => {
                 let mut names: Vec<&str> = md.variables.iter().map(|v| v.name.as_str()).collect();
                 names.sort_unstable();
-                assert!(names.windows(2).all(|w| w[0] != w[1]), "duplicate names accepted");
+                assert!(
+                    names.windows(2).all(|w| w[0] != w[1]),
+                    "duplicate names accepted"
+                );
                 for v in &md.variables {
                     assert!(md.variable(&v.name).is_some());
                 }
@@ -47,7 +58,11 @@ fuzz_target!(|data: &[u8]| {
             Err(e) => check_error(&e, input.len()),
         },
         1 | 2 => {
-            let bytes = if mode % 4 == 1 { input.to_vec() } else { archive_with_model_description(input) };
+            let bytes = if mode % 4 == 1 {
+                input.to_vec()
+            } else {
+                archive_with_model_description(input)
+            };
             let path = temp_dir().join(format!("fuzz-{}.fmu", std::process::id()));
             std::fs::write(&path, bytes).unwrap();
             match cosim::import::Archive::open(&path) {

@@ -173,12 +173,27 @@ fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     for id in ["Gain", "OmibUpfc", "WindTurbine"] {
         if let Ok(xml) = std::fs::read(root.join(format!("modelDescription/{id}.xml"))) {
-            write(&dir, "master_loading", &format!("md-{id}"), &[&[0], &xml[..]].concat());
-            write(&dir, "master_loading", &format!("archive-{id}"), &[&[2], &xml[..]].concat());
+            write(
+                &dir,
+                "master_loading",
+                &format!("md-{id}"),
+                &[&[0], &xml[..]].concat(),
+            );
+            write(
+                &dir,
+                "master_loading",
+                &format!("archive-{id}"),
+                &[&[2], &xml[..]].concat(),
+            );
         }
     }
     let plan = "[experiment]\nstop = 1.0\nstep = 0.1\noutput = \"out.csv\"\n";
-    write(&dir, "master_loading", "plan", &[&[3], plan.as_bytes()].concat());
+    write(
+        &dir,
+        "master_loading",
+        "plan",
+        &[&[3], plan.as_bytes()].concat(),
+    );
     // description: appended to the [[fmu]] entries "grid" (OmibUpfc) and "g" (Gain); the
     // first 8 bytes are also a stop override.
     for (name, text) in [
