@@ -92,18 +92,25 @@ def reference_description(model):
     return text.replace(absolute, f'"../fmu/{model}.fmu"')
 
 
-@pytest.mark.parametrize("model", sorted(p.stem for p in FMU_DIR.glob("*.fmu")))
-def test_reference_experiment_under_wine_equals_linux(model, work):
-    tmp_path = work
-    text = reference_description(model)
+def run_both(text, tmp_path, stem):
+    """A description (one [experiment] output line) run by the Linux master and by the
+    Windows one under wine, each writing its own CSV: the two tables by platform."""
     results = {}
     for platform in ("linux", "wine"):
-        desc = tmp_path / "runs" / f"{platform}.toml"
-        out = f"{model}_{platform}.csv"
+        desc = tmp_path / "runs" / f"{stem}_{platform}.toml"
+        out = f"{stem}_{platform}.csv"
         lines = [f'output = "{out}"' if l.startswith("output =") else l for l in text.splitlines()]
         desc.write_text("\n".join(lines) + "\n")
         (run_linux(desc) if platform == "linux" else run_wine(desc))
         results[platform] = read_csv(tmp_path / "runs" / out)
+    return results
+
+
+@pytest.mark.parametrize("model", sorted(p.stem for p in FMU_DIR.glob("*.fmu")))
+def test_reference_experiment_under_wine_equals_linux(model, work):
+    tmp_path = work
+    text = reference_description(model)
+    results = run_both(text, tmp_path, model)
     assert results["linux"].shape[0] > 10
     assert_same(results["linux"], results["wine"], f"{model} reference run")
     # ... and both equal the reference results shipped in the archive.
@@ -123,14 +130,7 @@ def test_a_table_from_the_resources_folder_under_wine_equals_linux(work):
     text = reference_description("WindTurbine")
     path_line = next(l for l in text.splitlines() if l.startswith("path ="))
     text = text.replace(path_line, path_line + '\n[fmu.parameters]\ncp_table = "Cp_Ct_Cq.CART_analytic.txt"', 1)
-    results = {}
-    for platform in ("linux", "wine"):
-        desc = tmp_path / "runs" / f"table_{platform}.toml"
-        out = f"table_{platform}.csv"
-        lines = [f'output = "{out}"' if l.startswith("output =") else l for l in text.splitlines()]
-        desc.write_text("\n".join(lines) + "\n")
-        (run_linux(desc) if platform == "linux" else run_wine(desc))
-        results[platform] = read_csv(tmp_path / "runs" / out)
+    results = run_both(text, tmp_path, "table")
     assert np.ptp(results["linux"]["m.P_aero"]) > 0
     assert_same(results["linux"], results["wine"], "WindTurbine with the table from resources/")
     # The table was read: its interpolated surface differs from the built-in one.

@@ -9,38 +9,28 @@
 
 mod common;
 
-use common::{lit, omib_fmu, workspace_root, write_description};
+use common::{bundled_fmu as fmu_path, lit, omib_fmu, workspace_root, write_description};
 use cosim::{Fmu, Library, System};
 use std::{
-    path::PathBuf,
     process::Command,
     sync::Arc,
     sync::{Mutex, Once},
     time::Instant,
 };
 
-const MODELS: [&str; 5] = [
-    "Gain",
-    "OmibUpfc",
-    "PowerFlowController",
-    "TurbulentWind",
-    "WindTurbine",
-];
-
-fn fmu_path(model: &str) -> Option<PathBuf> {
-    if model == "OmibUpfc" {
-        return Some(omib_fmu());
-    }
-    let p = workspace_root().join(format!("target/fmu/{model}.fmu"));
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!(
-            "skipped {model}: {} is missing (run `cargo xtask bundle`)",
-            p.display()
-        );
-        None
-    }
+/// Every FMU of the project: one per `modelDescription/<Id>.xml`.
+fn models() -> Vec<String> {
+    let mut ids: Vec<String> = std::fs::read_dir(workspace_root().join("modelDescription"))
+        .expect("modelDescription/")
+        .flatten()
+        .filter_map(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            name.strip_suffix(".xml").map(str::to_owned)
+        })
+        .collect();
+    ids.sort();
+    assert!(ids.len() >= 5, "modelDescription/ lists {ids:?}");
+    ids
 }
 
 /// Log records of level Warn and Error: (level, instance name, message); Info is counted.
@@ -190,9 +180,8 @@ fn child(models: &str, n: usize, warm: usize, valgrind: bool) -> std::process::O
 #[test]
 fn memory_cycles_10000_per_fmu_do_not_grow_rss() {
     const BOUND_KB: i64 = 2048;
-    let models: Vec<&str> = MODELS
-        .iter()
-        .copied()
+    let models: Vec<String> = models()
+        .into_iter()
         .filter(|m| fmu_path(m).is_some())
         .collect();
     let out = child(&models.join(","), 10_000, 1_000, false);
@@ -289,7 +278,7 @@ fn run_bits(path: &std::path::Path, name: &str, n: usize) -> Vec<u64> {
 /// bit-identical to a single thread.
 #[test]
 fn eight_threads_agree_bit_for_bit_with_one() {
-    for model in MODELS {
+    for model in &models() {
         let Some(path) = fmu_path(model) else {
             continue;
         };
