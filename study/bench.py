@@ -5,7 +5,8 @@ bins spread over the wind range, every law):
 
 1. the package in a serial loop: per-run overhead of hsspfc_cosim.run
    (validation, loading the FMUs, handing back arrays) against the co-simulation
-   itself (initialization and stepping, the run's own `wall_time`);
+   itself (initialization and stepping, the run's own `wall_time`), and the same
+   through one hsspfc_cosim.Simulator (FMUs loaded once, reset for each run);
 2. the sweep on a LocalCluster of 1 and of 2 workers: scenarios/s and the
    scaling, and dask's per-task overhead (worker-seconds per scenario beyond
    the task's own wall time);
@@ -46,16 +47,24 @@ def bench_scenarios(study: Study, build: system.Build, n: int) -> List[Scenario]
     return grid[::step][:n]
 
 
-def package_loop(build: system.Build, study: Study, chosen: List[Scenario]) -> Dict[str, float]:
-    """Serial hsspfc_cosim.run of each scenario: total, co-simulation and overhead times [s]."""
+def package_loop(build: system.Build, study: Study, chosen: List[Scenario],
+                 reuse: bool = False) -> Dict[str, float]:
+    """Serial runs of each scenario: total, co-simulation and overhead times [s].
+    `reuse`: through one hsspfc_cosim.Simulator, whose FMUs stay loaded and are reset
+    for each run (what the sweep's tasks do), else hsspfc_cosim.run per scenario."""
     import hsspfc_cosim
 
     description = unpack(make_bundle(build, study))
     prefer_memory_temp()  # as the sweep's tasks do
+    if reuse:
+        run = hsspfc_cosim.Simulator(description).run
+    else:
+        def run(parameters, stop):
+            return hsspfc_cosim.run(description, parameters, stop=stop)
     total, sim, validate, load, free = [], [], [], [], []
     for s in chosen:
         t = time.perf_counter()
-        r = hsspfc_cosim.run(description, system.overrides(build, s), stop=s.duration)
+        r = run(system.overrides(build, s), stop=s.duration)
         total.append(time.perf_counter() - t)
         sim.append(r.stats["wall_time"])
         validate.append(r.stats["validate_time"])
@@ -140,6 +149,7 @@ def run_bench(study: Study, out: Path, fmu_dir: Path, n: int = 24) -> str:
     result: Dict[str, Any] = {"study": study.name, "duration_s": study.duration, "build": build.digest,
                               "cores": os.cpu_count(), "load_average_before": os.getloadavg()}
     result["package"] = package_loop(build, study, chosen)
+    result["package_reused"] = package_loop(build, study, chosen, reuse=True)
     result["dask"] = [cluster_sweep(build, study, chosen, w) for w in (1, 2)]
     result["binary"] = binary_loop(build, study, chosen)
     result["load_average_after"] = os.getloadavg()
@@ -165,7 +175,8 @@ def bench_markdown(r: Dict[str, Any], n: int) -> str:
         "",
         "| how | scenarios/s, whole sweep | scenarios/s, tasks only |",
         "|---|---|---|",
-        f"| package, serial loop in one process | {p['scenarios_per_s']:.2f} | |",
+        f"| package, serial loop in one process (`hsspfc_cosim.run`) | {p['scenarios_per_s']:.2f} | |",
+        f"| package, serial loop through one `Simulator` | {r['package_reused']['scenarios_per_s']:.2f} | |",
     ]
     for d in r["dask"]:
         lines.append(f"| dask LocalCluster, {d['workers']} worker(s) | {d['scenarios_per_s']:.2f} | "
@@ -183,6 +194,10 @@ def bench_markdown(r: Dict[str, Any], n: int) -> str:
         f"{1e3 * p['validate_s']:.1f} ms and loading the four FMUs (archive extraction, library load, "
         f"instantiation) {1e3 * p['load_s']:.1f} ms, freeing them (instances, libraries, extracted folders) "
         f"{1e3 * p['free_s']:.1f} ms, the rest the arrays and the call",
+        f"- through one `hsspfc_cosim.Simulator` (FMUs loaded once and reset for each run, what the "
+        f"sweep's tasks do): **{100 * r['package_reused']['overhead_fraction']:.1f} %**, "
+        f"{1e3 * r['package_reused']['overhead_s']:.1f} ms against "
+        f"{1e3 * r['package_reused']['cosimulation_s']:.1f} ms",
     ]
     for d in r["dask"]:
         lines.append(f"- dask with {d['workers']} worker(s): {1e3 * d['dask_overhead_per_task_s']:.1f} ms of "

@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import os
 import tempfile
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, Mapping
+from typing import Any, Dict, Mapping, Tuple
 
 from .metrics import row_metrics
 from .spec import Scenario
@@ -66,17 +67,30 @@ def prefer_memory_temp() -> None:
         os.environ["TMPDIR"] = str(MEMORY_TEMP)
 
 
+_SIMULATORS: Dict[Tuple[str, int], Any] = {}
+
+
+def simulator(description: Path):
+    """This thread's hsspfc_cosim.Simulator of a build's description: its FMUs are loaded
+    by the first scenario a worker thread runs and reset for every later one (a
+    Simulator serves one thread at a time)."""
+    import hsspfc_cosim
+
+    key = (str(description), threading.get_ident())
+    if key not in _SIMULATORS:
+        _SIMULATORS[key] = hsspfc_cosim.Simulator(description)
+    return _SIMULATORS[key]
+
+
 def run_scenario(scenario: Scenario, parameters: Mapping[str, Any], build: str,
                  p_base: float, beta_max: float, bundle: Bundle) -> Dict[str, Any]:
     """One row of runs.parquet: the scenario's inputs, its key, the metrics of its
     run, and wall times [s] (`wall_time` of the whole task, `sim_wall_time` of the
     co-simulation alone)."""
-    import hsspfc_cosim
-
     started = time.perf_counter()
     description = unpack(bundle)
     prefer_memory_temp()
-    result = hsspfc_cosim.run(description, dict(parameters), stop=scenario.duration)
+    result = simulator(description).run(dict(parameters), stop=scenario.duration)
     row = {"key": scenario.key(build), "build": build, **scenario.inputs()}
     row.update(row_metrics(result.signals, scenario.transient, p_base, beta_max))
     row["sim_wall_time"] = float(result.stats["wall_time"])

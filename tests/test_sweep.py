@@ -115,6 +115,35 @@ def test_package_signals_are_the_binarys_csv_bit_for_bit(tmp_path, study):
     assert 0 < result.stats["wall_time"] and result.stats["real_time_factor"] > 1
 
 
+def test_a_simulator_reused_over_scenarios_gives_each_run_bit_for_bit(tmp_path, study):
+    """One Simulator (FMUs loaded once, fmi2Reset between runs) over scenarios of other
+    winds, seeds and laws, back to the first: each equals a fresh hsspfc_cosim.run."""
+    build = system.load_build(FMU_DIR)
+    desc = system.description(build, 0.01, 15.0)
+    for f in desc["fmu"]:
+        f["path"] = str(FMU_DIR / f["path"])
+    (tmp_path / "plain.toml").write_text(tomli_w.dumps(desc))
+    chosen = scenarios(study)
+    chosen = chosen[:3] + chosen[:1]
+    sim = hsspfc_cosim.Simulator(tmp_path / "plain.toml")
+    loads = []
+    for s in chosen:
+        params = system.overrides(build, s)
+        fresh = hsspfc_cosim.run(tmp_path / "plain.toml", params, stop=15.0)
+        reused = sim.run(params, stop=15.0)
+        assert list(reused.signals) == list(fresh.signals)
+        for name, x in fresh.signals.items():
+            assert np.array_equal(x.view(np.uint64), reused.signals[name].view(np.uint64)), (s, name)
+        loads.append(reused.stats["load_time"])
+    # The FMUs were loaded by the first run only.
+    assert max(loads[1:]) < 0.2 * loads[0], loads
+    # A mistake in the overrides is refused, and the simulator still runs afterwards.
+    with pytest.raises(ValueError):
+        sim.run({"nosuch.x": 1.0})
+    assert np.array_equal(sim.run(system.overrides(build, chosen[0]), stop=15.0).signals["time"],
+                          fresh.signals["time"])
+
+
 def test_package_reports_every_problem_of_the_overrides(tmp_path):
     build = system.load_build(FMU_DIR)
     desc = system.description(build, 0.01, 10.0)

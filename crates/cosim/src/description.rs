@@ -264,7 +264,7 @@ pub struct VarRef {
 }
 
 /// A validated `[[connection]]`: `to = gain * from + offset`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ConnectionSpec {
     pub from: VarRef,
     pub to: VarRef,

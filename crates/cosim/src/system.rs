@@ -589,6 +589,29 @@ impl System {
         &self.plan
     }
 
+    /// Run this loaded system next with another plan of the same system: other parameter
+    /// values, another stop time or output. The FMUs stay loaded; the next [`System::run`]
+    /// resets them (fmi2Reset restores their start values) and sets the new plan's
+    /// parameters, so the result is that of a system built from `plan`. Refused, leaving
+    /// the current plan, when the FMUs (names, archives), connections or recorded signals
+    /// differ.
+    pub fn replan(&mut self, plan: Plan) -> Result<(), String> {
+        let same_fmus = plan.fmus.len() == self.plan.fmus.len()
+            && plan
+                .fmus
+                .iter()
+                .zip(&self.plan.fmus)
+                .all(|(a, b)| a.name == b.name && a.path == b.path && a.logging == b.logging);
+        if !same_fmus {
+            return Err("the new plan has other FMUs than the loaded system".into());
+        }
+        if plan.connections != self.plan.connections || plan.record != self.plan.record {
+            return Err("the new plan has other connections or recorded signals".into());
+        }
+        self.plan = plan;
+        Ok(())
+    }
+
     /// The loaded FMUs in declaration (= stepping) order.
     pub fn fmus(&self) -> &[Fmu] {
         &self.fmus

@@ -123,6 +123,98 @@ fn simulate(
     })
 }
 
+/// [`simulate`] on a system kept loaded between runs: the description's plan is read
+/// once, the FMUs are loaded on the first run and reset (fmi2Reset) for each later one
+/// ([`System::replan`]). A failed run drops the system; the next run loads it again.
+fn simulate_again(
+    base: &Plan,
+    loaded: &mut Option<System>,
+    parameters: Vec<(String, Value)>,
+    stop: Option<f64>,
+) -> Result<Timed, Failure> {
+    let started = Instant::now();
+    let problems = |p: Vec<Problem>| Failure::Problems(problems_message(&p));
+    let mut plan = base
+        .clone()
+        .with_overrides(&parameters, stop)
+        .map_err(problems)?;
+    plan.experiment.output = None;
+    let validate_time = started.elapsed().as_secs_f64();
+    let system = match loaded {
+        Some(system) => {
+            system.replan(plan).map_err(Failure::Run)?;
+            system
+        }
+        None => loaded.insert(System::from_plan(plan).map_err(problems)?),
+    };
+    let load_time = started.elapsed().as_secs_f64() - validate_time;
+    match system.run(&mut |_fraction| {}) {
+        Ok(mut summary) => {
+            let table = std::mem::take(&mut summary.table);
+            Ok(Timed {
+                summary,
+                table,
+                validate_time,
+                load_time,
+                free_time: 0.0,
+            })
+        }
+        Err(e) => {
+            *loaded = None;
+            Err(Failure::Run(format!("the co-simulation failed: {e}")))
+        }
+    }
+}
+
+/// Simulator(description): a description read once, its FMUs loaded on the first run
+/// and kept: `run(parameters=None, stop=None)` as the module's `run`, without the
+/// per-run validation, extraction and loading (each run starts with fmi2Reset). One
+/// thread at a time: concurrent calls on one Simulator raise RuntimeError.
+#[pyclass(name = "Simulator", module = "hsspfc_cosim._hsspfc_cosim")]
+struct Simulator {
+    base: Plan,
+    /// The loaded system; the lock also keeps a second thread out while one runs.
+    loaded: std::sync::Mutex<Option<System>>,
+}
+
+#[pymethods]
+impl Simulator {
+    #[new]
+    fn new(py: Python<'_>, description: PathBuf) -> PyResult<Self> {
+        let base = py
+            .detach(move || Plan::from_file(&description))
+            .map_err(|p| Failure::Problems(problems_message(&p)))?;
+        Ok(Simulator {
+            base,
+            loaded: std::sync::Mutex::new(None),
+        })
+    }
+
+    #[pyo3(signature = (parameters=None, stop=None))]
+    fn run<'py>(
+        &self,
+        py: Python<'py>,
+        parameters: Option<&Bound<'py, PyDict>>,
+        stop: Option<f64>,
+    ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
+        let overrides = overrides(parameters)?;
+        let timed = py.detach(move || {
+            let mut loaded = match self.loaded.try_lock() {
+                Ok(guard) => guard,
+                Err(std::sync::TryLockError::Poisoned(p)) => p.into_inner(),
+                Err(std::sync::TryLockError::WouldBlock) => {
+                    return Err(Failure::Run(
+                        "this Simulator is running in another thread".into(),
+                    ))
+                }
+            };
+            simulate_again(&self.base, &mut loaded, overrides, stop)
+        })?;
+        let stats = stats(py, &timed)?;
+        Ok((signals(py, timed.table)?, stats))
+    }
+}
+
 /// The recorded table as `{name: numpy.ndarray[float64]}`, `time` first: one
 /// (rows x columns) array that takes the table's buffer over without a copy, and each
 /// signal a column view of it.
@@ -177,6 +269,7 @@ fn run<'py>(
 #[pymodule]
 fn _hsspfc_cosim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_class::<Simulator>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

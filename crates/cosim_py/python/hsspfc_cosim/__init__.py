@@ -25,8 +25,9 @@ import numpy as np
 
 from ._hsspfc_cosim import __version__
 from ._hsspfc_cosim import run as _run
+from ._hsspfc_cosim import Simulator as _Simulator
 
-__all__ = ["run", "Result", "__version__"]
+__all__ = ["run", "Simulator", "Result", "__version__"]
 
 ParameterValue = Union[float, int, bool, str]
 
@@ -68,3 +69,28 @@ def run(
     signals, stats = _run(os.fspath(description), dict(parameters) if parameters else None,
                           None if stop is None else float(stop))
     return Result(signals=signals, stats=stats)
+
+
+class Simulator:
+    """A description read once and its FMUs kept loaded between runs.
+
+        sim = hsspfc_cosim.Simulator("study.toml")
+        for v in (5.0, 7.0, 9.0):
+            r = sim.run({"wind.V_hub": v}, stop=600.0)
+
+    Each run gives what `run(description, parameters, stop)` gives, bit for bit: the
+    FMUs are reset (fmi2Reset restores their start values) and the run's parameters set
+    again. Validation, extraction and loading happen once, not per run. A failed run
+    drops the loaded FMUs; the next run loads them again. One thread at a time per
+    Simulator (a concurrent call raises RuntimeError); the description's FMU archives
+    must not change while it lives.
+    """
+
+    def __init__(self, description: Union[str, "os.PathLike[str]"]):
+        self._simulator = _Simulator(os.fspath(description))
+
+    def run(self, parameters: Optional[Mapping[str, ParameterValue]] = None,
+            stop: Optional[float] = None) -> Result:
+        signals, stats = self._simulator.run(dict(parameters) if parameters else None,
+                                             None if stop is None else float(stop))
+        return Result(signals=signals, stats=stats)
