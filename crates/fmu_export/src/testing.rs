@@ -79,3 +79,21 @@ pub fn with_allocation_limit<T>(bytes: usize, f: impl FnOnce() -> T) -> T {
     let _restore = Restore(LIMIT.with(|l| l.replace(bytes)));
     f()
 }
+
+/// Runs `f` on another thread and fails (instead of hanging) after 10 s: for the
+/// tests that show a FIFO or a device as a file parameter is refused at once.
+pub fn within_10_s<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(f());
+    });
+    rx.recv_timeout(std::time::Duration::from_secs(10))
+        .expect("the call hung for 10 s")
+}
+
+/// A named pipe at `path` (Debian's `mkfifo`).
+#[cfg(unix)]
+pub fn mkfifo(path: &std::path::Path) {
+    let made = std::process::Command::new("mkfifo").arg(path).status();
+    assert!(made.is_ok_and(|s| s.success()), "mkfifo {}", path.display());
+}

@@ -63,7 +63,7 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
     tol: &Tolerances<N>,
     h_guess: &mut f64,
 ) -> Result<OdeStats, IntegrationError> {
-    drive_auto(sys, t0, t1, y, tol, h_guess, false)
+    integrate_with(Method::Auto, sys, t0, t1, y, tol, h_guess)
 }
 
 /// [`integrate`] with a chosen [`Method`]. The step-size control, the

@@ -2,6 +2,9 @@
 //! `fmu_export::Instance` without FFI.
 
 use super::*;
+#[cfg(unix)]
+use fmu_export::testing::mkfifo;
+use fmu_export::testing::within_10_s;
 use fmu_export::{Instance, Logger, MachineState, SilentReport, Status, VarTable};
 
 /// Counts this thread's allocations, to show that a step does not touch the heap.
@@ -494,25 +497,6 @@ fn a_state_taken_after_an_invalid_parameter_in_initialization_mode_restores() {
         Status::Error,
         "the invalid mean wind is refused"
     );
-}
-
-/// Runs `f` on another thread and fails (instead of hanging) after 10 s.
-fn within_10_s<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        let _ = tx.send(f());
-    });
-    rx.recv_timeout(std::time::Duration::from_secs(10))
-        .expect("the call hung for 10 s")
-}
-
-#[cfg(unix)]
-fn mkfifo(path: &std::path::Path) {
-    let st = std::process::Command::new("mkfifo")
-        .arg(path)
-        .status()
-        .unwrap();
-    assert!(st.success(), "mkfifo {}", path.display());
 }
 
 #[cfg(unix)]

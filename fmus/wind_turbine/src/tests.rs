@@ -2,6 +2,9 @@
 //! `fmu_export::Instance` without FFI.
 
 use super::*;
+#[cfg(unix)]
+use fmu_export::testing::mkfifo;
+use fmu_export::testing::within_10_s;
 use fmu_export::{Instance, Logger, MachineState, SilentReport, Status};
 use std::path::Path;
 
@@ -652,26 +655,12 @@ fn a_state_taken_after_an_invalid_parameter_in_initialization_mode_restores() {
     );
 }
 
-/// Runs `f` on another thread and fails (instead of hanging) after 10 s.
-fn within_10_s<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        let _ = tx.send(f());
-    });
-    rx.recv_timeout(std::time::Duration::from_secs(10))
-        .expect("the call hung for 10 s")
-}
-
 #[cfg(unix)]
 #[test]
 fn a_fifo_or_a_device_as_cp_table_fails_initialization_at_once() {
     let dir = TempDir::new("fifo");
     let fifo = dir.0.join("Cp.txt");
-    assert!(std::process::Command::new("mkfifo")
-        .arg(&fifo)
-        .status()
-        .unwrap()
-        .success());
+    mkfifo(&fifo);
     let env = env_with(Some(dir.0.clone()));
     let (status, state) = within_10_s(move || {
         let mut i = instance(env);
@@ -760,11 +749,7 @@ fn restored_values_are_checked_as_at_initialization() {
 fn a_forged_state_naming_a_fifo_as_cp_table_is_refused_at_once() {
     let dir = TempDir::new("forged");
     dir.write("Cp.txt", &shipped_table_text());
-    assert!(std::process::Command::new("mkfifo")
-        .arg(dir.0.join("Fi.txt"))
-        .status()
-        .unwrap()
-        .success());
+    mkfifo(&dir.0.join("Fi.txt"));
     let env = env_with(Some(dir.0.clone()));
     let mut i = instance(env.clone());
     assert_eq!(i.set_string(&[vr::cp_table], &["Cp.txt"]), Status::Ok);
