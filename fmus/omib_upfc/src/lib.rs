@@ -46,8 +46,7 @@ impl OmibUpfc {
     }
 
     fn system(&self) -> Option<SwingSystem> {
-        self.params
-            .map(|p| SwingSystem::new(p, self.v.P_m, self.y[0]))
+        self.params.map(|p| SwingSystem::new(p, self.v.P_m))
     }
 
     fn write_outputs(&mut self) {

@@ -235,7 +235,7 @@ pub fn upfc_controls(p: &OmibParams, delta: f64, ddelta: f64, z: f64, p_m: f64) 
     upfc_controls_at(p, delta.sin_cos(), ddelta, z, p_m)
 }
 
-/// [`upfc_controls`] given `(sin δ, cos δ)`.
+/// [`upfc_controls`] given `(sin δ, cos δ)`: the one encoding of Eq. (13) and (16).
 fn upfc_controls_at(
     p: &OmibParams,
     (s, c): (f64, f64),
@@ -256,19 +256,29 @@ fn upfc_controls_at(
     (u1, u2)
 }
 
-/// Power the UPFC storage absorbs, P_ec (u_e1 sin δ − u_e2 cos δ), in the closed form,
-/// given `(sin δ, cos δ)` (sin(δ − δ_s) is expanded so one `sin_cos` serves a whole
-/// right-hand side).
-fn p_absorbed(p: &OmibParams, (s, c): (f64, f64), ddelta: f64, z: f64, p_m: f64) -> f64 {
-    let mut a = 0.0;
-    if p.feedback {
-        let sin_d = s * p.cos_delta_s - c * p.sin_delta_s;
-        a += p.k_pe * sin_d + p.k_de * ddelta + p.k_ie * z;
+/// The machine's power flow at an angle with sine and cosine `(s, c)` under the
+/// controls `(u_e1, u_e2)`: Eq. (12)'s electrical term
+/// P_gen = P_ec [(1 + u_e1) sin δ − u_e2 cos δ], split into what reaches the bus,
+/// P_ec sin δ, and what the UPFC's storage absorbs, P_ec (u_e1 sin δ − u_e2 cos δ).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PowerFlow {
+    /// P_ec sin δ [pu]
+    bus: f64,
+    /// P_ec (u_e1 sin δ − u_e2 cos δ) [pu]
+    absorbed: f64,
+}
+
+impl PowerFlow {
+    fn at(p: &OmibParams, (s, c): (f64, f64), (u1, u2): (f64, f64)) -> Self {
+        Self {
+            bus: p.p_max * s,
+            absorbed: p.p_max * (u1 * s - u2 * c),
+        }
     }
-    if p.feedforward {
-        a -= (p.p_mref - p_m) / p.p_max;
+    /// P_gen = P_ec [(1 + u_e1) sin δ − u_e2 cos δ] [pu]
+    fn generated(&self) -> f64 {
+        self.bus + self.absorbed
     }
-    p.p_max * a
 }
 
 /// Everything the FMU reports besides its states.
@@ -290,65 +300,16 @@ pub struct SwingOutputs {
 pub struct SwingSystem {
     pub p: OmibParams,
     pub p_m: f64,
-    /// The angle at the start of the step with its sine and cosine: the
-    /// right-hand side evaluates sin δ and cos δ by the angle-addition
-    /// expansion around it ([`sin_cos_near`]).
-    reference: AngleReference,
     /// 1/J, so the right-hand side multiplies [rad/(pu.s²)].
     inv_j: f64,
 }
 
-/// An angle [rad] with its sine and cosine.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AngleReference {
-    pub angle: f64,
-    pub sin: f64,
-    pub cos: f64,
-}
-
-impl AngleReference {
-    pub fn new(angle: f64) -> Self {
-        let (sin, cos) = angle.sin_cos();
-        Self { angle, sin, cos }
-    }
-}
-
-/// Below this distance from the reference [rad] the Taylor series of
-/// [`sin_cos_near`] are exact to within a unit in the last place (the first
-/// omitted terms, ε¹⁰/10! and ε¹¹/11!, are below 3e-17 there).
-const NEAR: f64 = 0.1;
-
-/// `(sin x, cos x)` from a nearby reference: sin(a + ε) = sin a cos ε + cos a sin ε,
-/// cos(a + ε) = cos a cos ε − sin a sin ε with the series of sin ε, cos ε to
-/// ε⁹, ε⁸. Within a communication step δ moves by far less than [`NEAR`], so
-/// the 13 evaluations of a step's two RODAS4 stages cost a few multiplications
-/// each instead of two libm calls; farther away it falls back to `sin_cos`.
-#[inline]
-pub fn sin_cos_near(x: f64, r: &AngleReference) -> (f64, f64) {
-    let e = x - r.angle;
-    if !(e.abs() <= NEAR) {
-        return x.sin_cos();
-    }
-    // Horner form with the reciprocals as constants (a division would not fold).
-    let e2 = e * e;
-    let sin_e = e
-        * (1.0
-            - e2 * (1.0 / 6.0)
-                * (1.0
-                    - e2 * (1.0 / 20.0) * (1.0 - e2 * (1.0 / 42.0) * (1.0 - e2 * (1.0 / 72.0)))));
-    let cos_e = 1.0
-        - e2 * 0.5
-            * (1.0 - e2 * (1.0 / 12.0) * (1.0 - e2 * (1.0 / 30.0) * (1.0 - e2 * (1.0 / 56.0))));
-    (r.sin * cos_e + r.cos * sin_e, r.cos * cos_e - r.sin * sin_e)
-}
-
 impl SwingSystem {
-    /// The system over a step that starts at the angle `delta` [rad].
-    pub fn new(p: OmibParams, p_m: f64, delta: f64) -> Self {
+    /// The system over a step with the input `p_m` [pu] held.
+    pub fn new(p: OmibParams, p_m: f64) -> Self {
         Self {
             p,
             p_m,
-            reference: AngleReference::new(delta),
             inv_j: 1.0 / p.j,
         }
     }
@@ -360,17 +321,16 @@ impl SwingSystem {
         let [delta, ddelta, z, ..] = *y;
         let (s, c) = delta.sin_cos();
         let (u_e1, u_e2) = upfc_controls_at(p, (s, c), ddelta, z, self.p_m);
-        let p_gen = p.p_max * ((1.0 + u_e1) * s - u_e2 * c);
-        let p_upfc = -p.p_max * (u_e1 * s - u_e2 * c);
+        let flow = PowerFlow::at(p, (s, c), (u_e1, u_e2));
         let d = delta - p.delta_s;
         let cos_d = d.cos();
         let kpe = p.fb() * p.k_pe;
         SwingOutputs {
             u_e1,
             u_e2,
-            p_gen,
-            p_upfc,
-            p_bus: p.p_max * s,
+            p_gen: flow.generated(),
+            p_upfc: -flow.absorbed,
+            p_bus: flow.bus,
             // Eq. (14)
             h_static: 0.5 * p.j * ddelta * ddelta + p.p_max * (1.0 + p.k_pe) * (1.0 - cos_d),
             h_total: 0.5 * p.j * ddelta * ddelta + p.p_max * (p.cos_delta_s - c) - p.p_mref * d
@@ -401,9 +361,12 @@ impl OdeSystem<N_STATES> for SwingSystem {
     fn rhs(&self, _t: f64, y: &[f64; N_STATES], dy: &mut [f64; N_STATES]) {
         let p = &self.p;
         let [delta, ddelta, z, ..] = *y;
-        let sc = sin_cos_near(delta, &self.reference);
-        let absorbed = p_absorbed(p, sc, ddelta, z, self.p_m);
-        let p_gen = p.p_max * sc.0 + absorbed;
+        let sc = delta.sin_cos();
+        let u = upfc_controls_at(p, sc, ddelta, z, self.p_m);
+        let flow = PowerFlow::at(p, sc, u);
+        let absorbed = flow.absorbed;
+        // Eq. (12)
+        let p_gen = flow.generated();
         dy[0] = ddelta;
         dy[1] = (-p.b * ddelta + self.p_m - p_gen) * self.inv_j;
         dy[2] = delta - p.delta_s;
@@ -422,8 +385,9 @@ impl OdeSystem<N_STATES> for SwingSystem {
         let p = &self.p;
         let [delta, ddelta, z, ..] = *y;
         let fb = p.fb();
-        let (s, c) = sin_cos_near(delta, &self.reference);
-        // cos(δ − δ_s) expanded, as in `p_absorbed`.
+        let (s, c) = delta.sin_cos();
+        // From the identity u_e1 sin δ − u_e2 cos δ = fb [K_Pe sin(δ − δ_s) + K_De δ' + K_Ie z]
+        // − ff r (module docs), with cos(δ − δ_s) expanded.
         let d_abs_d_delta = fb * p.p_max * p.k_pe * (c * p.cos_delta_s + s * p.sin_delta_s);
         let d_abs_d_ddelta = fb * p.p_max * p.k_de;
         let d_abs_dz = fb * p.p_max * p.k_ie;

@@ -513,27 +513,6 @@ fn a_state_taken_after_an_invalid_parameter_in_initialization_mode_restores() {
 }
 
 #[test]
-fn sin_cos_near_a_reference_matches_libm_to_rounding() {
-    use swing::{sin_cos_near, AngleReference};
-    let mut worst = 0.0f64;
-    for a in [-3.0, -1.2, 0.0, 0.4, 1.05468, 1.8, 3.1] {
-        let r = AngleReference::new(a);
-        for k in -100..=100 {
-            let x = a + 0.1 * k as f64 / 100.0;
-            let (s, c) = sin_cos_near(x, &r);
-            worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
-        }
-        // Beyond the near range it is libm's own value.
-        let x = a + 0.3;
-        assert_eq!(sin_cos_near(x, &r), x.sin_cos());
-    }
-    assert!(worst < 5e-16, "worst deviation {worst:e}");
-    let r = AngleReference::new(1.0);
-    let (s, c) = sin_cos_near(f64::NAN, &r);
-    assert!(s.is_nan() && c.is_nan());
-}
-
-#[test]
 fn spectral_radius_bound_holds_and_is_not_loose() {
     // Eigenvalues of the (delta, delta', z) Jacobian at several angles, by the
     // companion matrix's characteristic polynomial solved numerically (bisection
@@ -591,5 +570,48 @@ fn spectral_radius_bound_holds_and_is_not_loose() {
             bound < 3.0 * worst.max(1e-3) + 1e-9,
             "bound {bound} loose against {worst}"
         );
+    }
+}
+
+#[test]
+fn analytic_jacobian_matches_central_differences() {
+    use numerics::OdeSystem;
+    for (feedback, feedforward) in [(true, true), (true, false), (false, true), (false, false)] {
+        let mut m = model(|v| {
+            v.feedback = feedback;
+            v.feedforward = feedforward;
+        });
+        m.initialize(&Environment::default(), &mut SilentReport::default())
+            .unwrap();
+        let p = m.params.unwrap();
+        for y in [
+            [1.8, 0.3, -0.2, 0.1, 0.0, 0.0],
+            [0.4, -2.0, 0.5, 0.0, 1.0, -1.0],
+            [-0.7, 5.0, 0.05, 0.0, 0.0, 0.0],
+        ] {
+            let sys = SwingSystem::new(p, 0.9);
+            let mut f0 = [0.0; N_STATES];
+            sys.rhs(0.0, &y, &mut f0);
+            let mut jac = [[0.0; N_STATES]; N_STATES];
+            sys.jacobian(0.0, &y, &f0, &mut jac);
+            for j in 0..N_STATES {
+                let h = 1e-6 * y[j].abs().max(1.0);
+                let (mut yp, mut ym) = (y, y);
+                yp[j] += h;
+                ym[j] -= h;
+                let (mut fp, mut fm) = ([0.0; N_STATES], [0.0; N_STATES]);
+                sys.rhs(0.0, &yp, &mut fp);
+                sys.rhs(0.0, &ym, &mut fm);
+                for i in 0..N_STATES {
+                    let fd = (fp[i] - fm[i]) / (2.0 * h);
+                    let tol = 1e-6 * (1.0 + fd.abs());
+                    assert!(
+                        (jac[i][j] - fd).abs() <= tol,
+                        "d f{i}/d y{j} at {y:?} (fb {feedback}, ff {feedforward}): {} vs {fd}",
+                        jac[i][j]
+                    );
+                }
+            }
+        }
     }
 }
