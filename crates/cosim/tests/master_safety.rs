@@ -50,7 +50,7 @@ fn part_files(dir: &Path) -> Vec<String> {
 fn step_counts_are_bounded_in_validation() {
     let dir = tempfile::tempdir().unwrap();
     for (experiment, needle) in [
-        // Overflows to an infinite count and used to slip past the whole-number check.
+        // Overflows to an infinite count, which a whole-number check alone lets pass.
         ("stop = 1e300\nstep = 1e-300", "more than the limit of 1e9"),
         ("stop = 1e12\nstep = 1.0", "more than the limit of 1e9"),
         // 10⁹ steps × 2 columns × 8 bytes = 16 GB.

@@ -66,6 +66,21 @@ impl PiController {
     }
 }
 
+/// Rate of the first-order lag `dy/dt = (x - y)/tau` toward `x`, `tau > 0`
+/// [s] (unit of y per s).
+#[inline]
+pub fn first_order_rate(y: f64, x: f64, tau: f64) -> f64 {
+    (x - y) / tau
+}
+
+/// Weight that ramps from 0 to 1 as `distance` grows from 0 to `width` (> 0),
+/// held at 0 below and at 1 above: a continuous stand-in for the switch
+/// `distance > 0` [-].
+#[inline]
+pub fn ramp(distance: f64, width: f64) -> f64 {
+    (distance / width).clamp(0.0, 1.0)
+}
+
 /// Exact discretisation over `h` [s] of the first-order low-pass
 /// `dy/dt = (x - y)/tau` with `x` held, `tau > 0` [s].
 #[inline]

@@ -50,18 +50,18 @@ pub fn isc_torque(k_opt: f64, k_t: f64, omega: f64) -> f64 {
 ///
 /// - `aero_torque_estimate` the controller's `M ω²` [N.m]
 /// - `k_t_hat` estimated damping K̂_T [N.m.s/rad]
-/// - `j_t_hat` estimated inertia Ĵ_T [kg.m²]
+/// - `inertia_feedforward` the term Ĵ_T dω_ref/dt [N.m] (the controller bounds it
+///   under its braking limits)
 /// - `k_d` derivative (tracking) gain K_D [N.m.s/rad]
 pub fn hsspfc_torque(
     aero_torque_estimate: f64,
     k_t_hat: f64,
-    j_t_hat: f64,
+    inertia_feedforward: f64,
     k_d: f64,
     omega: f64,
     omega_ref: f64,
-    domega_ref_dt: f64,
 ) -> f64 {
-    aero_torque_estimate - k_t_hat * omega - j_t_hat * domega_ref_dt + k_d * (omega - omega_ref)
+    aero_torque_estimate - k_t_hat * omega - inertia_feedforward + k_d * (omega - omega_ref)
 }
 
 /// Inertia adaptation rate (Sec. III, update laws) [kg.m²/s]:
@@ -158,7 +158,7 @@ mod tests {
     fn isc_and_hsspfc_agree_when_tracking_on_the_curve_at_steady_wind() {
         let (k, kt, omega) = (9000.0, 300.0, 2.5);
         let isc = isc_torque(k, kt, omega);
-        let hss = hsspfc_torque(k * omega * omega, kt, 3.9e5, 2.5e5, omega, omega, 0.0);
+        let hss = hsspfc_torque(k * omega * omega, kt, 0.0, 2.5e5, omega, omega);
         assert_eq!(isc, hss);
     }
 
