@@ -18,6 +18,9 @@ from fmpy import calloc, free
 
 ROOT = Path(__file__).resolve().parent.parent
 FMU_DIR = ROOT / "target" / "fmu"
+#: Every FMU of the project: one modelDescription/<Id>.xml each (a missing
+#: bundle fails its tests rather than dropping out of them).
+MODELS = sorted(p.stem for p in (ROOT / "modelDescription").glob("*.xml"))
 
 
 def fmu_path(model_identifier: str) -> Path:

@@ -15,9 +15,9 @@ from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
-from conftest import FMU_DIR, Instance, fmu_path
+from conftest import FMU_DIR, Instance, fmu_path, MODELS
 
-FMUS = sorted(p.stem for p in FMU_DIR.glob("*.fmu")) or ["OmibUpfc"]
+FMUS = MODELS
 FMI2_CS_FUNCTIONS = 34
 
 

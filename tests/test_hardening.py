@@ -24,10 +24,10 @@ import pytest
 from fmpy import read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-from conftest import FMU_DIR, ROOT, callbacks, fmu_path
+from conftest import FMU_DIR, ROOT, callbacks, fmu_path, MODELS
 from state_restore import real_outputs, step, step_size
 
-FMUS = sorted(p.stem for p in FMU_DIR.glob("*.fmu")) or ["OmibUpfc"]
+FMUS = MODELS
 HERE = Path(__file__).resolve().parent
 OUT = ROOT / "target" / "hardening"
 COUNTS = {}

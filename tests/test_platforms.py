@@ -12,7 +12,7 @@ import zipfile
 import lief
 import pytest
 
-from conftest import FMU_DIR
+from conftest import MODELS, fmu_path
 
 # The FMI 2.0 functions of a Co-Simulation FMU (fmi2Functions.h: common and CS).
 FMI2_FUNCTIONS = {
@@ -46,10 +46,7 @@ GLIBC_MAX = (2, 17)
 
 
 def fmus():
-    found = sorted(FMU_DIR.glob("*.fmu"))
-    if not found:
-        pytest.fail(f"no FMUs in {FMU_DIR}: run `cargo xtask bundle` first")
-    return found
+    return [fmu_path(model) for model in MODELS]
 
 
 def binary(fmu, folder, ext):

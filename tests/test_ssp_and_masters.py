@@ -30,7 +30,7 @@ import zipfile
 import numpy as np
 import pytest
 
-from conftest import FMU_DIR, ROOT, fmu_path
+from conftest import FMU_DIR, ROOT, fmu_path, MODELS
 
 COSIM = ROOT / "target" / "release" / "cosim"
 STOP = 60.0
@@ -216,7 +216,7 @@ def test_the_difference_is_first_order_in_the_step(runs):
 
 # ---------------------------------------------------------------- every FMU alone
 
-FMUS = sorted(p.stem for p in FMU_DIR.glob("*.fmu")) or ["OmibUpfc"]
+FMUS = MODELS
 REF_TOL = 1e-9  # relative to the column's max abs, as test_all_fmus: same FMU, steps, held inputs
 
 

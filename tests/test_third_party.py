@@ -29,6 +29,8 @@ from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
+from conftest import MODELS
+
 ROOT = Path(__file__).resolve().parent.parent
 COSIM = ROOT / "target" / "release" / ("cosim.exe" if os.name == "nt" else "cosim")
 FMU_DIR = ROOT / "target" / "fmu"
@@ -274,7 +276,7 @@ def variant_of(fmu: Path, out: Path) -> Path:
     return out
 
 
-@pytest.mark.parametrize("model", ["Gain", "OmibUpfc", "PowerFlowController", "TurbulentWind", "WindTurbine"])
+@pytest.mark.parametrize("model", MODELS)
 def test_schema_variants_accepted_by_fmpy_run_identically_in_cosim(model, tmp_path):
     require_cosim()
     original = FMU_DIR / f"{model}.fmu"

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import FMU_DIR, ROOT
+from conftest import FMU_DIR, MODELS, ROOT, fmu_path
 
 WINE_DIR = ROOT / "target" / "wine"
 COSIM_LINUX = ROOT / "target" / "release" / "cosim"
@@ -75,8 +75,8 @@ def work(tmp_path):
     """A folder with copies of the FMUs in fmu/ and the descriptions in runs/: the
     descriptions name the FMUs by relative paths, valid on Linux and under wine."""
     (tmp_path / "fmu").mkdir()
-    for p in FMU_DIR.glob("*.fmu"):
-        (tmp_path / "fmu" / p.name).write_bytes(p.read_bytes())
+    for model in MODELS:
+        (tmp_path / "fmu" / f"{model}.fmu").write_bytes(fmu_path(model).read_bytes())
     (tmp_path / "runs").mkdir()
     return tmp_path
 
@@ -106,7 +106,7 @@ def run_both(text, tmp_path, stem):
     return results
 
 
-@pytest.mark.parametrize("model", sorted(p.stem for p in FMU_DIR.glob("*.fmu")))
+@pytest.mark.parametrize("model", MODELS)
 def test_reference_experiment_under_wine_equals_linux(model, work):
     tmp_path = work
     text = reference_description(model)
