@@ -494,10 +494,47 @@ impl Validator<'_> {
     }
 
     fn validate(&mut self, raw: RawDescription) -> Plan {
-        let base = self.base();
-        // [experiment]
         let espan = raw.experiment.span();
-        let e = raw.experiment.into_inner();
+        let columns = 1 + raw.record.as_ref().map_or(0, |r| r.get_ref().signals.len());
+        let experiment = self.experiment(raw.experiment, columns);
+        let mut names = HashMap::new();
+        let (fmus, fmu_paths): (Vec<_>, Vec<_>) = raw
+            .fmu
+            .into_iter()
+            .enumerate()
+            .map(|(i, f)| self.fmu(i, f.into_inner(), &mut names))
+            .unzip();
+        let mut driven = HashMap::new();
+        let connections = raw
+            .connection
+            .into_iter()
+            .enumerate()
+            .filter_map(|(i, c)| self.connection(i, c.into_inner(), &fmus, &names, &mut driven))
+            .collect();
+        let record = raw
+            .record
+            .map(|r| self.record(r.into_inner(), &fmus, &names))
+            .unwrap_or_default();
+        if let Some(out) = &experiment.output {
+            let paths: Vec<&Path> = fmu_paths.iter().map(PathBuf::as_path).collect();
+            if let Some(message) = output_problem(out, &self.file, &paths) {
+                self.report(espan, "[experiment]", message);
+            }
+        }
+
+        Plan {
+            file: self.file.clone(),
+            experiment,
+            fmus: fmus.into_iter().flatten().collect(),
+            connections,
+            record,
+        }
+    }
+
+    /// `[experiment]`: the time grid, its step count against the recorded columns.
+    fn experiment(&mut self, raw: Spanned<RawExperiment>, columns: usize) -> Experiment {
+        let espan = raw.span();
+        let e = raw.into_inner();
         let entry = "[experiment]";
         if !(e.step.is_finite() && e.step > 0.0) {
             self.report(
@@ -513,243 +550,238 @@ impl Validator<'_> {
                 format!("stop = {} must be after start = {}", e.stop, e.start),
             );
         } else if e.step.is_finite() && e.step > 0.0 {
-            let columns = 1 + raw.record.as_ref().map_or(0, |r| r.get_ref().signals.len());
             if let Some(message) = step_count_problem(e.start, e.stop, e.step, columns) {
                 self.report(espan.clone(), entry, message);
             }
         }
-        let experiment = Experiment {
+        Experiment {
             start: e.start,
             stop: e.stop,
             step: e.step,
             tolerance: e.tolerance,
-            output: e.output.map(|o| base.join(o)),
-        };
-
-        // [[fmu]]
-        let mut fmus: Vec<Option<FmuSpec>> = Vec::new();
-        let mut names: HashMap<String, usize> = HashMap::new();
-        let mut fmu_paths: Vec<PathBuf> = Vec::new();
-        for (i, f) in raw.fmu.into_iter().enumerate() {
-            let f = f.into_inner();
-            let name = f.name.get_ref().clone();
-            let entry = format!("[[fmu]] #{} \"{}\"", i + 1, name);
-            if name.is_empty() || name.contains(['.', ',']) || name.contains(char::is_control) {
-                self.report(
-                    f.name.span(),
-                    &entry,
-                    "an FMU name must be non-empty and contain no '.', ',', NUL or other control character".into(),
-                );
-            }
-            if let Some(&j) = names.get(&name) {
-                self.report(
-                    f.name.span(),
-                    &entry,
-                    format!("duplicate FMU name (also [[fmu]] #{})", j + 1),
-                );
-            } else {
-                names.insert(name.clone(), i);
-            }
-            let path = base.join(f.path.get_ref());
-            fmu_paths.push(path.clone());
-            let model = if !path.exists() {
-                self.report(
-                    f.path.span(),
-                    &entry,
-                    format!("FMU file not found: {}", path.display()),
-                );
-                None
-            } else {
-                // The same archive checks as loading, short of extracting and dlopen.
-                match crate::import::Archive::open(&path).and_then(|mut archive| {
-                    archive.check_loadable()?;
-                    Ok(archive.model().clone())
-                }) {
-                    Err(msg) => {
-                        self.report(f.path.span(), &entry, format!("{}: {msg}", path.display()));
-                        None
-                    }
-                    Ok(md) => Some(md),
-                }
-            };
-            let parameters = match &model {
-                Some(md) => self.parameters(md, &entry, &f.parameters),
-                None => Vec::new(),
-            };
-            fmus.push(model.map(|model| FmuSpec {
-                name,
-                path,
-                logging: f.logging,
-                model,
-                parameters,
-            }));
+            output: e.output.map(|o| self.base().join(o)),
         }
+    }
 
-        // [[connection]]
-        let mut connections = Vec::new();
-        let mut driven: HashMap<VarRef, usize> = HashMap::new();
-        for (i, c) in raw.connection.into_iter().enumerate() {
-            let c = c.into_inner();
-            let entry = format!(
-                "[[connection]] #{} ({} -> {})",
-                i + 1,
-                c.from.get_ref(),
-                c.to.get_ref()
+    /// The `i`-th `[[fmu]]`: its name (unique, recorded in `names`), the archive
+    /// checks of loading, and its parameters. Returns the spec when the archive
+    /// is usable, and the path in any case.
+    fn fmu(
+        &mut self,
+        i: usize,
+        f: RawFmu,
+        names: &mut HashMap<String, usize>,
+    ) -> (Option<FmuSpec>, PathBuf) {
+        let name = f.name.get_ref().clone();
+        let entry = format!("[[fmu]] #{} \"{}\"", i + 1, name);
+        if name.is_empty() || name.contains(['.', ',']) || name.contains(char::is_control) {
+            self.report(
+                f.name.span(),
+                &entry,
+                "an FMU name must be non-empty and contain no '.', ',', NUL or other control character".into(),
             );
-            let from = self.resolve(&fmus, &names, &c.from, &entry, "from");
-            let to = self.resolve(&fmus, &names, &c.to, &entry, "to");
-            let (Some(from), Some(to)) = (from, to) else {
-                continue;
-            };
-            let fv = fmus[from.fmu].as_ref().unwrap().model.variables[from.var].clone();
-            let tv = fmus[to.fmu].as_ref().unwrap().model.variables[to.var].clone();
-            let mut ok = true;
-            if fv.causality != Causality::Output {
-                self.report(
-                    c.from.span(),
-                    &entry,
-                    format!(
-                        "`from` must be an output; \"{}\" has causality {}",
-                        c.from.get_ref(),
-                        fv.causality
-                    ),
-                );
-                ok = false;
-            }
-            if tv.causality != Causality::Input {
-                self.report(
-                    c.to.span(),
-                    &entry,
-                    format!(
-                        "`to` must be an input; \"{}\" has causality {}",
-                        c.to.get_ref(),
-                        tv.causality
-                    ),
-                );
-                ok = false;
-            }
-            let same_kind = fv.var_type == tv.var_type
-                || matches!(
-                    (fv.var_type, tv.var_type),
-                    (VarType::Integer, VarType::Enumeration)
-                        | (VarType::Enumeration, VarType::Integer)
-                );
-            if !same_kind {
-                self.report(
-                    c.to.span(),
-                    &entry,
-                    format!(
-                        "type mismatch: \"{}\" is {} but \"{}\" is {}",
-                        c.from.get_ref(),
-                        fv.var_type,
-                        c.to.get_ref(),
-                        tv.var_type
-                    ),
-                );
-                ok = false;
-            } else if fv.var_type == VarType::String {
-                self.report(
-                    c.to.span(),
-                    &entry,
-                    "String connections are not supported".into(),
-                );
-                ok = false;
-            }
-            let scaled = c.gain.is_some() || c.offset.is_some();
-            if scaled && fv.var_type != VarType::Real {
-                self.report(
-                    c.from.span(),
-                    &entry,
-                    format!(
-                        "gain/offset apply to Real connections only, not {}",
-                        fv.var_type
-                    ),
-                );
-                ok = false;
-            }
-            if c.gain.is_none() {
-                if let (Some(fu), Some(tu)) = (&fv.unit, &tv.unit) {
-                    if fu != tu {
-                        self.report(
-                            c.to.span(),
-                            &entry,
-                            format!(
-                                "unit mismatch: \"{}\" is in \"{fu}\" but \"{}\" is in \"{tu}\"; give a `gain` to convert",
-                                c.from.get_ref(),
-                                c.to.get_ref()
-                            ),
-                        );
-                        ok = false;
-                    }
+        }
+        if let Some(&j) = names.get(&name) {
+            self.report(
+                f.name.span(),
+                &entry,
+                format!("duplicate FMU name (also [[fmu]] #{})", j + 1),
+            );
+        } else {
+            names.insert(name.clone(), i);
+        }
+        let path = self.base().join(f.path.get_ref());
+        let model = if !path.exists() {
+            self.report(
+                f.path.span(),
+                &entry,
+                format!("FMU file not found: {}", path.display()),
+            );
+            None
+        } else {
+            // The same archive checks as loading, short of extracting and dlopen.
+            match crate::import::Archive::open(&path).and_then(|mut archive| {
+                archive.check_loadable()?;
+                Ok(archive.model().clone())
+            }) {
+                Err(msg) => {
+                    self.report(f.path.span(), &entry, format!("{}: {msg}", path.display()));
+                    None
                 }
+                Ok(md) => Some(md),
             }
-            // Only a connection that is otherwise valid claims its input.
-            if ok {
-                if let Some(&j) = driven.get(&to) {
+        };
+        let parameters = match &model {
+            Some(md) => self.parameters(md, &entry, &f.parameters),
+            None => Vec::new(),
+        };
+        let spec = model.map(|model| FmuSpec {
+            name,
+            path: path.clone(),
+            logging: f.logging,
+            model,
+            parameters,
+        });
+        (spec, path)
+    }
+
+    /// The `i`-th `[[connection]]`: an output to an input of the same kind and unit
+    /// (or a gain), each input driven once (recorded in `driven`).
+    fn connection(
+        &mut self,
+        i: usize,
+        c: RawConnection,
+        fmus: &[Option<FmuSpec>],
+        names: &HashMap<String, usize>,
+        driven: &mut HashMap<VarRef, usize>,
+    ) -> Option<ConnectionSpec> {
+        let entry = format!(
+            "[[connection]] #{} ({} -> {})",
+            i + 1,
+            c.from.get_ref(),
+            c.to.get_ref()
+        );
+        let from = self.resolve(fmus, names, &c.from, &entry, "from");
+        let to = self.resolve(fmus, names, &c.to, &entry, "to");
+        let (Some(from), Some(to)) = (from, to) else {
+            return None;
+        };
+        let fv = fmus[from.fmu].as_ref().unwrap().model.variables[from.var].clone();
+        let tv = fmus[to.fmu].as_ref().unwrap().model.variables[to.var].clone();
+        let mut ok = true;
+        if fv.causality != Causality::Output {
+            self.report(
+                c.from.span(),
+                &entry,
+                format!(
+                    "`from` must be an output; \"{}\" has causality {}",
+                    c.from.get_ref(),
+                    fv.causality
+                ),
+            );
+            ok = false;
+        }
+        if tv.causality != Causality::Input {
+            self.report(
+                c.to.span(),
+                &entry,
+                format!(
+                    "`to` must be an input; \"{}\" has causality {}",
+                    c.to.get_ref(),
+                    tv.causality
+                ),
+            );
+            ok = false;
+        }
+        let same_kind = fv.var_type == tv.var_type
+            || matches!(
+                (fv.var_type, tv.var_type),
+                (VarType::Integer, VarType::Enumeration) | (VarType::Enumeration, VarType::Integer)
+            );
+        if !same_kind {
+            self.report(
+                c.to.span(),
+                &entry,
+                format!(
+                    "type mismatch: \"{}\" is {} but \"{}\" is {}",
+                    c.from.get_ref(),
+                    fv.var_type,
+                    c.to.get_ref(),
+                    tv.var_type
+                ),
+            );
+            ok = false;
+        } else if fv.var_type == VarType::String {
+            self.report(
+                c.to.span(),
+                &entry,
+                "String connections are not supported".into(),
+            );
+            ok = false;
+        }
+        let scaled = c.gain.is_some() || c.offset.is_some();
+        if scaled && fv.var_type != VarType::Real {
+            self.report(
+                c.from.span(),
+                &entry,
+                format!(
+                    "gain/offset apply to Real connections only, not {}",
+                    fv.var_type
+                ),
+            );
+            ok = false;
+        }
+        if c.gain.is_none() {
+            if let (Some(fu), Some(tu)) = (&fv.unit, &tv.unit) {
+                if fu != tu {
                     self.report(
                         c.to.span(),
                         &entry,
                         format!(
-                            "input \"{}\" is already connected by [[connection]] #{}",
-                            c.to.get_ref(),
-                            j + 1
+                            "unit mismatch: \"{}\" is in \"{fu}\" but \"{}\" is in \"{tu}\"; give a `gain` to convert",
+                            c.from.get_ref(),
+                            c.to.get_ref()
                         ),
                     );
                     ok = false;
-                } else {
-                    driven.insert(to, i);
                 }
             }
-            if ok {
-                connections.push(ConnectionSpec {
-                    from,
-                    to,
-                    gain: c.gain.unwrap_or(1.0),
-                    offset: c.offset.unwrap_or(0.0),
-                    var_type: fv.var_type,
-                });
+        }
+        // Only a connection that is otherwise valid claims its input.
+        if ok {
+            if let Some(&j) = driven.get(&to) {
+                self.report(
+                    c.to.span(),
+                    &entry,
+                    format!(
+                        "input \"{}\" is already connected by [[connection]] #{}",
+                        c.to.get_ref(),
+                        j + 1
+                    ),
+                );
+                ok = false;
+            } else {
+                driven.insert(to, i);
             }
         }
+        ok.then_some(ConnectionSpec {
+            from,
+            to,
+            gain: c.gain.unwrap_or(1.0),
+            offset: c.offset.unwrap_or(0.0),
+            var_type: fv.var_type,
+        })
+    }
 
-        // [record]
+    /// `[record]`: the signals, each once, none a String.
+    fn record(
+        &mut self,
+        r: RawRecord,
+        fmus: &[Option<FmuSpec>],
+        names: &HashMap<String, usize>,
+    ) -> Vec<VarRef> {
         let mut record = Vec::new();
-        if let Some(r) = raw.record {
-            for s in r.into_inner().signals {
-                if let Some(vr) = self.resolve(&fmus, &names, &s, "[record]", "signal") {
-                    let v = &fmus[vr.fmu].as_ref().unwrap().model.variables[vr.var];
-                    if v.var_type == VarType::String {
-                        self.report(
-                            s.span(),
-                            "[record]",
-                            format!("cannot record String variable \"{}\"", s.get_ref()),
-                        );
-                    } else if record.contains(&vr) {
-                        self.report(
-                            s.span(),
-                            "[record]",
-                            format!("signal \"{}\" is listed twice", s.get_ref()),
-                        );
-                    } else {
-                        record.push(vr);
-                    }
+        for s in r.signals {
+            if let Some(vr) = self.resolve(fmus, names, &s, "[record]", "signal") {
+                let v = &fmus[vr.fmu].as_ref().unwrap().model.variables[vr.var];
+                if v.var_type == VarType::String {
+                    self.report(
+                        s.span(),
+                        "[record]",
+                        format!("cannot record String variable \"{}\"", s.get_ref()),
+                    );
+                } else if record.contains(&vr) {
+                    self.report(
+                        s.span(),
+                        "[record]",
+                        format!("signal \"{}\" is listed twice", s.get_ref()),
+                    );
+                } else {
+                    record.push(vr);
                 }
             }
         }
-
-        if let Some(out) = &experiment.output {
-            let paths: Vec<&Path> = fmu_paths.iter().map(PathBuf::as_path).collect();
-            if let Some(message) = output_problem(out, &self.file, &paths) {
-                self.report(espan.clone(), "[experiment]", message);
-            }
-        }
-
-        Plan {
-            file: self.file.clone(),
-            experiment,
-            fmus: fmus.into_iter().flatten().collect(),
-            connections,
-            record,
-        }
+        record
     }
 
     /// Resolve `fmu.var`; reports and returns `None` on failure.
