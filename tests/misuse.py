@@ -158,6 +158,16 @@ class Var:
         t = sv[0]
         self.type = t.tag
         self.start = t.get("start")
+        self.min = float(t.get("min")) if t.get("min") is not None else None
+        self.max = float(t.get("max")) if t.get("max") is not None else None
+
+    def refused_when_set(self, x):
+        """A parameter's value outside its min and max (or NaN with either) is refused by
+        fmi2SetReal and fmi2SetInteger themselves; inputs are checked by the model."""
+        if self.causality != "parameter" or (self.min is None and self.max is None):
+            return False
+        return (math.isnan(x) or (self.min is not None and x < self.min)
+                or (self.max is not None and x > self.max))
 
     def start_value(self):
         if self.type == "Real":
@@ -257,16 +267,19 @@ class Inst:
         return self
 
     def into_error(self):
-        """A NaN into a Real input, then fmi2DoStep; without Real inputs, a NaN Real
-        parameter refused at fmi2ExitInitializationMode. Both must end in Error."""
+        """A NaN into a Real input, then fmi2DoStep; without Real inputs, a non-finite Real
+        parameter that fmi2SetReal accepts (within its min and max) refused at
+        fmi2ExitInitializationMode. Both must end in Error."""
         inputs = self.lib.of("Real", lambda v: v.causality == "input")
         if inputs:
             self.run_to_step_complete()
             assert self.SetReal(uints(inputs[0].vr), 1, (C.c_double * 1)(math.nan)) == OK
             assert self.DoStep(self.time, self.lib.step, 1) == ERROR
         else:
-            par = self.lib.of("Real", lambda v: v.causality == "parameter")[0]
-            assert self.SetReal(uints(par.vr), 1, (C.c_double * 1)(math.nan)) == OK
+            par, x = next((v, x) for x in (math.nan, math.inf, -math.inf)
+                          for v in self.lib.of("Real", lambda v: v.causality == "parameter")
+                          if not v.refused_when_set(x))
+            assert self.SetReal(uints(par.vr), 1, (C.c_double * 1)(x)) == OK
             self.init()
             assert self.ExitInitializationMode() == ERROR
 
@@ -824,6 +837,18 @@ class Battery:
                 self.case(INIT, f"fmi2ExitInitializationMode with input {v.name} = {x}", ERROR,
                           bad_input_init, (v.name,))
             for v in params:
+                if v.refused_when_set(x):
+                    def refused(i, v=v, x=x):
+                        before, after = (C.c_double * 1)(), (C.c_double * 1)()
+                        i.GetReal(uints(v.vr), 1, before)
+                        status = i.SetReal(uints(v.vr), 1, (C.c_double * 1)(x))
+                        i.GetReal(uints(v.vr), 1, after)
+                        assert after[0] == before[0], f"{v.name} changed to {after[0]}"
+                        return status
+                    for st in (INIT, SC) if v.variability == "tunable" else (INIT,):
+                        self.case(st, f"fmi2SetReal with parameter {v.name} = {x} (outside its min and max)",
+                                  ERROR, refused, (v.name,))
+                    continue
                 def bad_param(i, v=v, x=x):
                     assert i.SetReal(uints(v.vr), 1, (C.c_double * 1)(x)) == OK
                     assert i.SetupExperiment(0, 0.0, 0.0, 0, 0.0) == OK
@@ -837,6 +862,8 @@ class Battery:
                 self.case(INIT, f"fmi2ExitInitializationMode with parameter {v.name} = {x} set in InitializationMode",
                           ERROR, bad_param_init, (v.name,))
             for v in tunable:
+                if v.refused_when_set(x):
+                    continue
                 def bad_tunable(i, v=v, x=x):
                     assert i.SetReal(uints(v.vr), 1, (C.c_double * 1)(x)) == OK
                     return i.DoStep(i.time, h, 1)

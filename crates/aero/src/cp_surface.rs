@@ -207,12 +207,22 @@ pub fn cp_max() -> f64 {
     cp(LAMBDA_OPT, 0.0)
 }
 
-/// Gain of the baseline indirect speed control (ISC), `T_g = K_opt omega^2 - K_T omega`:
-/// `K_opt = 1/2 rho pi R^5 C_Pmax / lambda_opt^3` \[N.m.s^2/rad^2\], with `rho` the air
-/// density \[kg/m^3\] and `radius` the rotor radius \[m\]. With it the steady state
-/// of Eq. (1) sits on the C_P peak.
+/// Optimal-mode gain \[N.m.s^2/rad^2\] of a rotor whose C_P curve peaks at
+/// `cp_max` \[-\] at the tip-speed ratio `lambda_opt` \[-\]:
+/// `K_opt = 1/2 rho pi R^5 C_Pmax / lambda_opt^3`, with `rho` the air density
+/// \[kg/m^3\] and `radius` the rotor radius R \[m\]. `K_opt omega^2` is the
+/// aerodynamic torque on the C_P peak (lambda = lambda_opt), so the baseline
+/// indirect speed control `T_g = K_opt omega^2 - K_T omega` holds the steady
+/// state of Eq. (1) there.
+pub fn optimal_mode_gain(rho: f64, radius: f64, cp_max: f64, lambda_opt: f64) -> f64 {
+    0.5 * rho * PI * radius.powi(5) * cp_max / lambda_opt.powi(3)
+}
+
+/// [`optimal_mode_gain`] of the built-in surface (peak [`cp_max`] at
+/// [`LAMBDA_OPT`]) \[N.m.s^2/rad^2\], with `rho` the air density \[kg/m^3\]
+/// and `radius` the rotor radius \[m\].
 pub fn k_opt(rho: f64, radius: f64) -> f64 {
-    0.5 * rho * PI * radius.powi(5) * cp_max() / LAMBDA_OPT.powi(3)
+    optimal_mode_gain(rho, radius, cp_max(), LAMBDA_OPT)
 }
 
 #[cfg(test)]
@@ -274,17 +284,10 @@ mod tests {
     #[test]
     fn peak_at_fine_pitch_is_at_lambda_opt() {
         // Bisection on the sign of the derivative, independent of LAMBDA_M_PEAK.
-        let (mut lo, mut hi) = (5.0, 10.0);
-        assert!(dcp(lo, 0.0, 1e-5) > 0.0 && dcp(hi, 0.0, 1e-5) < 0.0);
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if dcp(mid, 0.0, 1e-5) > 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        let lambda_peak = 0.5 * (lo + hi);
+        let slope = |lambda: f64| dcp(lambda, 0.0, 1e-5);
+        let (lo, hi) = (5.0, 10.0);
+        assert!(slope(lo) > 0.0 && slope(hi) < 0.0);
+        let lambda_peak = numerics::bisect(slope, lo, hi, 60);
         assert!(
             (lambda_peak - LAMBDA_OPT).abs() < 1e-6,
             "peak at {lambda_peak}"

@@ -28,6 +28,6 @@
 pub mod cp_surface;
 
 pub use cp_surface::{
-    cp, cp_cq, cp_max, cq, k_opt, CP_BRAKING_LIMIT, CQ_SLOPE_BOUND, CQ_SLOPE_BOUND_LOW_PITCH,
-    LAMBDA_OPT, LAMBDA_SCALE, LOW_PITCH_RAD,
+    cp, cp_cq, cp_max, cq, k_opt, optimal_mode_gain, CP_BRAKING_LIMIT, CQ_SLOPE_BOUND,
+    CQ_SLOPE_BOUND_LOW_PITCH, LAMBDA_OPT, LAMBDA_SCALE, LOW_PITCH_RAD,
 };

@@ -7,15 +7,16 @@
 //!   a compile error),
 //! - a `Vars` struct holding every variable under its own name, with the XML's
 //!   start values as `Default`,
-//! - the static `VARIABLES` table and an `fmu_export::VarTable` impl (get/set
-//!   by value reference, state save/load),
+//! - the static `VARIABLES` table (with the `min` and `max` of each Real and
+//!   Integer, which the export layer enforces on parameters) and an
+//!   `fmu_export::VarTable` impl (get/set by value reference, state save/load),
 //! - `MODEL_IDENTIFIER`, `GUID`, the log categories and `LAYOUT_HASH`, a hash
 //!   of the variable layout (see [`layout_hash`]) that serialized FMU states
 //!   carry, so that a state written by a build with other variables is refused.
 //!
 //! It also checks what a master relies on and a hand-edited XML easily gets
 //! wrong: unique names and value references, start values on inputs and
-//! parameters, every output listed in `<ModelStructure>` with a correct index,
+//! parameters within their `min` and `max`, every output listed in `<ModelStructure>` with a correct index,
 //! and the log categories the export layer uses.
 
 #![forbid(unsafe_code)]
@@ -51,6 +52,9 @@ pub struct ScalarVariable {
     pub initial: Option<String>,
     pub ty: Ty,
     pub start: Option<String>,
+    /// `min` and `max` of a Real or Integer (an Integer's as the exact f64).
+    pub min: Option<f64>,
+    pub max: Option<f64>,
     pub unit: Option<String>,
     pub description: Option<String>,
 }
@@ -138,6 +142,8 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
                         initial: a.get("initial").cloned(),
                         ty: Ty::Real,
                         start: None,
+                        min: None,
+                        max: None,
                         unit: None,
                         description: a.get("description").cloned(),
                     });
@@ -154,6 +160,10 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
                     };
                     v.start = a.get("start").cloned();
                     v.unit = a.get("unit").cloned();
+                    if matches!(v.ty, Ty::Real | Ty::Integer) {
+                        v.min = bound(&v.name, v.ty, "min", a.get("min"))?;
+                        v.max = bound(&v.name, v.ty, "max", a.get("max"))?;
+                    }
                 }
                 ("Outputs", "Unknown") | ("InitialUnknowns", "Unknown") => {
                     let i = a
@@ -196,6 +206,24 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
     Ok(md)
 }
 
+/// A `min` or `max` attribute: a finite Real, or an Integer.
+fn bound(name: &str, ty: Ty, what: &str, text: Option<&String>) -> Result<Option<f64>, String> {
+    let Some(text) = text else { return Ok(None) };
+    let x = match ty {
+        Ty::Integer => text
+            .parse::<i32>()
+            .map(f64::from)
+            .map_err(|e| format!("{name}: {what}: {e}"))?,
+        _ => text
+            .parse::<f64>()
+            .map_err(|e| format!("{name}: {what}: {e}"))?,
+    };
+    if !x.is_finite() {
+        return Err(format!("{name}: {what} {text} is not a finite number"));
+    }
+    Ok(Some(x))
+}
+
 fn check(md: &ModelDescription) -> Result<(), String> {
     if md.model_identifier.is_empty() {
         return Err("no <CoSimulation modelIdentifier=...>".into());
@@ -234,6 +262,26 @@ fn check(md: &ModelDescription) -> Result<(), String> {
         }
         if v.description.as_deref().unwrap_or("").is_empty() {
             return Err(format!("{}: every variable needs a description", v.name));
+        }
+        if let (Some(min), Some(max)) = (v.min, v.max) {
+            if !(min <= max) {
+                return Err(format!("{}: min {min} is above max {max}", v.name));
+            }
+        }
+        if let Some(start) = v.start.as_deref() {
+            if matches!(v.ty, Ty::Real | Ty::Integer) {
+                let x: f64 = start
+                    .parse()
+                    .map_err(|e| format!("{}: start: {e}", v.name))?;
+                if v.min.is_some_and(|min| !(x >= min)) || v.max.is_some_and(|max| !(x <= max)) {
+                    return Err(format!(
+                        "{}: start {start} lies outside [min, max] = [{}, {}]",
+                        v.name,
+                        v.min.map_or("-inf".into(), |m| m.to_string()),
+                        v.max.map_or("inf".into(), |m| m.to_string())
+                    ));
+                }
+            }
         }
         if v.ty == Ty::Real && v.unit.is_none() {
             return Err(format!(
@@ -323,13 +371,8 @@ fn default_expr(v: &ScalarVariable) -> Result<String, String> {
 /// XML (the order the generated state save and load follow), its name, type
 /// and value reference. Descriptions, units and start values do not enter it.
 pub fn layout_hash(md: &ModelDescription) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut feed = |bytes: &[u8]| {
-        for b in bytes {
-            h ^= *b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    };
+    let mut h = Fnv1a::new();
+    let mut feed = |bytes: &[u8]| h.write(bytes);
     feed(&(md.variables.len() as u64).to_le_bytes());
     for v in &md.variables {
         feed(&(v.name.len() as u64).to_le_bytes());
@@ -343,7 +386,28 @@ pub fn layout_hash(md: &ModelDescription) -> u64 {
         feed(&[ty]);
         feed(&v.value_reference.to_le_bytes());
     }
-    h
+    h.finish()
+}
+
+/// FNV-1a 64 fed in pieces: `fmu_export::Fnv1a`, which hashes the GUID and
+/// states at run time, restated here because a build script that used the
+/// export layer would build it a second time, for the host (the tests check
+/// that the two agree).
+struct Fnv1a(u64);
+
+impl Fnv1a {
+    fn new() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 ^= *b as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
 }
 
 /// Writes the Rust source for a parsed model description.
@@ -453,10 +517,12 @@ pub fn render(md: &ModelDescription) -> Result<String, String> {
         };
         writeln!(
             w,
-            "    fmu_export::VarInfo {{ name: {:?}, vr: {}, ty: fmu_export::VarType::{ty}, causality: fmu_export::Causality::{caus}, variability: fmu_export::Variability::{var}, unit: {:?} }},",
+            "    fmu_export::VarInfo {{ name: {:?}, vr: {}, ty: fmu_export::VarType::{ty}, causality: fmu_export::Causality::{caus}, variability: fmu_export::Variability::{var}, unit: {:?}, min: {:?}, max: {:?} }},",
             v.name,
             v.value_reference,
-            v.unit.as_deref().unwrap_or("")
+            v.unit.as_deref().unwrap_or(""),
+            v.min,
+            v.max
         )
         .unwrap();
     }
@@ -651,6 +717,85 @@ mod tests {
             assert_ne!(xml, GOOD, "{what}");
             assert_ne!(layout_hash(&parse(&xml).unwrap()), base, "{what}");
         }
+    }
+
+    #[test]
+    fn the_build_time_fnv1a_is_that_of_the_export_layer() {
+        for data in [&b""[..], b"a", b"foobar", GOOD.as_bytes()] {
+            let mut h = Fnv1a::new();
+            h.write(data);
+            assert_eq!(h.finish(), fmu_export::fnv1a(data));
+        }
+        let (mut ours, mut theirs) = (Fnv1a::new(), fmu_export::Fnv1a::new());
+        for piece in GOOD.as_bytes().chunks(7) {
+            ours.write(piece);
+            theirs.write(piece);
+        }
+        assert_eq!(ours.finish(), theirs.finish());
+    }
+
+    #[test]
+    fn min_and_max_go_into_the_variable_table() {
+        let bounded = GOOD
+            .replace(
+                "<Integer start=\"4\"/>",
+                "<Integer start=\"4\" min=\"1\" max=\"9\"/>",
+            )
+            .replace(
+                "<Real start=\"1\" unit=\"s\"/>",
+                "<Real start=\"1\" unit=\"s\" min=\"0.5\"/>",
+            );
+        let md = parse(&bounded).unwrap();
+        assert_eq!(
+            (md.variables[2].min, md.variables[2].max),
+            (Some(1.0), Some(9.0))
+        );
+        assert_eq!(
+            (md.variables[0].min, md.variables[0].max),
+            (Some(0.5), None)
+        );
+        let code = render(&md).unwrap();
+        assert!(
+            code.contains("unit: \"\", min: Some(1.0), max: Some(9.0) }"),
+            "{code}"
+        );
+        assert!(
+            code.contains("unit: \"s\", min: Some(0.5), max: None }"),
+            "{code}"
+        );
+        assert!(
+            code.contains("unit: \"s\", min: None, max: None }"),
+            "{code}"
+        );
+        assert_eq!(layout_hash(&md), layout_hash(&parse(GOOD).unwrap()));
+    }
+
+    #[test]
+    fn refuses_a_start_outside_min_and_max_and_bad_bounds() {
+        let outside = GOOD.replace("<Integer start=\"4\"/>", "<Integer start=\"4\" max=\"3\"/>");
+        assert!(parse(&outside).unwrap_err().contains("outside [min, max]"));
+        let below = GOOD.replace(
+            "<Real start=\"1\" unit=\"s\"/>",
+            "<Real start=\"1\" unit=\"s\" min=\"2\"/>",
+        );
+        assert!(parse(&below).unwrap_err().contains("outside [min, max]"));
+        let crossed = GOOD.replace(
+            "<Integer start=\"4\"/>",
+            "<Integer start=\"4\" min=\"5\" max=\"1\"/>",
+        );
+        assert!(parse(&crossed).unwrap_err().contains("above max"));
+        let fractional = GOOD.replace(
+            "<Integer start=\"4\"/>",
+            "<Integer start=\"4\" min=\"0.5\"/>",
+        );
+        assert!(parse(&fractional).unwrap_err().contains("min"));
+        let infinite = GOOD.replace(
+            "<Real start=\"1\" unit=\"s\"/>",
+            "<Real start=\"1\" unit=\"s\" max=\"inf\"/>",
+        );
+        assert!(parse(&infinite)
+            .unwrap_err()
+            .contains("not a finite number"));
     }
 
     #[test]

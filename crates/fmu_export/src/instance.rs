@@ -99,7 +99,7 @@ pub struct Snapshot<M: Model> {
 /// variables, loaded in one process, do not take each other's states either.
 fn model_tag<M: Model>() -> u64 {
     let v = <M::Vars as VarTable>::GUID.as_bytes();
-    state::fnv1a64(v) ^ <M::Vars as VarTable>::LAYOUT_HASH
+    state::fnv1a(v) ^ <M::Vars as VarTable>::LAYOUT_HASH
 }
 
 /// Checks a restored time and experiment as fmi2SetupExperiment and
@@ -138,6 +138,22 @@ fn check_restored_time(time: f64, env: &Environment) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// Why a parameter of `vars` lies outside the `min` and `max` of its XML, for
+/// the first that does.
+fn parameter_out_of_range<V: VarTable>(vars: &V) -> Option<String> {
+    V::variables()
+        .iter()
+        .filter(|i| i.causality == Causality::Parameter)
+        .find_map(|i| {
+            let value = match i.ty {
+                VarType::Real => vars.get_real(i.vr),
+                VarType::Integer => vars.get_integer(i.vr).map(f64::from),
+                VarType::Boolean | VarType::String => None,
+            };
+            value.and_then(|x| i.out_of_range(x))
+        })
 }
 
 pub struct Instance<M: Model> {
@@ -414,19 +430,24 @@ impl<M: Model> Instance<M> {
         status
     }
 
-    /// Checks every value reference first, so that a refused call changes nothing.
+    /// Checks every value reference first, and every parameter's value against
+    /// the `min` and `max` of its XML (`number` gives a Real's or Integer's
+    /// value, `None` for other types), so that a refused call changes nothing.
+    /// Inputs are not range-checked here: a master may pass transient values;
+    /// the model checks its inputs itself.
     fn set<T: Copy + std::fmt::Debug>(
         &mut self,
         func: &str,
         ty: VarType,
         vrs: &[u32],
         values: &[T],
+        number: impl Fn(T) -> Option<f64>,
         write: impl Fn(&mut M::Vars, u32, T) -> bool,
     ) -> Status {
         if let Err(s) = self.check(func, allowed::SET) {
             return s;
         }
-        for vr in vrs {
+        for (vr, value) in vrs.iter().zip(values) {
             let info = match self.lookup(func, *vr, ty) {
                 Ok(i) => i,
                 Err(s) => return s,
@@ -442,6 +463,11 @@ impl<M: Model> Instance<M> {
                         self.core.state.name()
                     ),
                 );
+            }
+            if info.causality == Causality::Parameter {
+                if let Some(why) = number(*value).and_then(|x| info.out_of_range(x)) {
+                    return self.error(func, &why);
+                }
             }
         }
         self.calls(|| format!("{func}(vr={vrs:?}, value={values:?})"));
@@ -485,9 +511,14 @@ impl<M: Model> Instance<M> {
         status
     }
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
-        self.set("fmi2SetReal", VarType::Real, vrs, values, |v, r, x| {
-            v.set_real(r, x)
-        })
+        self.set(
+            "fmi2SetReal",
+            VarType::Real,
+            vrs,
+            values,
+            Some,
+            |v, r, x| v.set_real(r, x),
+        )
     }
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
         self.set(
@@ -495,6 +526,7 @@ impl<M: Model> Instance<M> {
             VarType::Integer,
             vrs,
             values,
+            |x| Some(f64::from(x)),
             |v, r, x| v.set_integer(r, x),
         )
     }
@@ -504,13 +536,19 @@ impl<M: Model> Instance<M> {
             VarType::Boolean,
             vrs,
             values,
+            |_| None,
             |v, r, x| v.set_boolean(r, x),
         )
     }
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Status {
-        self.set("fmi2SetString", VarType::String, vrs, values, |v, r, x| {
-            v.set_string(r, x)
-        })
+        self.set(
+            "fmi2SetString",
+            VarType::String,
+            vrs,
+            values,
+            |_| None,
+            |v, r, x| v.set_string(r, x),
+        )
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
@@ -665,6 +703,8 @@ impl<M: Model> Instance<M> {
             check_restored_time(time, &env).map_err(StateError::Invalid)?;
             let mut vars = M::Vars::default();
             vars.load(&mut r)?;
+            // fmi2SetReal and fmi2SetInteger keep every parameter within its range.
+            parameter_out_of_range(&vars).map_or(Ok(()), |why| Err(StateError::Invalid(why)))?;
             let mut model = M::new(vars, &env);
             model.load_state(&mut r)?;
             // Past initialization the variables were accepted by `initialize`.
@@ -698,5 +738,288 @@ impl<M: Model> Instance<M> {
             })),
             Err(e) => Err(self.error(F, &format!("refused: {e}"))),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A parameter K_D >= 0, a fraction in [0, 1], an Integer law in [1, 4],
+    /// an unbounded parameter and an input u >= 0.
+    #[derive(Clone, Debug, PartialEq)]
+    struct Bounded {
+        k_d: f64,
+        fraction: f64,
+        law: i32,
+        free: f64,
+        u: f64,
+    }
+
+    impl Default for Bounded {
+        fn default() -> Self {
+            Self {
+                k_d: 2.5e5,
+                fraction: 0.2,
+                law: 2,
+                free: 1.0,
+                u: 7.0,
+            }
+        }
+    }
+
+    const fn real(
+        name: &'static str,
+        vr: u32,
+        causality: Causality,
+        unit: &'static str,
+    ) -> VarInfo {
+        VarInfo {
+            name,
+            vr,
+            ty: VarType::Real,
+            causality,
+            variability: Variability::Tunable,
+            unit,
+            min: None,
+            max: None,
+        }
+    }
+
+    static VARIABLES: [VarInfo; 5] = [
+        VarInfo {
+            min: Some(0.0),
+            ..real("K_D", 0, Causality::Parameter, "N.m.s/rad")
+        },
+        VarInfo {
+            min: Some(0.0),
+            max: Some(1.0),
+            ..real("fraction", 1, Causality::Parameter, "1")
+        },
+        VarInfo {
+            ty: VarType::Integer,
+            variability: Variability::Fixed,
+            min: Some(1.0),
+            max: Some(4.0),
+            ..real("law", 2, Causality::Parameter, "")
+        },
+        real("free", 3, Causality::Parameter, "m"),
+        VarInfo {
+            variability: Variability::Continuous,
+            min: Some(0.0),
+            ..real("u", 4, Causality::Input, "m/s")
+        },
+    ];
+
+    impl VarTable for Bounded {
+        const MODEL_IDENTIFIER: &'static str = "Bounded";
+        const GUID: &'static str = "{bounded}";
+        const LOG_CATEGORIES: &'static [&'static str] = &[
+            "logStatusError",
+            "logStatusWarning",
+            "logEvents",
+            "logCalls",
+        ];
+        fn variables() -> &'static [VarInfo] {
+            &VARIABLES
+        }
+        fn info(vr: u32) -> Option<&'static VarInfo> {
+            VARIABLES.get(vr as usize)
+        }
+        fn get_real(&self, vr: u32) -> Option<f64> {
+            match vr {
+                0 => Some(self.k_d),
+                1 => Some(self.fraction),
+                3 => Some(self.free),
+                4 => Some(self.u),
+                _ => None,
+            }
+        }
+        fn set_real(&mut self, vr: u32, value: f64) -> bool {
+            match vr {
+                0 => self.k_d = value,
+                1 => self.fraction = value,
+                3 => self.free = value,
+                4 => self.u = value,
+                _ => return false,
+            }
+            true
+        }
+        fn get_integer(&self, vr: u32) -> Option<i32> {
+            (vr == 2).then_some(self.law)
+        }
+        fn set_integer(&mut self, vr: u32, value: i32) -> bool {
+            if vr == 2 {
+                self.law = value;
+            }
+            vr == 2
+        }
+        fn get_boolean(&self, _: u32) -> Option<bool> {
+            None
+        }
+        fn set_boolean(&mut self, _: u32, _: bool) -> bool {
+            false
+        }
+        fn get_string(&self, _: u32) -> Option<&str> {
+            None
+        }
+        fn set_string(&mut self, _: u32, _: &str) -> bool {
+            false
+        }
+        fn save(&self, w: &mut StateWriter) {
+            w.f64(&self.k_d);
+            w.f64(&self.fraction);
+            w.i32(&self.law);
+            w.f64(&self.free);
+            w.f64(&self.u);
+        }
+        fn load(&mut self, r: &mut StateReader) -> Result<(), StateError> {
+            self.k_d = r.f64()?;
+            self.fraction = r.f64()?;
+            self.law = r.i32()?;
+            self.free = r.f64()?;
+            self.u = r.f64()?;
+            Ok(())
+        }
+    }
+
+    #[derive(Clone)]
+    struct Plain(Bounded);
+
+    impl Model for Plain {
+        type Vars = Bounded;
+        fn new(v: Bounded, _: &Environment) -> Self {
+            Self(v)
+        }
+        fn vars(&self) -> &Bounded {
+            &self.0
+        }
+        fn vars_mut(&mut self) -> &mut Bounded {
+            &mut self.0
+        }
+        fn initialize(&mut self, _: &Environment, _: &mut dyn Report) -> Result<(), String> {
+            Ok(())
+        }
+        fn update_outputs(&mut self, _: &mut dyn Report) {}
+        fn do_step(&mut self, _: f64, _: f64, _: &mut dyn Report) -> Result<(), String> {
+            Ok(())
+        }
+        fn save_state(&self, _: &mut StateWriter) {}
+        fn load_state(&mut self, _: &mut StateReader) -> Result<(), StateError> {
+            Ok(())
+        }
+    }
+
+    fn instance() -> Instance<Plain> {
+        let logger = Logger::new(None, "t", Bounded::LOG_CATEGORIES, false);
+        Instance::new(Environment::default(), logger)
+    }
+
+    fn vars(i: &Instance<Plain>) -> &Bounded {
+        i.model().vars()
+    }
+
+    #[test]
+    fn a_parameter_below_its_minimum_is_refused_and_keeps_its_value() {
+        let mut i = instance();
+        assert_eq!(i.set_real(&[0], &[-1.0]), Status::Error);
+        assert_eq!(vars(&i).k_d, 2.5e5);
+        assert_eq!(
+            VARIABLES[0].out_of_range(-1.0).unwrap(),
+            "K_D = -1 is below its minimum 0 N.m.s/rad (modelDescription)"
+        );
+        // The minimum itself is in range.
+        assert_eq!(i.set_real(&[0], &[0.0]), Status::Ok);
+        assert_eq!(vars(&i).k_d, 0.0);
+    }
+
+    #[test]
+    fn a_parameter_above_its_maximum_is_refused_and_keeps_its_value() {
+        let mut i = instance();
+        assert_eq!(i.set_real(&[1], &[1.5]), Status::Error);
+        assert_eq!(vars(&i).fraction, 0.2);
+        assert_eq!(
+            VARIABLES[1].out_of_range(1.5).unwrap(),
+            "fraction = 1.5 is above its maximum 1 (modelDescription)"
+        );
+        assert_eq!(i.set_real(&[1], &[1.0]), Status::Ok);
+        assert_eq!(vars(&i).fraction, 1.0);
+    }
+
+    #[test]
+    fn nan_is_refused_for_a_bounded_parameter() {
+        let mut i = instance();
+        assert_eq!(i.set_real(&[0], &[f64::NAN]), Status::Error);
+        assert_eq!(i.set_real(&[1], &[f64::NAN]), Status::Error);
+        assert_eq!(vars(&i), &Bounded::default());
+        assert_eq!(
+            VARIABLES[0].out_of_range(f64::NAN).unwrap(),
+            "K_D = NaN is not a number; it must be at least 0 N.m.s/rad (modelDescription)"
+        );
+        assert_eq!(
+            VARIABLES[1].out_of_range(f64::NAN).unwrap(),
+            "fraction = NaN is not a number; it must be in [0, 1] (modelDescription)"
+        );
+    }
+
+    #[test]
+    fn an_integer_parameter_is_range_checked() {
+        let mut i = instance();
+        for bad in [0, 5, i32::MIN, i32::MAX] {
+            assert_eq!(i.set_integer(&[2], &[bad]), Status::Error, "{bad}");
+            assert_eq!(vars(&i).law, 2);
+        }
+        assert_eq!(
+            VARIABLES[2].out_of_range(5.0).unwrap(),
+            "law = 5 is above its maximum 4 (modelDescription)"
+        );
+        for good in [1, 4] {
+            assert_eq!(i.set_integer(&[2], &[good]), Status::Ok);
+            assert_eq!(vars(&i).law, good);
+        }
+    }
+
+    #[test]
+    fn in_range_values_unbounded_parameters_and_inputs_are_accepted() {
+        let mut i = instance();
+        assert_eq!(i.set_real(&[0, 1], &[1e6, 0.5]), Status::Ok);
+        assert_eq!((vars(&i).k_d, vars(&i).fraction), (1e6, 0.5));
+        // No min or max: the model checks it.
+        assert_eq!(i.set_real(&[3], &[f64::NAN]), Status::Ok);
+        assert!(vars(&i).free.is_nan());
+        // An input below its minimum: a master's transient value.
+        assert_eq!(i.set_real(&[4], &[-3.0]), Status::Ok);
+        assert_eq!(vars(&i).u, -3.0);
+        assert_eq!(VARIABLES[3].out_of_range(f64::NAN), None);
+    }
+
+    #[test]
+    fn a_refused_call_changes_no_variable() {
+        let mut i = instance();
+        assert_eq!(i.set_real(&[0, 1], &[3.0, 2.0]), Status::Error);
+        assert_eq!(vars(&i), &Bounded::default());
+        // The same in initialization mode and, for a tunable one, between steps.
+        assert_eq!(i.enter_initialization_mode(), Status::Ok);
+        assert_eq!(i.set_real(&[0], &[-1e-300]), Status::Error);
+        assert_eq!(i.exit_initialization_mode(), Status::Ok);
+        assert_eq!(i.set_real(&[0], &[-0.5]), Status::Error);
+        assert_eq!(vars(&i), &Bounded::default());
+        assert_eq!(i.set_real(&[0], &[5.0]), Status::Ok);
+        assert_eq!(vars(&i).k_d, 5.0);
+    }
+
+    #[test]
+    fn a_state_with_a_parameter_out_of_range_is_refused() {
+        let i = instance();
+        let mut snap = i.get_fmu_state().unwrap();
+        let good = Instance::<Plain>::serialize(&snap);
+        assert!(i.deserialize(&good).is_ok());
+        snap.core.model.0.law = 9;
+        let forged = Instance::<Plain>::serialize(&snap);
+        assert!(i.deserialize(&forged).is_err());
+        assert_eq!(
+            parameter_out_of_range(&snap.core.model.0).unwrap(),
+            "law = 9 is above its maximum 4 (modelDescription)"
+        );
     }
 }

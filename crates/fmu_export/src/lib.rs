@@ -32,7 +32,7 @@ pub use model::{
     resolve_resource_file, Causality, Environment, Model, Report, VarInfo, VarTable, VarType,
     Variability,
 };
-pub use state::{StateError, StateReader, StateWriter};
+pub use state::{fnv1a, Fnv1a, StateError, StateReader, StateWriter};
 
 /// Return status of an FMI call, ordered by severity.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]

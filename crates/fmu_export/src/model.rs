@@ -39,6 +39,45 @@ pub struct VarInfo {
     pub causality: Causality,
     pub variability: Variability,
     pub unit: &'static str,
+    /// The XML's `min` and `max` of a Real or Integer (an Integer's as the
+    /// exact f64); none for Booleans and Strings. A parameter outside them is
+    /// refused when it is set (`Instance::set_real`, `Instance::set_integer`).
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
+
+impl VarInfo {
+    /// Why `value` lies outside [`min`, `max`] (or is NaN while either is
+    /// given), if it does. No allocation for a value in range.
+    pub fn out_of_range(&self, value: f64) -> Option<String> {
+        use crate::file_param::number as n;
+        let below = self.min.filter(|lo| value < *lo);
+        let above = self.max.filter(|hi| value > *hi);
+        let nan = value.is_nan() && (self.min.is_some() || self.max.is_some());
+        if below.is_none() && above.is_none() && !nan {
+            return None;
+        }
+        let unit = match self.unit {
+            "" | "1" => String::new(),
+            u => format!(" {u}"),
+        };
+        let name = self.name;
+        let why = match (below, above, self.min, self.max) {
+            (Some(lo), ..) => format!("is below its minimum {}{unit}", n(lo)),
+            (_, Some(hi), ..) => format!("is above its maximum {}{unit}", n(hi)),
+            (.., Some(lo), Some(hi)) => {
+                format!(
+                    "is not a number; it must be in [{}, {}]{unit}",
+                    n(lo),
+                    n(hi)
+                )
+            }
+            (.., Some(lo), None) => format!("is not a number; it must be at least {}{unit}", n(lo)),
+            (.., None, Some(hi)) => format!("is not a number; it must be at most {}{unit}", n(hi)),
+            (.., None, None) => return None,
+        };
+        Some(format!("{name} = {} {why} (modelDescription)", n(value)))
+    }
 }
 
 /// The generated variable storage of an FMU (see `fmu_build`).

@@ -17,7 +17,8 @@
 //! (`Instance::deserialize` and the models' `load_state`).
 
 const MAGIC: &[u8; 8] = b"FMU2STAT";
-/// Version 2 added the layout hash.
+/// The format written and read: 2, with the layout hash (a version 1 buffer,
+/// without it, is refused by its version).
 pub const FORMAT_VERSION: u32 = 2;
 
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -142,14 +143,46 @@ impl<'a> StateReader<'a> {
     }
 }
 
-/// FNV-1a, 64 bit: a dependency-free checksum good enough to catch corruption.
-pub fn fnv1a64(data: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in data {
-        h ^= *b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+/// FNV-1a, 64 bit, fed in pieces: a dependency-free hash good enough to catch
+/// corruption (the state checksum, the models' fingerprints of loaded files).
+/// `fmu_build` computes the layout hash with the same function at build time
+/// (its tests check that the two agree).
+#[derive(Clone, Copy, Debug)]
+pub struct Fnv1a(u64);
+
+impl Default for Fnv1a {
+    fn default() -> Self {
+        Self::new()
     }
-    h
+}
+
+impl Fnv1a {
+    /// The hash of nothing (the FNV-1a 64 offset basis).
+    pub const fn new() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+    /// Feeds `bytes`.
+    pub fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 ^= *b as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    /// Feeds the little-endian bytes of `x`'s bit pattern.
+    pub fn write_f64(&mut self, x: f64) {
+        self.write(&x.to_bits().to_le_bytes());
+    }
+    /// The hash of everything fed so far.
+    pub fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+/// FNV-1a 64 of `data` (see [`Fnv1a`]).
+pub fn fnv1a(data: &[u8]) -> u64 {
+    let mut h = Fnv1a::new();
+    h.write(data);
+    h.finish()
 }
 
 /// Frames a payload with the header (model GUID, variable layout hash) and checksum.
@@ -162,7 +195,7 @@ pub fn frame(guid: &str, layout: u64, payload: &[u8]) -> Vec<u8> {
     out.extend_from_slice(&layout.to_le_bytes());
     out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
     out.extend_from_slice(payload);
-    let c = fnv1a64(&out);
+    let c = fnv1a(&out);
     out.extend_from_slice(&c.to_le_bytes());
     out
 }
@@ -196,7 +229,7 @@ pub fn unframe<'a>(guid: &str, layout: u64, buf: &'a [u8]) -> Result<&'a [u8], S
             "trailing bytes after the checksum".into(),
         ));
     }
-    if fnv1a64(&buf[..body_len]) != c {
+    if fnv1a(&buf[..body_len]) != c {
         return Err(StateError::Checksum);
     }
     if g != guid.as_bytes() {
@@ -219,6 +252,21 @@ impl StateWriter {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fnv1a_gives_the_published_values_whole_or_in_pieces() {
+        assert_eq!(fnv1a(b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(fnv1a(b"foobar"), 0x8594_4171_f739_67e8);
+        let mut h = Fnv1a::default();
+        h.write(b"foo");
+        h.write(b"");
+        h.write(b"bar");
+        assert_eq!(h.finish(), fnv1a(b"foobar"));
+        let mut x = Fnv1a::new();
+        x.write_f64(-1.5);
+        assert_eq!(x.finish(), fnv1a(&(-1.5f64).to_bits().to_le_bytes()));
+    }
 
     fn sample() -> Vec<u8> {
         let mut w = StateWriter::default();
@@ -278,14 +326,14 @@ mod tests {
 
     #[test]
     fn a_state_of_format_version_1_is_refused_by_its_version() {
-        // Version 1 had no layout hash.
+        // A version 1 buffer: no layout hash after the GUID.
         let mut v1 = Vec::new();
         v1.extend_from_slice(MAGIC);
         v1.extend_from_slice(&1u32.to_le_bytes());
         v1.extend_from_slice(&5u32.to_le_bytes());
         v1.extend_from_slice(b"{abc}");
         v1.extend_from_slice(&0u64.to_le_bytes());
-        let c = fnv1a64(&v1);
+        let c = fnv1a(&v1);
         v1.extend_from_slice(&c.to_le_bytes());
         let e = unframe("{abc}", 0x1234, &v1).unwrap_err();
         assert_eq!(e, StateError::Version(1));

@@ -1,5 +1,6 @@
 //! Allocation-free integration of `dy/dt = f(t, y)` over one communication
-//! step, and the small dense linear algebra it needs, shared by the FMUs.
+//! step, the small dense linear algebra it needs, and bisection, shared by the
+//! FMUs.
 //!
 //! Everything works on fixed-size arrays so that an FMU's `fmi2DoStep` never
 //! touches the heap. [`integrate`] chooses per call between the explicit
@@ -19,6 +20,7 @@
 //! | `runge_kutta` | explicit first-same-as-last tableau form, one step, the adaptive driver |
 //! | `dopri5` | the Dormand–Prince 5(4) coefficients |
 //! | `dispatch` | [`integrate`], [`integrate_with`], [`Method`]: the per-call choice |
+//! | `roots` | [`bisect`]: a root of a scalar function in a bracket |
 //!
 //! What each module's `use crate::...` imports, outside its tests; every
 //! module imports only modules listed below it, so the graph is acyclic
@@ -33,6 +35,7 @@
 //! control     -> system
 //! linalg      ->
 //! system      ->
+//! roots       ->
 //! ```
 //!
 //! `test_systems`, compiled for tests only, imports `system`; the tests of a
@@ -45,6 +48,7 @@ mod dispatch;
 mod dopri5;
 pub mod linalg;
 mod rodas4;
+mod roots;
 mod rosenbrock;
 mod runge_kutta;
 mod system;
@@ -52,4 +56,5 @@ mod system;
 mod test_systems;
 
 pub use dispatch::{integrate, integrate_with, Method, EXPLICIT_STIFFNESS_LIMIT};
+pub use roots::bisect;
 pub use system::{IntegrationError, OdeStats, OdeSystem, Tolerances};

@@ -156,16 +156,7 @@ impl OmibParams {
             self.p_max * d.sin() + self.fb() * self.p_max * self.k_pe * (d - self.delta_s).sin()
                 - self.p_mref
         };
-        let (mut lo, mut hi) = (self.delta_s + 1e-9, self.delta_s + PI);
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if g(mid) > 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
+        numerics::bisect(g, self.delta_s + 1e-9, self.delta_s + PI, 200)
     }
 
     /// Between two adjacent unstable equilibria the machine is still in step.

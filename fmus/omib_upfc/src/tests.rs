@@ -473,13 +473,15 @@ fn fmu_state_round_trips_bit_exactly_through_bytes() {
 
 #[test]
 fn a_state_with_a_refused_tunable_value_still_restores() {
-    // A master may set a NaN gain (tunable); the step refuses it, but a state taken
-    // meanwhile must restore, with the gains that were last applied.
+    // A master may set an infinite gain (tunable, within the XML's min 0); the
+    // step refuses it, but a state taken meanwhile must restore, with the gains
+    // that were last applied. NaN is refused when set.
     let mut i = instance();
     i.enter_initialization_mode();
     i.exit_initialization_mode();
     assert_eq!(i.do_step(0.0, 0.01), Status::Ok);
-    assert_eq!(i.set_real(&[vr::K_De], &[f64::NAN]), Status::Ok);
+    assert_eq!(i.set_real(&[vr::K_De], &[f64::NAN]), Status::Error);
+    assert_eq!(i.set_real(&[vr::K_De], &[f64::INFINITY]), Status::Ok);
     let snap = i.get_fmu_state().unwrap();
     let bytes = Instance::<OmibUpfc>::serialize(&snap);
     let restored = i.deserialize(&bytes).expect("restores");
@@ -487,19 +489,22 @@ fn a_state_with_a_refused_tunable_value_still_restores() {
     assert_eq!(
         i.do_step(0.01, 0.01),
         Status::Error,
-        "the NaN gain is still refused at the step"
+        "the infinite gain is still refused at the step"
     );
 }
 
 #[test]
 fn a_state_taken_after_an_invalid_parameter_in_initialization_mode_restores() {
     // Found by the call_sequence fuzz target: outputs read in initialization mode,
-    // then a fixed parameter set to an invalid value, then a state taken.
+    // then a fixed parameter set to an invalid value, then a state taken. A
+    // negative inertia is refused when set (below the XML's min 0); zero is
+    // accepted there and refused by the model.
     let mut i = instance();
     i.enter_initialization_mode();
     let mut out = [0.0];
     assert_eq!(i.get_real(&[vr::delta_s], &mut out), Status::Ok);
-    assert_eq!(i.set_real(&[vr::H_inertia], &[-1.0]), Status::Ok);
+    assert_eq!(i.set_real(&[vr::H_inertia], &[-1.0]), Status::Error);
+    assert_eq!(i.set_real(&[vr::H_inertia], &[0.0]), Status::Ok);
     let snap = i.get_fmu_state().unwrap();
     let restored = i
         .deserialize(&Instance::<OmibUpfc>::serialize(&snap))

@@ -2,7 +2,7 @@
 //! Eq. (1) `J_T dω/dt = T_a - K_T ω - T_g`, co-simulated as an FMI master
 //! would (Jacobi, both sides hold their inputs over a communication step).
 
-use crate::control_laws::{aero_torque, k_opt};
+use crate::control_laws::aero_torque;
 use crate::controller::{
     idx, AeroTorqueModel, ControlLaw, Controller, ControllerOutputs, ControllerParams,
 };
@@ -42,7 +42,7 @@ impl Turbine {
             j_t: J_T,
             k_t: K_T,
             aero: PlantAero::OptimalCurve {
-                k_opt: k_opt(RHO, RADIUS, aero::cp_max(), LAMBDA_OPT),
+                k_opt: aero::optimal_mode_gain(RHO, RADIUS, aero::cp_max(), LAMBDA_OPT),
             },
         }
     }
@@ -151,7 +151,7 @@ fn paper_literal() -> ControllerParams {
         j_t_hat_max: 5.0 * J_T,
         k_t_hat_min: 0.0,
         k_t_hat_max: 10.0 * K_T,
-        ..ControllerParams::default()
+        ..ControllerParams::from_start_values()
     }
 }
 

@@ -22,18 +22,6 @@
 
 use std::f64::consts::PI;
 
-/// Optimal-mode gain of indirect speed control [N.m.s²/rad²]:
-/// `K_opt = ½ ρ π R⁵ C_Pmax / λ_opt³`, so that `K_opt ω²` is the aerodynamic
-/// torque on the C_P peak (λ = λ_opt).
-///
-/// - `rho` air density [kg/m³]
-/// - `radius` rotor radius R [m]
-/// - `cp_max` peak power coefficient [-]
-/// - `lambda_opt` tip-speed ratio of the peak [-]
-pub fn k_opt(rho: f64, radius: f64, cp_max: f64, lambda_opt: f64) -> f64 {
-    0.5 * rho * PI * radius.powi(5) * cp_max / lambda_opt.powi(3)
-}
-
 /// Law 1, Indirect Speed Control (Sec. III, first equation) [N.m]:
 /// `T_g = K_opt ω² - K_T ω`.
 ///
@@ -147,7 +135,7 @@ mod tests {
     #[test]
     fn k_opt_puts_the_aerodynamic_torque_on_the_peak() {
         let (rho, r, cp, lam) = (1.225, 21.65, 0.45, 7.7);
-        let k = k_opt(rho, r, cp, lam);
+        let k = aero::optimal_mode_gain(rho, r, cp, lam);
         let v = 7.0;
         let omega = lam * v / r;
         let t_a = aero_torque(rho, r, cp, v, omega, 1e-3);

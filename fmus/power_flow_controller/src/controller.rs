@@ -53,7 +53,7 @@
 use crate::control_blocks::{at_rate_limit, dead_zone, low_pass, rate_limited_lag, PiController};
 use crate::control_laws::{
     aero_torque, damping_adaptation_rate, hamiltonian, hsspfc_torque, inertia_adaptation_rate,
-    isc_torque, k_opt, passivity_rate,
+    isc_torque, passivity_rate,
 };
 use crate::pitch_schedule::{PitchSchedule, ScheduleInputs};
 use numerics::{integrate, OdeStats, OdeSystem, Tolerances};
@@ -77,10 +77,6 @@ pub mod idx {
     /// Applied generator torque T_g [N.m] on the rotor shaft.
     pub const T_G: usize = 4;
 }
-
-/// The CART's rated rotor speed [rad/s]: 41.7 rpm on the low-speed shaft
-/// (generator near 1800 rpm through the 43.165 gearbox).
-pub const CART_RATED_ROTOR_SPEED: f64 = 41.7 * std::f64::consts::PI / 30.0;
 
 /// Law 3's torque-loop speed reference ceiling as a fraction of ω_rated
 /// (see [`Controller::torque_loop_reference`]).
@@ -154,12 +150,6 @@ const FREEZE_RATE_MARGIN: f64 = 0.1;
 /// Width of the projection ramp at the estimate bounds, as a fraction of the
 /// range (max - min).
 const PROJECTION_MARGIN: f64 = 1e-3;
-
-/// Default relative tolerance of the internal integration
-/// ([`ControllerParams::rtol`]). With RODAS4 the global error is about
-/// proportional to it: 1e-6 moves T_g by a few N.m over a 600 s turbulent run
-/// against a 1e-10 reference, far below the effects the tests resolve.
-pub const DEFAULT_RTOL: f64 = 1e-6;
 
 /// Absolute tolerances per unit of relative tolerance, per state in its unit
 /// (m/s, m/s, kg.m², N.m.s/rad, N.m): at rtol 1e-6 they are
@@ -293,7 +283,8 @@ pub fn default_power_coefficient(lambda: f64) -> f64 {
 }
 
 /// The controller's parameters. Field names follow the FMI variable names
-/// users wire by, in snake case. Defaults: see [`ControllerParams::default`].
+/// users wire by, in snake case. Defaults: the start values of the XML
+/// ([`ControllerParams::from_start_values`]).
 #[derive(Clone, Copy, Debug)]
 pub struct ControllerParams {
     /// `law`: 1 = ISC baseline, 2 = adaptive HSSPFC (default).
@@ -311,8 +302,8 @@ pub struct ControllerParams {
     pub lambda_opt: f64,
     /// `C_p_max`: peak power coefficient [-] (for K_opt).
     pub cp_max: f64,
-    /// `K_opt`: optimal-mode gain [N.m.s²/rad²]; 0 = compute
-    /// `½ ρ π R⁵ C_Pmax / λ_opt³`.
+    /// `K_opt`: optimal-mode gain [N.m.s²/rad²]; 0 = compute it from `rho`,
+    /// `R`, `C_p_max`, `lambda_opt` ([`aero::optimal_mode_gain`]).
     pub k_opt: f64,
     /// C_P(λ) at fine pitch for `aero_torque_model = 2`.
     pub power_coefficient: PowerCoefficientFn,
@@ -402,105 +393,6 @@ pub struct ControllerParams {
     /// `pe_threshold`: RMS dω_ref/dt below which the adaptation freezes
     /// (fully open at twice it) [rad/s²].
     pub pe_threshold: f64,
-}
-
-impl Default for ControllerParams {
-    /// CART defaults (paper Table I: R = 21.65 m; ρ = 1.225,
-    /// J_T = 3.9e5 kg.m², T_g_max = 162 kN.m; λ_opt = 7.7 and C_Pmax =
-    /// 0.480 of the built-in `aero` surface, giving K_opt ≈ 9.6e3
-    /// N.m.s²/rad²) and gains chosen for that rotor:
-    ///
-    /// - `K_D = 2.5e5 N.m.s/rad`: the error dynamics are
-    ///   `J_T de/dt = -K_D e` (exact parameters), a pole at
-    ///   K_D/J_T = 0.64 rad/s (0.10 Hz, time constant 1.6 s). That is 3.5 times
-    ///   faster than the ISC loop's own pole at 7 m/s (`3 K_opt ω / J_T` ≈
-    ///   0.18 rad/s), yet slow enough that tracking the turbulence does not
-    ///   demand torque swings far beyond the mean torque (0.1 rad/s of error
-    ///   asks for 25 kN.m, 15 % of T_g_max).
-    /// - `tau_v = 4 s`: corner at 0.04 Hz. Tracking faster wind costs torque
-    ///   the actuator does not have: the feedforward J_T dω_ref/dt alone swings
-    ///   by ±70 kN.m at τ_v = 1 s in the paper's 7 m/s class-A wind, and the
-    ///   torque then sits at 0, T_g_max or the rate limit 81 % of the time;
-    ///   at τ_v = 4 s it is at a limit about 1 % of the time for the same
-    ///   mean power (`cargo xtask paper`, results/comparison.md).
-    /// - `tau_d = 0.25 s`: a quarter of τ_v, so the derivative filter adds
-    ///   little lag; v̂ is already smooth (|dv̂/dt| ≤ |v - v̂|/τ_v).
-    /// - `gamma_1 = 4e5`, `gamma_2 = 200`: in the quasi-static limit the
-    ///   estimate errors decay at rates `γ1 <(dω_ref/dt)²>/K_D` and
-    ///   `γ2 <ω²>/K_D`. For an RMS dω_ref/dt of 0.1 rad/s² (turbulent 7 m/s
-    ///   wind after τ_v) the inertia time constant is about 60 s, well
-    ///   separated from the 1.6 s tracking loop, so the adaptation does not
-    ///   disturb tracking; gentler wind (RMS 0.04 rad/s²) gives about 250 s.
-    ///   K_T is a small term (K_T ω ≈ 1.0 kN.m, 1.8 % of the torque at 7 m/s)
-    ///   that every unmodelled torque residual pollutes, so it adapts slowly:
-    ///   at ω ≈ 2.5 rad/s its time constant is K_D/(γ2 ω²) ≈ 200 s, and a
-    ///   0.3 rad/s speed-error transient (1.6 s) moves K̂_T by
-    ///   γ2 ω e τ ≈ 270 N.m.s/rad, less than K_T itself.
-    /// - `tau_g = 0.05 s`: a power-electronic torque loop, 30 times faster
-    ///   than the tracking loop.
-    /// - `T_g_rate_max = 100e3 N.m/s`: full torque range in 1.6 s (a
-    ///   drive-train protection, not a bandwidth limit; the tracking loop
-    ///   asks for K_D |de/dt| ≈ 16 kN.m/s per 0.1 rad/s of error).
-    /// - `K_T = 400 N.m.s/rad`: the `WindTurbine` FMU's CART value
-    ///   (`wind_turbine::drivetrain::CART_K_T`), 2.5 kW of drive-train loss at
-    ///   2.49 rad/s, about 1.8 % of the 140 kW captured at 7 m/s. Use the
-    ///   turbine's value.
-    /// - Estimate bounds: Ĵ_T in [0.5, 1.5] × 3.9e5, K̂_T in [0.5, 1.5] × 400
-    ///   (a rotor's inertia is known to better than ±50 % from its blade
-    ///   masses; the bounds only catch a wound-up estimate).
-    /// - `rtol = 1e-6` ([`DEFAULT_RTOL`]).
-    fn default() -> Self {
-        let j_t = 3.9e5;
-        let k_t = 400.0;
-        Self {
-            law: ControlLaw::AdaptiveHsspfc,
-            aero_torque_model: AeroTorqueModel::OptimalCurve,
-            consistent_reference: true,
-            rho: 1.225,
-            radius: 21.65,
-            lambda_opt: aero::LAMBDA_OPT,
-            cp_max: aero::cp_max(),
-            k_opt: 0.0,
-            power_coefficient: default_power_coefficient,
-            j_t,
-            k_t,
-            j_t_hat_start: j_t,
-            k_t_hat_start: k_t,
-            j_t_hat_min: 0.5 * j_t,
-            j_t_hat_max: 1.5 * j_t,
-            k_t_hat_min: 0.5 * k_t,
-            k_t_hat_max: 1.5 * k_t,
-            k_d: 2.5e5,
-            gamma_1: 4e5,
-            gamma_2: 200.0,
-            tau_v: 4.0,
-            tau_d: 0.25,
-            tau_g: 0.05,
-            t_g_max: 162e3,
-            t_g_rate_max: 100e3,
-            rtol: DEFAULT_RTOL,
-            p_rated: 600e3,
-            omega_rated: CART_RATED_ROTOR_SPEED,
-            omega_cut_in: aero::LAMBDA_OPT * 3.0 / 21.65,
-            k_reduction: 0.95,
-            vs_omega_n: 0.3,
-            vs_zeta: 0.7,
-            beta_min: 0.0,
-            beta_max: 80.0 * std::f64::consts::PI / 180.0,
-            beta_rate_max: 18.0 * std::f64::consts::PI / 180.0,
-            tau_beta: 0.1,
-            pitch_omega_n: 1.5,
-            pitch_zeta: 0.7,
-            braking_limits: true,
-            feedforward_max: 40e3,
-            torque_floor_fraction: 0.2,
-            adaptation: AdaptationLaw::Robust,
-            sigma: 1.0 / 600.0,
-            dead_zone: 0.1,
-            pe_time_constant: 60.0,
-            pe_threshold: 0.02,
-        }
-    }
 }
 
 impl ControllerParams {
@@ -656,12 +548,13 @@ impl ControllerParams {
     }
 
     /// The optimal-mode gain in use [N.m.s²/rad²]: the user's `K_opt` if
-    /// positive, else `½ ρ π R⁵ C_Pmax / λ_opt³`.
+    /// positive, else [`aero::optimal_mode_gain`] of `rho`, `R`, `C_p_max`,
+    /// `lambda_opt`.
     pub fn effective_k_opt(&self) -> f64 {
         if self.k_opt > 0.0 {
             self.k_opt
         } else {
-            k_opt(self.rho, self.radius, self.cp_max, self.lambda_opt)
+            aero::optimal_mode_gain(self.rho, self.radius, self.cp_max, self.lambda_opt)
         }
     }
 }

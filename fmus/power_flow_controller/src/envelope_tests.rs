@@ -109,23 +109,19 @@ fn simulate(
 fn params(law: ControlLaw) -> ControllerParams {
     ControllerParams {
         law,
-        ..ControllerParams::default()
+        ..ControllerParams::from_start_values()
     }
 }
 
-/// Bisection for a root of `f` in `[lo, hi]` (`f(lo)`, `f(hi)` of opposite sign).
-fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+/// A root of `f` in `[lo, hi]` (`f(lo)`, `f(hi)` of opposite sign) by [`numerics::bisect`].
+fn bisect(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
     let f_lo = f(lo);
     assert!(f_lo * f(hi) <= 0.0, "no sign change in [{lo}, {hi}]");
-    for _ in 0..100 {
-        let mid = 0.5 * (lo + hi);
-        if (f(mid) > 0.0) == (f_lo > 0.0) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
+    if f_lo > 0.0 {
+        numerics::bisect(f, lo, hi, 100)
+    } else {
+        numerics::bisect(f, hi, lo, 100)
     }
-    0.5 * (lo + hi)
 }
 
 /// The expected steady operating point `(ω, β, P_gen)` at constant wind `v`
@@ -164,10 +160,12 @@ fn expected_operating_point(v: f64, k_curve: Option<f64>) -> (f64, f64, f64) {
 }
 
 fn k_curve(law: ControlLaw) -> Option<f64> {
-    let k_opt = ControllerParams::default().effective_k_opt();
+    let k_opt = ControllerParams::from_start_values().effective_k_opt();
     match law {
         ControlLaw::IndirectSpeedControl => Some(k_opt),
-        ControlLaw::ReducedGainKOmega2 => Some(ControllerParams::default().k_reduction * k_opt),
+        ControlLaw::ReducedGainKOmega2 => {
+            Some(ControllerParams::from_start_values().k_reduction * k_opt)
+        }
         _ => None,
     }
 }

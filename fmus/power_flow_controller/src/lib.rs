@@ -21,13 +21,27 @@ pub mod control_laws;
 pub mod controller;
 pub mod pitch_schedule;
 
-use controller::{AdaptationLaw, AeroTorqueModel, ControlLaw, Controller, ControllerParams};
+use controller::{
+    default_power_coefficient, AdaptationLaw, AeroTorqueModel, ControlLaw, Controller,
+    ControllerParams,
+};
 use fmu_export::{Environment, Model, Report, StateError, StateReader, StateWriter, VarTable};
 
 mod variables {
     include!(concat!(env!("OUT_DIR"), "/variables.rs"));
 }
 pub use variables::{vr, Vars};
+
+impl ControllerParams {
+    /// The parameters of the XML's start values, the defaults: the FMU's
+    /// parameters before a master sets any (with the start value of
+    /// `tolerance` as `rtol`, and [`default_power_coefficient`]).
+    pub fn from_start_values() -> Self {
+        let v = Vars::default();
+        PowerFlowController::params_from_vars(&v, v.tolerance)
+            .expect("the start values of modelDescription/PowerFlowController.xml are valid")
+    }
+}
 
 /// The FMU model: its variables and, once initialized, the controller.
 #[derive(Clone, Debug)]
@@ -91,7 +105,7 @@ impl PowerFlowController {
             dead_zone: v.dead_zone,
             pe_time_constant: v.pe_time_constant,
             pe_threshold: v.pe_threshold,
-            ..ControllerParams::default()
+            power_coefficient: default_power_coefficient,
         };
         p.validate()?;
         Ok(p)

@@ -68,19 +68,11 @@ impl ScheduleInputs {
     pub fn rated_wind(&self, beta: f64) -> Option<f64> {
         let f = |v: f64| self.aero_power(self.omega_rated, v, beta) - self.p_rated;
         // Start low enough that the rotor at ω_rated is far above its peak λ.
-        let (mut lo, mut hi) = (3.0, 60.0);
+        let (lo, hi) = (3.0, 60.0);
         if f(lo) >= 0.0 || f(hi) <= 0.0 {
             return None;
         }
-        for _ in 0..80 {
-            let mid = 0.5 * (lo + hi);
-            if f(mid) > 0.0 {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        Some(0.5 * (lo + hi))
+        Some(numerics::bisect(f, hi, lo, 80))
     }
 
     /// `(A [1/s], B [1/s² per rad])` of the linearisation at pitch `beta`, wind `v`.

@@ -118,12 +118,12 @@ fn probe_internal_steps_per_communication_step() {
     let h = 0.01;
     let n = 60000.0;
     for (name, params) in [
-        ("default", ControllerParams::default()),
+        ("default", ControllerParams::from_start_values()),
         (
             "law 1 (ISC)",
             ControllerParams {
                 law: crate::controller::ControlLaw::IndirectSpeedControl,
-                ..Default::default()
+                ..ControllerParams::from_start_values()
             },
         ),
     ] {
@@ -157,7 +157,7 @@ fn probe_internal_steps_per_communication_step() {
 #[ignore]
 fn probe_micro_costs() {
     use numerics::linalg::Lu;
-    let params = ControllerParams::default();
+    let params = ControllerParams::from_start_values();
     let c = Controller::new(params, 2.5, 7.0).unwrap();
     let y = *c.state();
     let n = 1_000_000;
@@ -226,7 +226,7 @@ fn probe_tolerance_effect() {
     run(
         ControllerParams {
             rtol: 1e-10,
-            ..Default::default()
+            ..ControllerParams::from_start_values()
         },
         600.0,
         0.01,
@@ -237,7 +237,7 @@ fn probe_tolerance_effect() {
         let p = run(
             ControllerParams {
                 rtol,
-                ..Default::default()
+                ..ControllerParams::from_start_values()
             },
             600.0,
             0.01,

@@ -190,70 +190,18 @@ fn max_abs_error(run: &[Sample]) -> f64 {
 }
 
 #[test]
-fn xml_start_values_are_the_controller_defaults() {
+fn the_start_values_are_valid_and_those_of_the_test_turbine() {
+    let p = ControllerParams::from_start_values();
+    assert_eq!((p.j_t, p.k_t, p.t_g_max), (J_T, K_T, 162e3));
+    // The inputs start on the 7 m/s optimum.
     let v = Vars::default();
-    let p = PowerFlowController::params_from_vars(&v, v.tolerance).unwrap();
-    let d = ControllerParams::default();
-    assert_eq!(p.law, d.law);
-    assert_eq!(p.aero_torque_model, d.aero_torque_model);
-    assert_eq!(p.consistent_reference, d.consistent_reference);
-    assert_eq!(p.braking_limits, d.braking_limits);
-    assert_eq!(p.adaptation, d.adaptation);
-    let pairs = [
-        ("rho", p.rho, d.rho),
-        ("R", p.radius, d.radius),
-        ("lambda_opt", p.lambda_opt, d.lambda_opt),
-        ("C_p_max", p.cp_max, d.cp_max),
-        ("K_opt", p.k_opt, d.k_opt),
-        ("J_T", p.j_t, d.j_t),
-        ("K_T", p.k_t, d.k_t),
-        ("J_T_hat_start", p.j_t_hat_start, d.j_t_hat_start),
-        ("K_T_hat_start", p.k_t_hat_start, d.k_t_hat_start),
-        ("J_T_hat_min", p.j_t_hat_min, d.j_t_hat_min),
-        ("J_T_hat_max", p.j_t_hat_max, d.j_t_hat_max),
-        ("K_T_hat_min", p.k_t_hat_min, d.k_t_hat_min),
-        ("K_T_hat_max", p.k_t_hat_max, d.k_t_hat_max),
-        ("K_D", p.k_d, d.k_d),
-        ("gamma_1", p.gamma_1, d.gamma_1),
-        ("gamma_2", p.gamma_2, d.gamma_2),
-        ("tau_v", p.tau_v, d.tau_v),
-        ("tau_d", p.tau_d, d.tau_d),
-        ("tau_g", p.tau_g, d.tau_g),
-        ("T_g_max", p.t_g_max, d.t_g_max),
-        ("T_g_rate_max", p.t_g_rate_max, d.t_g_rate_max),
-        ("tolerance", p.rtol, d.rtol),
-        ("P_rated", p.p_rated, d.p_rated),
-        ("omega_rated", p.omega_rated, d.omega_rated),
-        ("omega_cut_in", p.omega_cut_in, d.omega_cut_in),
-        ("K_reduction", p.k_reduction, d.k_reduction),
-        ("vs_omega_n", p.vs_omega_n, d.vs_omega_n),
-        ("vs_zeta", p.vs_zeta, d.vs_zeta),
-        ("beta_min", p.beta_min, d.beta_min),
-        ("beta_max", p.beta_max, d.beta_max),
-        ("beta_rate_max", p.beta_rate_max, d.beta_rate_max),
-        ("tau_beta", p.tau_beta, d.tau_beta),
-        ("pitch_omega_n", p.pitch_omega_n, d.pitch_omega_n),
-        ("pitch_zeta", p.pitch_zeta, d.pitch_zeta),
-        ("feedforward_max", p.feedforward_max, d.feedforward_max),
-        (
-            "torque_floor_fraction",
-            p.torque_floor_fraction,
-            d.torque_floor_fraction,
-        ),
-        ("sigma", p.sigma, d.sigma),
-        ("dead_zone", p.dead_zone, d.dead_zone),
-        ("pe_time_constant", p.pe_time_constant, d.pe_time_constant),
-        ("pe_threshold", p.pe_threshold, d.pe_threshold),
-    ];
-    for (name, xml, rust) in pairs {
-        assert_eq!(xml.to_bits(), rust.to_bits(), "{name}: XML {xml} vs {rust}");
-    }
-    // The plant's K_T, and the input starts on the 7 m/s optimum.
-    assert_eq!(d.k_t, 400.0);
-    assert_eq!(d.t_g_max, 162e3);
     assert!((v.omega_r - omega_opt(7.0)).abs() < 1e-12);
     assert_eq!(v.v_meas, 7.0);
-    // The public variable names users wire by exist with their causality.
+}
+
+#[test]
+fn the_public_variables_exist_with_their_causality_and_unit() {
+    // The names users wire by.
     use fmu_export::Causality::*;
     let expect = [
         ("omega_r", Input, "rad/s"),
@@ -433,9 +381,13 @@ fn a_tunable_gain_change_takes_effect_at_the_next_step() {
     assert_eq!(b.set_real(&[vr::tau_v], &[2.0]), Status::Error);
     assert_eq!(b.set_real(&[vr::K_T], &[2.0]), Status::Error);
     assert_eq!(b.set_integer(&[vr::aero_torque_model], &[2]), Status::Error);
-    // An invalid tunable refuses the step and leaves the controller as it was.
+    // A tunable below the XML's minimum is refused when set and keeps its value.
+    assert_eq!(b.set_real(&[vr::K_D], &[-1.0]), Status::Error);
+    assert_eq!(b.model().vars().K_D, 5e5);
+    // One the model refuses (K_D must be > 0) refuses the step and leaves the
+    // controller as it was.
     let before = *b.model().controller().unwrap();
-    assert_eq!(b.set_real(&[vr::K_D], &[-1.0]), Status::Ok);
+    assert_eq!(b.set_real(&[vr::K_D], &[0.0]), Status::Ok);
     assert_eq!(b.do_step(t + h, h), Status::Error);
     assert_eq!(b.model().controller().unwrap().state(), before.state());
     assert_eq!(b.machine_state(), MachineState::Error);
@@ -473,10 +425,13 @@ fn invalid_parameters_are_refused_by_name() {
         assert!(e.contains(needle), "{needle}: {e}");
         assert!(m.controller().is_none());
     }
-    // Through the state machine: exit refuses and the instance is in Error.
+    // Through the state machine: a law outside the XML's [1, 4] is refused when
+    // set; a value the model refuses makes exit refuse, the instance in Error.
     let mut i = instance();
     i.enter_initialization_mode();
-    assert_eq!(i.set_integer(&[vr::law], &[5]), Status::Ok);
+    assert_eq!(i.set_integer(&[vr::law], &[5]), Status::Error);
+    assert_eq!(i.model().vars().law, Vars::default().law);
+    assert_eq!(i.set_real(&[vr::tau_beta], &[0.0]), Status::Ok);
     let mut out = [0.0];
     assert_eq!(i.get_real(&[vr::T_g], &mut out), Status::Error);
     assert_eq!(i.exit_initialization_mode(), Status::Error);

@@ -71,19 +71,13 @@ fn positive(name: &str, unit: &str, x: f64) -> Result<(), String> {
 }
 
 fn fingerprint(r: &WindRecord) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut feed = |x: f64| {
-        for b in x.to_bits().to_le_bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    };
+    let mut h = fmu_export::Fnv1a::new();
     for i in 0..r.len() {
-        feed(r.node_time(i).unwrap_or(f64::NAN));
-        feed(r.node_speeds()[i]);
-        feed(r.node_slopes()[i]);
+        h.write_f64(r.node_time(i).unwrap_or(f64::NAN));
+        h.write_f64(r.node_speeds()[i]);
+        h.write_f64(r.node_slopes()[i]);
     }
-    h
+    h.finish()
 }
 
 impl TurbulentWind {

@@ -486,7 +486,9 @@ fn a_state_taken_after_an_invalid_parameter_in_initialization_mode_restores() {
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     let mut out = [0.0];
     assert_eq!(i.get_real(&[vr::v], &mut out), Status::Ok);
-    assert_eq!(i.set_real(&[vr::V_hub], &[-1.0]), Status::Ok);
+    // Below the XML's min 0 it is refused when set; 0 the model refuses.
+    assert_eq!(i.set_real(&[vr::V_hub], &[-1.0]), Status::Error);
+    assert_eq!(i.set_real(&[vr::V_hub], &[0.0]), Status::Ok);
     let snap = i.get_fmu_state().unwrap();
     let restored = i
         .deserialize(&Instance::<TurbulentWind>::serialize(&snap))

@@ -689,16 +689,12 @@ mod tests {
     /// Axial induction `a` of an actuator disc with power coefficient `c_p`
     /// (`C_P = 4 a (1 - a)^2`, bisection on `[-0.5, 1/3]`); illustrative Ct only.
     fn induction(c_p: f64) -> f64 {
-        let (mut lo, mut hi) = (-0.5, 1.0 / 3.0);
-        for _ in 0..80 {
-            let mid = 0.5 * (lo + hi);
-            if 4.0 * mid * (1.0 - mid) * (1.0 - mid) < c_p {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
+        numerics::bisect(
+            |a| c_p - 4.0 * a * (1.0 - a) * (1.0 - a),
+            -0.5,
+            1.0 / 3.0,
+            80,
+        )
     }
 
     /// The shipped test table, written from the analytic surface of the `aero` crate.

@@ -380,20 +380,6 @@ mod tests {
         Tolerances::new(1e-8, [1e-9])
     }
 
-    /// Root of `f` on `[lo, hi]` by bisection (f(lo) > 0 > f(hi)).
-    fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
-        assert!(f(lo) > 0.0 && f(hi) < 0.0, "no bracket");
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if f(mid) > 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
-    }
-
     /// Integrates a one-mass system as a master would, in 50 ms communication steps.
     fn run_one_mass(sys: &OneMass, omega0: f64, t_end: f64) -> f64 {
         let mut y = [omega0];
@@ -480,7 +466,9 @@ mod tests {
         for rotor in [&analytic, &table] {
             let balance = |w: f64| rotor.torque(w, v, 0.0) - params.k_t * w - t_g;
             // The stable (upper) root, right of the C_Q peak.
-            let omega_star = bisect(balance, omega_of(7.7), omega_of(14.0));
+            let (lo, hi) = (omega_of(7.7), omega_of(14.0));
+            assert!(balance(lo) > 0.0 && balance(hi) < 0.0, "no bracket");
+            let omega_star = numerics::bisect(balance, lo, hi, 200);
             let sys = OneMass {
                 rotor,
                 params,

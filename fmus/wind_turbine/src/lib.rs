@@ -21,7 +21,6 @@ use drivetrain::{Inputs, OneMass, OneMassParams, TwoMass, TwoMassParams, STANDST
 use fmu_export::{Environment, Model, Report, StateError, StateReader, StateWriter, VarTable};
 use numerics::Tolerances;
 use rotor::{CpSource, Rotor, V_MIN};
-use std::f64::consts::PI;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -105,21 +104,15 @@ fn non_negative(name: &str, unit: &str, x: f64) -> Result<(), String> {
 }
 
 fn fingerprint(t: &CpTable) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut feed = |x: f64| {
-        for b in x.to_bits().to_le_bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    };
-    t.tsr().iter().for_each(|&x| feed(x));
-    t.pitch_rad().iter().for_each(|&x| feed(x));
+    let mut h = fmu_export::Fnv1a::new();
+    t.tsr().iter().for_each(|&x| h.write_f64(x));
+    t.pitch_rad().iter().for_each(|&x| h.write_f64(x));
     for i in 0..t.tsr().len() {
         for j in 0..t.pitch_rad().len() {
-            feed(t.node(i, j).unwrap_or(f64::NAN));
+            h.write_f64(t.node(i, j).unwrap_or(f64::NAN));
         }
     }
-    h
+    h.finish()
 }
 
 /// `(C_Pmax, lambda_opt)` of `C_P(lambda, 0)` over the table's TSR range: a
@@ -329,7 +322,7 @@ impl WindTurbine {
         v.shaft_torque = shaft_torque;
         v.C_Pmax = b.c_p_max;
         v.lambda_opt = b.lambda_opt;
-        v.K_opt = 0.5 * v.rho * PI * v.R.powi(5) * b.c_p_max / b.lambda_opt.powi(3);
+        v.K_opt = aero::optimal_mode_gain(v.rho, v.R, b.c_p_max, b.lambda_opt);
     }
 
     /// Warns once per episode of low wind and of a stalled rotor.
@@ -416,7 +409,7 @@ impl Model for WindTurbine {
                 CpOrigin::File(p) => format!("C_P table {}", fmu_export::shown_path(p)),
             };
             let k_opt =
-                0.5 * self.v.rho * PI * self.v.R.powi(5) * built.c_p_max / built.lambda_opt.powi(3);
+                aero::optimal_mode_gain(self.v.rho, self.v.R, built.c_p_max, built.lambda_opt);
             report.event(&format!(
                 "{what}: C_Pmax = {:.9} at lambda_opt = {:.6}, K_opt = {k_opt:.6} N.m.s2/rad2; {} drive train",
                 built.c_p_max,

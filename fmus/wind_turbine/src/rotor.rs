@@ -159,8 +159,8 @@ impl Rotor {
         (self.torque(hi, v, beta_rad) - self.torque(lo, v, beta_rad)) / (hi - lo)
     }
 
-    /// ISC gain `K_opt = 1/2 rho pi R^5 C_Pmax / lambda_opt^3` \[N.m.s^2/rad^2\]
-    /// of the built-in surface for this rotor's radius and density.
+    /// ISC gain K_opt ([`aero::optimal_mode_gain`]) \[N.m.s^2/rad^2\] of the
+    /// built-in surface for this rotor's radius and density.
     pub fn k_opt(&self) -> f64 {
         aero::k_opt(self.rho, self.radius)
     }

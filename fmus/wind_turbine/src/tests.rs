@@ -6,6 +6,7 @@ use super::*;
 use fmu_export::testing::mkfifo;
 use fmu_export::testing::within_10_s;
 use fmu_export::{Instance, Logger, MachineState, SilentReport, Status};
+use std::f64::consts::PI;
 use std::path::Path;
 
 /// Counts this thread's allocations, to show that a step does not touch the heap.
@@ -62,20 +63,6 @@ fn t_aero(omega: f64, v: f64) -> f64 {
     0.5 * rho * PI * r.powi(3) * aero::cq(omega * r / v, 0.0) * v * v
 }
 
-/// Root of `f` on `[lo, hi]` by bisection (f(lo) > 0 > f(hi)).
-fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
-    assert!(f(lo) > 0.0 && f(hi) < 0.0, "no bracket");
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if f(mid) > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
-}
-
 fn isc_torque(omega: f64) -> f64 {
     aero::k_opt(1.225, 21.65) * omega * omega - 400.0 * omega
 }
@@ -113,7 +100,9 @@ fn steady_state_matches_an_independent_torque_balance() {
         let t_g = frac * isc_torque(omega_of(7.7));
         let balance = |w: f64| t_aero(w, wind) - 400.0 * w - t_g;
         // The stable root, right of the C_Q peak.
-        let omega_star = bisect(balance, omega_of(7.7), omega_of(14.0));
+        let (lo, hi) = (omega_of(7.7), omega_of(14.0));
+        assert!(balance(lo) > 0.0 && balance(hi) < 0.0, "no bracket");
+        let omega_star = numerics::bisect(balance, lo, hi, 200);
         let mut m = model(|v| {
             v.v = wind;
             v.T_g = t_g;
@@ -642,7 +631,9 @@ fn a_state_taken_after_an_invalid_parameter_in_initialization_mode_restores() {
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     let mut out = [0.0];
     assert_eq!(i.get_real(&[vr::omega_r], &mut out), Status::Ok);
-    assert_eq!(i.set_real(&[vr::R], &[-1.0]), Status::Ok);
+    // Below the XML's min 0 it is refused when set; 0 the model refuses.
+    assert_eq!(i.set_real(&[vr::R], &[-1.0]), Status::Error);
+    assert_eq!(i.set_real(&[vr::R], &[0.0]), Status::Ok);
     let snap = i.get_fmu_state().unwrap();
     let restored = i
         .deserialize(&Instance::<WindTurbine>::serialize(&snap))
