@@ -19,6 +19,7 @@
 pub mod control_blocks;
 pub mod control_laws;
 pub mod controller;
+pub mod params;
 pub mod pitch_schedule;
 
 use controller::{
