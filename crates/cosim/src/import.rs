@@ -788,6 +788,30 @@ impl fmt::Debug for Instance {
     }
 }
 
+/// What the importer adds to a model description: reading it out of an archive,
+/// and the path of this platform's library inside it.
+pub trait ArchiveModel: Sized {
+    /// Reads `modelDescription.xml` out of an `.fmu` archive (nothing is extracted or
+    /// loaded), with the archive checks of [`Archive::open`]; also returns the entry names.
+    fn from_fmu(path: &Path) -> Result<(Self, Vec<String>), String>;
+    /// Path of this platform's shared library inside the archive (FMI 2.0 layout), if the
+    /// FMU has a Co-Simulation interface and this platform has an FMI 2.0 folder name.
+    fn binary_path(&self) -> Option<String>;
+}
+
+impl ArchiveModel for ModelDescription {
+    fn from_fmu(path: &Path) -> Result<(Self, Vec<String>), String> {
+        let archive = Archive::open(path)?;
+        Ok((archive.model().clone(), archive.entry_names().to_vec()))
+    }
+
+    fn binary_path(&self) -> Option<String> {
+        let id = self.cs_model_identifier.as_ref()?;
+        let folder = PLATFORM_FOLDER?;
+        Some(format!("binaries/{folder}/{id}{LIBRARY_SUFFIX}"))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -145,10 +145,12 @@
 
 pub mod description;
 pub mod import;
-pub mod model;
+/// The FMI 2.0 modelDescription reader (the crate `fmi2_schema`).
+pub use fmi2_schema as model;
 pub mod system;
 
 pub use description::{ConnectionSpec, Experiment, FmuSpec, Plan, Problem, Value, VarRef};
+pub use import::ArchiveModel;
 pub use import::{FmuState, Instance, Library, Status};
 pub use model::{Causality, ModelDescription, VarType, Variability, Variable};
 pub use system::{

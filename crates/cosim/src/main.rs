@@ -3,7 +3,7 @@
 use std::{io::Write, path::PathBuf, process::ExitCode};
 
 use clap::{Parser, Subcommand};
-use cosim::{CsvRecorder, ModelDescription, Plan, Recorder, System};
+use cosim::{ArchiveModel, CsvRecorder, ModelDescription, Plan, Recorder, System};
 
 #[derive(Parser)]
 #[command(

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use common::{
     bundled_fmu, lit, model_description_of, with_model_description, write_description, MODELS,
 };
-use cosim::{Causality, ModelDescription, Plan, System, VarType};
+use cosim::{ArchiveModel, Causality, ModelDescription, Plan, System, VarType};
 
 /// One optional feature of the schema added to a model description.
 struct Addition {

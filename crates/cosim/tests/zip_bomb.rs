@@ -7,7 +7,7 @@ mod common;
 use std::io::Write;
 
 use common::{lit, write_description};
-use cosim::{import::MAX_MODEL_DESCRIPTION_BYTES, ModelDescription, Plan, System};
+use cosim::{import::MAX_MODEL_DESCRIPTION_BYTES, ArchiveModel, ModelDescription, Plan, System};
 
 /// Peak resident memory of this process in kB.
 fn peak_rss_kb() -> Option<u64> {

@@ -21,9 +21,7 @@
 
 #![forbid(unsafe_code)]
 
-use quick_xml::events::{BytesStart, Event};
-use quick_xml::Reader;
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -72,156 +70,55 @@ pub struct ModelDescription {
     pub units: BTreeSet<String>,
 }
 
-fn attrs(e: &BytesStart) -> Result<BTreeMap<String, String>, String> {
-    let mut m = BTreeMap::new();
-    for a in e.attributes() {
-        let a = a.map_err(|e| e.to_string())?;
-        let k = String::from_utf8_lossy(a.key.as_ref()).into_owned();
-        let v = a.unescape_value().map_err(|e| e.to_string())?.into_owned();
-        m.insert(k, v);
-    }
-    Ok(m)
-}
-
-/// Parses and checks a modelDescription.xml text.
+/// Parses a modelDescription.xml text with the FMI 2.0 schema reader
+/// (`fmi2_schema`, the master's) and checks the project's conventions.
 pub fn parse(xml: &str) -> Result<ModelDescription, String> {
-    let mut md = ModelDescription::default();
-    let mut reader = Reader::from_str(xml);
-    let mut path: Vec<String> = Vec::new();
-    let mut current: Option<ScalarVariable> = None;
-    loop {
-        let ev = reader
-            .read_event()
-            .map_err(|e| format!("XML error at byte {}: {e}", reader.buffer_position()))?;
-        let (start, empty) = match &ev {
-            Event::Start(e) => (Some(e.clone()), false),
-            Event::Empty(e) => (Some(e.clone()), true),
-            _ => (None, false),
+    let schema = fmi2_schema::ModelDescription::from_xml(xml)?;
+    let mut variables = Vec::with_capacity(schema.variables.len());
+    for v in &schema.variables {
+        let ty = match v.var_type {
+            fmi2_schema::VarType::Real => Ty::Real,
+            fmi2_schema::VarType::Integer => Ty::Integer,
+            fmi2_schema::VarType::Boolean => Ty::Boolean,
+            fmi2_schema::VarType::String => Ty::String,
+            fmi2_schema::VarType::Enumeration => {
+                return Err(format!(
+                    "{}: Enumeration variables are not supported",
+                    v.name
+                ))
+            }
         };
-        if let Some(e) = start {
-            let tag = String::from_utf8_lossy(e.name().as_ref()).into_owned();
-            let a = attrs(&e)?;
-            let parent = path.last().map(String::as_str).unwrap_or("");
-            match (parent, tag.as_str()) {
-                ("", "fmiModelDescription") => {
-                    md.model_name = a.get("modelName").cloned().unwrap_or_default();
-                    md.guid = a
-                        .get("guid")
-                        .cloned()
-                        .ok_or("fmiModelDescription lacks guid")?;
-                    if a.get("fmiVersion").map(String::as_str) != Some("2.0") {
-                        return Err("fmiVersion must be \"2.0\"".into());
-                    }
-                }
-                ("fmiModelDescription", "CoSimulation") => {
-                    md.model_identifier = a
-                        .get("modelIdentifier")
-                        .cloned()
-                        .ok_or("CoSimulation lacks modelIdentifier")?;
-                }
-                ("LogCategories", "Category") => {
-                    md.log_categories
-                        .push(a.get("name").cloned().ok_or("Category lacks name")?);
-                }
-                ("UnitDefinitions", "Unit") => {
-                    md.units
-                        .insert(a.get("name").cloned().ok_or("Unit lacks name")?);
-                }
-                ("ModelVariables", "ScalarVariable") => {
-                    let name = a.get("name").cloned().ok_or("ScalarVariable lacks name")?;
-                    let vr = a
-                        .get("valueReference")
-                        .ok_or(format!("{name}: no valueReference"))?
-                        .parse::<u32>()
-                        .map_err(|e| format!("{name}: valueReference: {e}"))?;
-                    current = Some(ScalarVariable {
-                        name,
-                        value_reference: vr,
-                        causality: a.get("causality").cloned().unwrap_or("local".into()),
-                        variability: a.get("variability").cloned().unwrap_or("continuous".into()),
-                        initial: a.get("initial").cloned(),
-                        ty: Ty::Real,
-                        start: None,
-                        min: None,
-                        max: None,
-                        unit: None,
-                        description: a.get("description").cloned(),
-                    });
-                }
-                ("ScalarVariable", t @ ("Real" | "Integer" | "Boolean" | "String")) => {
-                    let v = current
-                        .as_mut()
-                        .ok_or("type element outside ScalarVariable")?;
-                    v.ty = match t {
-                        "Real" => Ty::Real,
-                        "Integer" => Ty::Integer,
-                        "Boolean" => Ty::Boolean,
-                        _ => Ty::String,
-                    };
-                    v.start = a.get("start").cloned();
-                    v.unit = a.get("unit").cloned();
-                    if matches!(v.ty, Ty::Real | Ty::Integer) {
-                        v.min = bound(&v.name, v.ty, "min", a.get("min"))?;
-                        v.max = bound(&v.name, v.ty, "max", a.get("max"))?;
-                    }
-                }
-                ("Outputs", "Unknown") | ("InitialUnknowns", "Unknown") => {
-                    let i = a
-                        .get("index")
-                        .ok_or("Unknown lacks index")?
-                        .parse::<usize>()
-                        .map_err(|e| format!("Unknown index: {e}"))?;
-                    if parent == "Outputs" {
-                        md.output_indices.push(i);
-                    } else {
-                        md.initial_unknown_indices.push(i);
-                    }
-                }
-                _ => {}
+        for (what, bound) in [("min", v.min), ("max", v.max)] {
+            if bound.is_some_and(|x| !x.is_finite()) {
+                return Err(format!("{}: {what} is not a finite number", v.name));
             }
-            if empty {
-                if tag == "ScalarVariable" {
-                    md.variables.push(current.take().unwrap());
-                }
-            } else {
-                path.push(tag);
-            }
-            continue;
         }
-        match ev {
-            Event::End(e) => {
-                let tag = String::from_utf8_lossy(e.name().as_ref()).into_owned();
-                if tag == "ScalarVariable" {
-                    if let Some(v) = current.take() {
-                        md.variables.push(v);
-                    }
-                }
-                path.pop();
-            }
-            Event::Eof => break,
-            _ => {}
-        }
+        variables.push(ScalarVariable {
+            name: v.name.clone(),
+            value_reference: v.value_reference,
+            causality: v.causality.to_string(),
+            variability: v.variability.to_string(),
+            initial: v.initial.clone(),
+            ty,
+            start: v.start.clone(),
+            min: v.min,
+            max: v.max,
+            unit: v.unit.clone(),
+            description: v.description.clone(),
+        });
     }
+    let md = ModelDescription {
+        model_name: schema.model_name,
+        guid: schema.guid,
+        model_identifier: schema.cs_model_identifier.unwrap_or_default(),
+        log_categories: schema.log_categories,
+        variables,
+        output_indices: schema.outputs,
+        initial_unknown_indices: schema.initial_unknowns,
+        units: schema.unit_names.into_iter().collect(),
+    };
     check(&md)?;
     Ok(md)
-}
-
-/// A `min` or `max` attribute: a finite Real, or an Integer.
-fn bound(name: &str, ty: Ty, what: &str, text: Option<&String>) -> Result<Option<f64>, String> {
-    let Some(text) = text else { return Ok(None) };
-    let x = match ty {
-        Ty::Integer => text
-            .parse::<i32>()
-            .map(f64::from)
-            .map_err(|e| format!("{name}: {what}: {e}"))?,
-        _ => text
-            .parse::<f64>()
-            .map_err(|e| format!("{name}: {what}: {e}"))?,
-    };
-    if !x.is_finite() {
-        return Err(format!("{name}: {what} {text} is not a finite number"));
-    }
-    Ok(Some(x))
 }
 
 fn check(md: &ModelDescription) -> Result<(), String> {
@@ -791,7 +688,7 @@ mod tests {
         assert!(parse(&fractional).unwrap_err().contains("min"));
         let infinite = GOOD.replace(
             "<Real start=\"1\" unit=\"s\"/>",
-            "<Real start=\"1\" unit=\"s\" max=\"inf\"/>",
+            "<Real start=\"1\" unit=\"s\" max=\"INF\"/>",
         );
         assert!(parse(&infinite)
             .unwrap_err()

@@ -1,4 +1,5 @@
-//! The one reader of FMI 2.0 `modelDescription.xml`, used by `info`, `check` and `run`.
+//! The one reader of FMI 2.0 `modelDescription.xml`: the master's (`cosim info`, `check`
+//! and `run`) and the FMUs' build-time generator's (`fmu_build`).
 //!
 //! It accepts every element and attribute of the FMI 2.0 schema (`fmi2ModelDescription.xsd`
 //! and the files it includes), attributes of other namespaces (`xmlns:xsi`,
@@ -11,11 +12,14 @@
 //! `derivative` outside the variable list. Each error names the line, the element and the
 //! reason.
 //!
-//! Only what a master needs is kept (variables by name with value reference, type,
-//! causality, variability, unit, start and description; the capability flags of
-//! `<CoSimulation>`; `<DefaultExperiment>`).
+//! Only what a master and the generator need is kept (variables by name with value
+//! reference, type, causality, variability, unit, start, min, max and description; the
+//! capability flags of `<CoSimulation>`; `<DefaultExperiment>`; the unit and log
+//! category names; the indices of `<ModelStructure>`).
 
-use std::{collections::HashMap, fmt, path::Path};
+#![forbid(unsafe_code)]
+
+use std::{collections::HashMap, fmt};
 
 use quick_xml::{
     events::{BytesStart, Event},
@@ -156,6 +160,10 @@ pub struct Variable {
     pub display_unit: Option<String>,
     /// Start value as written in the XML.
     pub start: Option<String>,
+    /// `min` and `max` of a Real, Integer or Enumeration (from the variable, else
+    /// from its `declaredType`; an Integer's as the exact f64).
+    pub min: Option<f64>,
+    pub max: Option<f64>,
     pub description: Option<String>,
 }
 
@@ -179,7 +187,15 @@ pub struct ModelDescription {
     pub default_stop: Option<f64>,
     pub default_step: Option<f64>,
     pub default_tolerance: Option<f64>,
+    /// The names of `<UnitDefinitions>`, in order.
+    pub unit_names: Vec<String>,
+    /// The names of `<LogCategories>`, in order.
+    pub log_categories: Vec<String>,
     pub variables: Vec<Variable>,
+    /// 1-based variable indices of `<ModelStructure>`'s `<Outputs>` and
+    /// `<InitialUnknowns>`, in order.
+    pub outputs: Vec<usize>,
+    pub initial_unknowns: Vec<usize>,
     by_name: HashMap<String, usize>,
 }
 
@@ -756,13 +772,15 @@ impl Checker<'_> {
         Ok(())
     }
 
-    fn unit_definitions(&self, el: &Element) -> Result<(), String> {
+    fn unit_definitions(&self, el: &Element) -> Result<Vec<String>, String> {
         self.attrs(el, NO_ATTRS)?;
         self.only_children(el, &["Unit"])?;
         if el.children.is_empty() {
             return Err(self.error(el, "needs at least one <Unit>"));
         }
+        let mut names = Vec::new();
         for unit in &el.children {
+            names.push(unit.get("name").unwrap_or_default().to_owned());
             self.attrs(unit, NAME_ONLY)?;
             self.only_children(unit, &["BaseUnit", "DisplayUnit"])?;
             let mut seen_display = false;
@@ -784,7 +802,7 @@ impl Checker<'_> {
                 self.only_children(c, &[])?;
             }
         }
-        Ok(())
+        Ok(names)
     }
 
     /// The single type element of a `<SimpleType>` or `<ScalarVariable>`.
@@ -836,14 +854,28 @@ impl Checker<'_> {
             let var_type = self.type_element(type_el, false)?;
             let name = st.get("name").unwrap_or_default().to_owned();
             let unit = type_el.get("unit").map(str::to_owned);
-            if types.insert(name, SimpleType { var_type, unit }).is_some() {
+            let (min, max) = (bound(type_el, "min"), bound(type_el, "max"));
+            let simple = SimpleType {
+                var_type,
+                unit,
+                min,
+                max,
+            };
+            if types.insert(name, simple).is_some() {
                 return Err(self.error(st, "duplicate SimpleType name"));
             }
         }
         Ok(())
     }
 
-    fn model_structure(&self, el: &Element, n_variables: usize) -> Result<(), String> {
+    /// Checks `<ModelStructure>`; returns the indices of its `<Outputs>` and
+    /// `<InitialUnknowns>`.
+    fn model_structure(
+        &self,
+        el: &Element,
+        n_variables: usize,
+    ) -> Result<(Vec<usize>, Vec<usize>), String> {
+        let (mut outputs, mut initial_unknowns) = (Vec::new(), Vec::new());
         self.attrs(el, NO_ATTRS)?;
         const ORDER: &[&str] = &["Outputs", "Derivatives", "InitialUnknowns"];
         self.only_children(el, ORDER)?;
@@ -871,6 +903,12 @@ impl Checker<'_> {
                         format!("index {index} is not a variable (there are {n_variables})"),
                     ));
                 }
+                let i: usize = index.parse().unwrap_or_default();
+                match list.name.as_str() {
+                    "Outputs" => outputs.push(i),
+                    "InitialUnknowns" => initial_unknowns.push(i),
+                    _ => {}
+                }
                 let dependencies: Vec<&str> = unknown
                     .get("dependencies")
                     .unwrap_or_default()
@@ -896,7 +934,7 @@ impl Checker<'_> {
                 }
             }
         }
-        Ok(())
+        Ok((outputs, initial_unknowns))
     }
 
     fn variable(
@@ -982,14 +1020,23 @@ impl Checker<'_> {
                 .or_else(|| declared.and_then(|t| t.unit.clone())),
             display_unit: type_el.get("displayUnit").map(str::to_owned),
             start: type_el.get("start").map(str::to_owned),
+            min: bound(type_el, "min").or_else(|| declared.and_then(|t| t.min)),
+            max: bound(type_el, "max").or_else(|| declared.and_then(|t| t.max)),
             description: sv.get("description").map(str::to_owned),
         })
     }
 }
 
+/// A `min` or `max` attribute as a number (its type was checked with the element's).
+fn bound(type_el: &Element, key: &str) -> Option<f64> {
+    type_el.get(key).and_then(parse_double)
+}
+
 struct SimpleType {
     var_type: VarType,
     unit: Option<String>,
+    min: Option<f64>,
+    max: Option<f64>,
 }
 
 impl ModelDescription {
@@ -1014,24 +1061,6 @@ impl ModelDescription {
             format!("line {line}: not UTF-8 text")
         })?;
         Self::from_xml(text)
-    }
-
-    /// Read `modelDescription.xml` out of an `.fmu` archive (nothing is extracted or loaded),
-    /// with the archive checks of [`crate::import::Archive::open`]; also returns the entry names.
-    pub fn from_fmu(path: &Path) -> Result<(Self, Vec<String>), String> {
-        let archive = crate::import::Archive::open(path)?;
-        Ok((archive.model().clone(), archive.entry_names().to_vec()))
-    }
-
-    /// Path of this platform's shared library inside the archive (FMI 2.0 layout), if the
-    /// FMU has a Co-Simulation interface and this platform has an FMI 2.0 folder name.
-    pub fn binary_path(&self) -> Option<String> {
-        let id = self.cs_model_identifier.as_ref()?;
-        let folder = crate::import::PLATFORM_FOLDER?;
-        Some(format!(
-            "binaries/{folder}/{id}{}",
-            crate::import::LIBRARY_SUFFIX
-        ))
     }
 
     /// Look a variable up by its exact name.
@@ -1106,7 +1135,7 @@ impl Checker<'_> {
             ));
         }
         if let Some(units) = child("UnitDefinitions") {
-            self.unit_definitions(units)?;
+            md.unit_names = self.unit_definitions(units)?;
         }
         let mut types = HashMap::new();
         if let Some(defs) = child("TypeDefinitions") {
@@ -1115,6 +1144,11 @@ impl Checker<'_> {
         if let Some(categories) = child("LogCategories") {
             self.attrs(categories, NO_ATTRS)?;
             self.leaf_list(categories, "Category", NAME_AND_DESCRIPTION, 1)?;
+            md.log_categories = categories
+                .children
+                .iter()
+                .map(|c| c.get("name").unwrap_or_default().to_owned())
+                .collect();
         }
         if let Some(de) = child("DefaultExperiment") {
             self.attrs(de, DEFAULT_EXPERIMENT_ATTRS)?;
@@ -1148,7 +1182,7 @@ impl Checker<'_> {
         let Some(structure) = child("ModelStructure") else {
             return Err(self.error(root, "the required element <ModelStructure> is missing"));
         };
-        self.model_structure(structure, n_variables)?;
+        (md.outputs, md.initial_unknowns) = self.model_structure(structure, n_variables)?;
         Ok(md)
     }
 }
