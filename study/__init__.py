@@ -1,7 +1,11 @@
-"""Studies at scale: scenario grids of the coupled FMUs on dask.distributed.
+"""The studies of the coupled FMUs: the paper's study and scenario grids on dask.distributed.
 
+- `coupling`: the coupled system, described once (instances, connections, records,
+  the reference scenario; writes examples/wind_turbine_grid.toml)
+- `paper`: the paper's study (`cargo xtask paper`): its runs, metrics, figures, summary.md
+  and comparison.md
 - `spec`: the study file (TOML) and its scenario grid
-- `system`: the coupled system's description and each scenario's overrides
+- `system`: the sweeps' description of the coupled system and each scenario's overrides
 - `tasks`: what a worker runs (hsspfc_cosim in-process)
 - `metrics`: one row of runs.parquet from a run's signals
 - `sweep`: the grid on a dask cluster, resumable, into runs.parquet

@@ -1,7 +1,7 @@
 """The coupled system of one scenario: description file and parameter overrides.
 
 TurbulentWind -> PowerFlowController <-> WindTurbine -> OmibUpfc, the paper's
-coupling (Sec. V): the turbine is the machine of the one-machine infinite-bus
+coupling (Sec. V), wired as `study.coupling` describes it: the turbine is the machine of the one-machine infinite-bus
 grid, its electrical power P_e on the base P_base is the OMIB's mechanical input
 P_m. The UPFC (feedback, and feedforward unless the study's [grid] says
 otherwise: the paper's delta_2 and delta_1 cases) is dispatched
@@ -12,8 +12,8 @@ equilibrium delta_s = asin(P_mref / P_max).
 The description is written once per build (every FMU the same for all
 scenarios); a scenario is a set of parameter overrides of it. What is wired and
 recorded follows what the built FMUs offer (read from their
-modelDescription.xml): the pitch output `beta` and the controller's
-time-at-limit counters are used where they exist.
+modelDescription.xml): a connection whose ends the build lacks is left out, and
+the controller's time-at-limit counters are recorded where they exist.
 """
 
 from __future__ import annotations
@@ -27,12 +27,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Tuple
 
-import tomli_w
-
+from . import coupling
 from .spec import Scenario
 
 #: Instance name -> model identifier of the coupled system.
-FMUS = {"wind": "TurbulentWind", "pfc": "PowerFlowController", "wt": "WindTurbine", "grid": "OmibUpfc"}
+FMUS = coupling.MODELS
 
 #: PowerFlowController counters [s] of time at a limit, recorded where they exist.
 COUNTERS = (
@@ -58,15 +57,13 @@ class Variable:
 def model_variables(fmu: bytes) -> Dict[str, Variable]:
     """The variables of an .fmu's modelDescription.xml (the archive's bytes), by name."""
     with zipfile.ZipFile(io.BytesIO(fmu)) as z:
-        root = ET.fromstring(z.read("modelDescription.xml"))
-    out = {}
-    for sv in root.iter("ScalarVariable"):
-        typed = next(iter(sv))
-        out[sv.get("name")] = Variable(
-            sv.get("name"), sv.get("causality", "local"), typed.tag,
-            typed.get("start"), typed.get("min"), typed.get("max"),
-        )
-    return out
+        return xml_variables(z.read("modelDescription.xml"))
+
+
+def xml_variables(xml: bytes) -> Dict[str, Variable]:
+    """The variables of a modelDescription.xml text, by name."""
+    return {name: Variable(name, v["causality"], v["type"], v["start"], v["min"], v["max"])
+            for name, v in coupling.variables_of(xml).items()}
 
 
 @dataclass(frozen=True)
@@ -125,28 +122,15 @@ def recorded_signals(build: Build) -> List[str]:
 def description(build: Build, step: float, duration: float) -> Dict[str, Any]:
     """The coupled system as a cosim description (a dict for tomli_w); FMU paths are
     relative to the description file, which lives beside the FMUs."""
-    connections = [
-        ("wind.v", "pfc.v_meas"), ("wt.omega_r", "pfc.omega_r"),
-        ("wind.v", "wt.v"), ("pfc.T_g", "wt.T_g"), ("wt.P_e_pu", "grid.P_m"),
-    ]
-    if build.has("pfc", "beta") and build.has("wt", "beta"):
-        connections.append(("pfc.beta", "wt.beta"))
-    return {
-        "experiment": {"start": 0.0, "stop": duration, "step": step},
-        "fmu": [
-            {"name": "wind", "path": "TurbulentWind.fmu"},
-            {"name": "pfc", "path": "PowerFlowController.fmu"},
-            {"name": "wt", "path": "WindTurbine.fmu"},
-            {"name": "grid", "path": "OmibUpfc.fmu",
-             "parameters": {"feedback": True, "feedforward": True}},
-        ],
-        "connection": [{"from": a, "to": b} for a, b in connections],
-        "record": {"signals": recorded_signals(build)},
-    }
+    present = lambda qualified: build.has(*qualified.split(".", 1))
+    connections = [(a, b) for a, b in coupling.connections({i: i for i in FMUS}) if present(a) and present(b)]
+    parameters = {"grid": {"feedback": True, "feedforward": True}}
+    fmus = [(i, f"{model}.fmu", parameters.get(i, {})) for i, model in FMUS.items()]
+    return coupling.description(fmus, connections, recorded_signals(build), duration, step)
 
 
 def description_text(build: Build, step: float, duration: float) -> str:
-    return "# written by the study package (study/system.py)\n" + tomli_w.dumps(description(build, step, duration))
+    return coupling.description_text(description(build, step, duration), "the study package (study/system.py)")
 
 
 def rated_power(build: Build) -> float:

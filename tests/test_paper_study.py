@@ -12,6 +12,9 @@ import pytest
 
 from conftest import ROOT, fmu_path
 
+sys.path.insert(0, str(ROOT))
+from study import coupling  # noqa: E402
+
 STOP = 120.0
 TRANSIENT = 30.0
 
@@ -156,23 +159,17 @@ def test_steady_operating_points_through_the_fmus_with_the_rosco_table(tmp_path,
             return bisect(excess, min(w2, omega_rated), omega_rated), 0.0, p_rated
         return omega_rated, bisect(lambda b: p_aero(omega_rated, b) - k_t * omega_rated ** 2 - p_rated, 0, 15), p_rated
 
-    lines = ["[experiment]", "stop = 300.0", "step = 0.02", 'output = "run.csv"', "",
-             "[[fmu]]", 'name = "wind"', f'path = "{fmu_path("TurbulentWind")}"', "[fmu.parameters]",
-             f"V_hub = {v}", "I_ref = 0.0", ""]
+    fmus = [("wind", fmu_path("TurbulentWind"), {"V_hub": v, "I_ref": 0.0})]
     conns, sig = [], ["wind.v"]
     for law in (1, 2, 3, 4):
         w0 = expected(law)[0]
-        lines += ["[[fmu]]", f'name = "pfc{law}"', f'path = "{fmu_path("PowerFlowController")}"', "[fmu.parameters]",
-                  f"law = {law}", "", "[[fmu]]", f'name = "wt{law}"', f'path = "{fmu_path("WindTurbine")}"',
-                  "[fmu.parameters]", f'cp_table = "{table}"', f"omega_r_start = {0.95 * w0}", ""]
-        conns += [("wind.v", f"pfc{law}.v_meas"), ("wind.v", f"wt{law}.v"), (f"wt{law}.omega_r", f"pfc{law}.omega_r"),
-                  (f"pfc{law}.T_g", f"wt{law}.T_g"), (f"pfc{law}.beta", f"wt{law}.beta")]
+        fmus += [(f"pfc{law}", fmu_path("PowerFlowController"), {"law": law}),
+                 (f"wt{law}", fmu_path("WindTurbine"), {"cp_table": str(table), "omega_r_start": 0.95 * w0})]
+        conns += coupling.connections({"wind": "wind", "pfc": f"pfc{law}", "wt": f"wt{law}"})
         sig += [f"wt{law}.omega_r", f"wt{law}.P_e", f"pfc{law}.beta"]
-    for a, b in conns:
-        lines += ["[[connection]]", f'from = "{a}"', f'to = "{b}"', ""]
-    lines += ["[record]", "signals = [" + ", ".join(f'"{s}"' for s in sig) + "]", ""]
     desc = tmp_path / "steady.toml"
-    desc.write_text("\n".join(lines))
+    desc.write_text(coupling.description_text(coupling.description(fmus, conns, sig, 300.0, 0.02, "run.csv"),
+                                              "tests/test_paper_study.py"))
     subprocess.run([str(ROOT / "target" / "release" / "cosim"), "run", "--quiet", str(desc)], check=True,
                    capture_output=True, text=True)
     d = np.genfromtxt(tmp_path / "run.csv", delimiter=",", names=True, deletechars="")

@@ -3,14 +3,14 @@ libcosim and ecos.
 
 * examples/ssp/make_ssp.py writes the SSP; fmpy.ssp (Jacobi, fixed step) and libcosim
   (fixed-step Jacobi) run it unchanged; the project's Rust master runs the same system from
-  TOML (Gauss-Seidel in declaration order wind, pfc, wt, omib).
+  TOML (Gauss-Seidel in declaration order wind, pfc, wt, grid).
 * The wind has no inputs: every master must give the same samples (to 1e-12, or to the
   communication-time rounding of fmpy.ssp, which accumulates t += h).
 * The rest differ by the coupling scheme only: Jacobi feeds every input the source's value
-  at t, Gauss-Seidel feeds forward edges (wind->pfc, wind->wt, pfc->wt, wt->omib) the value
+  at t, Gauss-Seidel feeds forward edges (wind->pfc, wind->wt, pfc->wt, wt->grid) the value
   at t + h. A signal s therefore differs by what it changes over a few steps: the
   tolerance is K h max|ds/dt| with K = 5 (three delayed edges in series on the path
-  wind -> pfc -> wt -> omib, the feedback loop, and margin; measured K <= 4), and halving h
+  wind -> pfc -> wt -> grid, the feedback loop, and margin; measured K <= 4), and halving h
   must roughly halve the difference (ratio in [1.5, 2.6]): the test that it is the
   scheme and not a bug.
 * fmpy.ssp starts every input at 0.0 for the first step (it neither propagates initial
@@ -25,6 +25,7 @@ import importlib.util
 import io
 import math
 import subprocess
+import sys
 import zipfile
 
 import numpy as np
@@ -32,12 +33,15 @@ import pytest
 
 from conftest import FMU_DIR, ROOT, fmu_path
 
+sys.path.insert(0, str(ROOT))
+from study import coupling  # noqa: E402
+
 COSIM = ROOT / "target" / "release" / "cosim"
 STOP = 60.0
 STEPS = (0.01, 0.005)
 # the compared signals (make_ssp connector names); wt.P_e is the turbine's electrical power,
-# omib.P_e the power the OMIB delivers to the bus
-SIGNALS = ["wind.v", "wt.omega_r", "pfc.T_g", "omib.delta", "wt.P_e", "omib.P_e", "pfc.v_hat"]
+# grid.P_e the power the OMIB delivers to the bus
+SIGNALS = ["wind.v", "wt.omega_r", "pfc.T_g", "grid.delta", "wt.P_e", "grid.P_e", "pfc.v_hat"]
 K_SCHEME = 5.0
 FMPY_SETTLE = 0.5  # s, fmpy.ssp's zero-input first step washes out (see the module docstring)
 
@@ -63,24 +67,11 @@ def quiet_libcosim():
     log_output_level(CosimLogLevel.ERROR)
 
 
-def toml_value(v):
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, float)):
-        return repr(v)
-    return '"' + str(v).replace("\\", "\\\\").replace('"', '\\"') + '"'
-
-
 def rust_description(stop, step, output):
     """The SSP's system for the Rust master: same FMUs, parameters, connections, in the SSP's order."""
-    lines = ["[experiment]", "start = 0.0", f"stop = {stop!r}", f"step = {step!r}", f"output = {toml_value(output)}", ""]
-    for inst, model, params, _ in make_ssp.COMPONENTS:
-        lines += ["[[fmu]]", f"name = {toml_value(inst)}", f"path = {toml_value(str(FMU_DIR / (model + '.fmu')))}",
-                  "[fmu.parameters]"] + [f"{k} = {toml_value(v)}" for k, v in params.items()] + [""]
-    for a, b in make_ssp.CONNECTIONS:
-        lines += ["[[connection]]", f"from = {toml_value(a)}", f"to = {toml_value(b)}", ""]
-    lines += ["[record]", "signals = [" + ", ".join(toml_value(s) for s in SIGNALS) + "]", ""]
-    return "\n".join(lines)
+    fmus = [(inst, FMU_DIR / f"{model}.fmu", params) for inst, model, params, _ in make_ssp.COMPONENTS]
+    desc = coupling.description(fmus, make_ssp.CONNECTIONS, SIGNALS, stop, step, output)
+    return coupling.description_text(desc, "tests/test_ssp_and_masters.py")
 
 
 def run_rust(tmp, step):
@@ -160,10 +151,12 @@ def test_ssp_archive_is_valid_and_complete(tmp_path):
     for comp in system.elements:
         assert all(c.kind in ("input", "output") for c in comp.connectors)
     params = {p.name: p.value for p in make_ssp.fmpy_parameter_set(ssp).parameters}
-    p_base = (0.5 * 1.225 * math.pi * 21.65 ** 2 * 0.480011903 * 7 ** 3 - 400 * (7.7 * 7 / 21.65) ** 2) / 1.1
+    cp_max = float(coupling.repository_variables("PowerFlowController")["C_p_max"]["start"])
+    assert cp_max == pytest.approx(0.480011903, abs=1e-9)
+    p_base = (0.5 * 1.225 * math.pi * 21.65 ** 2 * cp_max * 7 ** 3 - 400 * (7.7 * 7 / 21.65) ** 2) / 1.1
     assert params["wt.P_base"] == pytest.approx(p_base, rel=1e-15)
-    assert params["pfc.law"] == 2 and params["omib.delta_start"] == 1.8
-    assert params["omib.feedback"] is True and params["omib.feedforward"] is True
+    assert params["pfc.law"] == 2 and params["grid.delta_start"] == 1.8
+    assert params["grid.feedback"] is True and params["grid.feedforward"] is True
 
 
 def test_wind_is_the_same_in_every_master(runs):
@@ -208,7 +201,7 @@ def test_the_difference_is_first_order_in_the_step(runs):
         for j, master in ((0, "fmpy.ssp"), (1, "libcosim")):
             ratio = d1[s][j] / d2[s][j]
             assert 1.5 <= ratio <= 2.6, f"{master} {s}: difference {d1[s][j]:.3g} at h={h1}, {d2[s][j]:.3g} at h={h2}"
-    for s in ("omib.delta", "omib.P_e"):
+    for s in ("grid.delta", "grid.P_e"):
         for j in (0, 1):
             rounding = 1e-12  # differences of a few ulps carry no coupling information
             assert d1[s][j] < 1e-6 and (d2[s][j] < d1[s][j] or d1[s][j] < rounding), (s, d1[s], d2[s])

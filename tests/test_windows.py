@@ -142,19 +142,21 @@ def test_a_table_from_the_resources_folder_under_wine_equals_linux(work):
 
 def test_coupled_paper_scenario_under_wine_equals_linux(work):
     tmp_path = work
-    sys.path.insert(0, str(ROOT / "examples"))
-    import paper_study
+    sys.path.insert(0, str(ROOT))
+    from study import paper
 
-    # Building the system runs the Linux master once (the wind's first sample);
-    # the descriptions written then name the FMUs relative to runs/.
-    paper_study.FMU_DIR, paper_study.COSIM = FMU_DIR, COSIM_LINUX
-    fmus, conns, sig, stop, step = paper_study.paper_system(152.5e3, stop=600.0)
-    paper_study.FMU_DIR = Path("../fmu")
+    # Building the system runs the Linux master (the controller's K_opt_used, the wind's first
+    # sample); the descriptions written then name the FMUs relative to runs/.
+    master = paper.Master(COSIM_LINUX, FMU_DIR)
+    consts = master.constants()
+    system = paper.paper_system(consts, master.first_wind_sample(1, 7.0, 600.0), 152.5e3, stop=600.0)
+    stop, step = system.stop, system.step
+    relative = paper.Master(COSIM_LINUX, Path("../fmu"))
     data = {}
     for platform in ("linux", "wine"):
         desc = tmp_path / "runs" / f"paper_{platform}.toml"
         out = f"paper_{platform}.csv"
-        desc.write_text(paper_study.description(fmus, conns, sig, stop, step, out))
+        desc.write_text(relative.description(system, out))
         (run_linux(desc) if platform == "linux" else run_wine(desc))
         data[platform] = read_csv(tmp_path / "runs" / out)
     assert data["linux"].shape[0] == round(stop / step) + 1

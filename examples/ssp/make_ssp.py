@@ -3,16 +3,19 @@
 
     python examples/ssp/make_ssp.py OUT.ssp [--fmu-dir target/fmu] [--stop 600] [--step 0.01]
 
-One chain: TurbulentWind -> PowerFlowController <-> WindTurbine -> OmibUpfc
+The system is the reference system of `study.coupling` (also
+examples/wind_turbine_grid.toml): TurbulentWind -> PowerFlowController <-> WindTurbine
+-> OmibUpfc,
 
     wind.v        -> pfc.v_meas, wt.v
     wt.omega_r    -> pfc.omega_r
     pfc.T_g       -> wt.T_g
-    wt.P_e_pu     -> omib.P_m
+    pfc.beta      -> wt.beta
+    wt.P_e_pu     -> grid.P_m
 
 with the adaptive HSSPFC (law 2), the OMIB with UPFC feedback + feedforward from the
 faulted start delta_start = 1.8 rad, and the turbine's P_base chosen so that the optimal
-power at 7 m/s maps to P_mref = 1.1 pu (as examples/paper_study.py).
+power at 7 m/s maps to P_mref = 1.1 pu.
 
 The archive holds SystemStructure.ssd and the FMUs under resources/. Parameters are
 component-level ssd:ParameterBindings with an inline ssd:ParameterValues/ssv:ParameterSet
@@ -22,54 +25,31 @@ them by itself: pass `parameter_set=fmpy_parameter_set(path)` (below), which tur
 SSD's own bindings into the ParameterSet simulate_ssp expects. The step size of the default
 experiment is given as the OSP annotation libcosim reads (osp:FixedStepAlgorithm).
 
-Every input connector declared is connected (fmpy.ssp requires it); WindTurbine.beta is
-left out and keeps its start value (fine pitch). The connected inputs also get start values
-equal to their sources' initial outputs (computed through fmpy, see consistent_input_starts;
---no-input-starts leaves them out), because fmpy.ssp does not propagate outputs to inputs at
-initialization while libcosim and the Rust master do.
+Each component's connectors are its connected variables and the outputs of SHOWN, with
+their types and units from modelDescription/<Id>.xml; every input connector declared is
+connected (fmpy.ssp requires it). The connected inputs also get start values equal to
+their sources' initial outputs (computed through fmpy, see consistent_input_starts;
+--no-input-starts leaves them out), because fmpy.ssp does not propagate outputs to inputs
+at initialization while libcosim and the Rust master do.
 """
 
 import argparse
-import math
+import sys
 import zipfile
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 ROOT = Path(__file__).resolve().parent.parent.parent
+sys.path.insert(0, str(ROOT))
+from study import coupling  # noqa: E402
 
-RHO, R, CP_MAX, LAMBDA_OPT, K_T = 1.225, 21.65, 0.480011903, 7.7, 400.0
-P_MREF = 1.1
-V_MEAN = 7.0
-OMEGA_OPT = LAMBDA_OPT * V_MEAN / R
-P_BASE = (0.5 * RHO * math.pi * R ** 2 * CP_MAX * V_MEAN ** 3 - K_T * OMEGA_OPT ** 2) / P_MREF
-
-# (instance name, model identifier, parameters, connectors [(name, kind, type, unit)])
-# The order is also the stepping order of the equivalent Gauss-Seidel run (tests).
-COMPONENTS = [
-    ("wind", "TurbulentWind", {"seed": 1, "V_hub": 7.0, "z_hub": 36.6, "I_ref": 0.16, "T_record": 600.0},
-     [("v", "output", "Real", "m/s"), ("dv_dt", "output", "Real", "m/s2")]),
-    ("pfc", "PowerFlowController", {"law": 2},
-     [("omega_r", "input", "Real", "rad/s"), ("v_meas", "input", "Real", "m/s"),
-      ("T_g", "output", "Real", "N.m"), ("omega_ref", "output", "Real", "rad/s"),
-      ("v_hat", "output", "Real", "m/s"), ("J_T_hat", "output", "Real", "kg.m2")]),
-    ("wt", "WindTurbine", {"omega_r_start": OMEGA_OPT, "P_base": P_BASE},
-     [("v", "input", "Real", "m/s"), ("T_g", "input", "Real", "N.m"),
-      ("omega_r", "output", "Real", "rad/s"), ("C_p", "output", "Real", "1"),
-      ("P_e", "output", "Real", "W"), ("P_e_pu", "output", "Real", "pu")]),
-    ("omib", "OmibUpfc", {"P_mref": P_MREF, "delta_start": 1.8, "ddelta_start": 0.0,
-                          "feedback": True, "feedforward": True},
-     [("P_m", "input", "Real", "pu"), ("delta", "output", "Real", "rad"),
-      ("ddelta", "output", "Real", "rad/s"), ("P_e", "output", "Real", "pu"),
-      ("P_upfc", "output", "Real", "pu"), ("E_upfc", "output", "Real", "pu.s")]),
-]
-
-CONNECTIONS = [
-    ("wind.v", "pfc.v_meas"),
-    ("wt.omega_r", "pfc.omega_r"),
-    ("wind.v", "wt.v"),
-    ("pfc.T_g", "wt.T_g"),
-    ("wt.P_e_pu", "omib.P_m"),
-]
+#: Outputs each component shows besides its connected variables.
+SHOWN = {
+    "wind": ("dv_dt",),
+    "pfc": ("omega_ref", "v_hat", "J_T_hat"),
+    "wt": ("C_p", "P_e"),
+    "grid": ("delta", "ddelta", "P_e", "P_upfc", "E_upfc"),
+}
 
 # SI base-unit exponents of the connector units
 UNITS = {
@@ -77,6 +57,34 @@ UNITS = {
     "N.m": dict(kg=1, m=2, s=-2), "W": dict(kg=1, m=2, s=-3), "kg.m2": dict(kg=1, m=2),
     "1": {}, "pu": {}, "pu.s": dict(s=1),
 }
+
+CONNECTIONS = coupling.connections({i: i for i in coupling.MODELS})
+
+
+def components(variables=None):
+    """(instance name, model identifier, parameters, connectors [(name, kind, type, unit)]) of
+    each component, in the stepping order of the equivalent Gauss-Seidel run (tests);
+    `variables` (instance -> variables) defaults to the repository's modelDescription/*.xml."""
+    variables = variables or {i: coupling.repository_variables(m) for i, m in coupling.MODELS.items()}
+    params = coupling.reference_parameters(variables)
+    out = []
+    for inst, model in coupling.MODELS.items():
+        ends = {q.split(".", 1)[1] for c in CONNECTIONS for q in c if q.split(".", 1)[0] == inst}
+        wanted = ends | set(SHOWN.get(inst, ()))
+        connectors = [(name, v["causality"], v["type"], v["unit"]) for name, v in variables[inst].items()
+                      if name in wanted]
+        missing = wanted - {c[0] for c in connectors}
+        if missing:
+            raise KeyError(f"{model} has no variables {sorted(missing)}")
+        unknown = {u for _, _, _, u in connectors if u is not None and u not in UNITS}
+        if unknown:
+            raise KeyError(f"{model}: units {sorted(unknown)} are missing from UNITS")
+        out.append((inst, model, params[inst], connectors))
+    return out
+
+
+COMPONENTS = components()
+P_BASE = COMPONENTS[[c[0] for c in COMPONENTS].index("wt")][2]["P_base"]
 
 NS = ('xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" '
       'xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" '

@@ -1,15 +1,17 @@
 //! Benchmark of the FMUs in the Rust master, measured in one run:
 //! - the per-doStep cost of each FMU alone (600 s at 10 ms, start values) against the
-//!   trivial Gain FMU built on the same export layer (the layer's own overhead),
+//!   trivial Gain FMU built on the same export layer (the layer's own overhead): every FMU
+//!   with a `modelDescription/<Id>.xml`,
 //! - the coupled 600 s scenario TurbulentWind -> PowerFlowController <-> WindTurbine
-//!   -> OmibUpfc (feedback only, so that the machine angle follows the wind), as doSteps
-//!   per second and a real-time factor.
+//!   -> OmibUpfc of `examples/wind_turbine_grid.toml` (written from `study/coupling.py`),
+//!   with the UPFC on feedback only, so that the machine angle follows the wind, as
+//!   doSteps per second and a real-time factor.
 //!
 //! Each figure is the best of several repetitions. Results go to stdout and to
 //! `target/bench/rust.json`, which `examples/bench_scipy.py` reads to put the SciPy
 //! run of the same OMIB + UPFC equations side by side.
 
-use cosim::{Plan, System};
+use cosim::{Plan, Problem, System, Value};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -20,6 +22,12 @@ fn root() -> PathBuf {
         .unwrap()
 }
 
+/// The coupled system's description (FMU paths relative to it: `../target/fmu/<Id>.fmu`).
+const COUPLED: &str = "examples/wind_turbine_grid.toml";
+
+/// The signals the coupled runs record: `examples/bench_scipy.py` reads `wt.P_e_pu`.
+const RECORDED: [&str; 5] = ["wind.v", "wt.omega_r", "wt.P_e_pu", "grid.delta", "grid.P_upfc"];
+
 fn fmu(id: &str) -> String {
     let p = root().join("target/fmu").join(format!("{id}.fmu"));
     if !p.exists() {
@@ -29,19 +37,33 @@ fn fmu(id: &str) -> String {
     p.display().to_string()
 }
 
-fn system(text: &str) -> System {
-    let plan = Plan::from_str(text, &root().join("bench.toml")).unwrap_or_else(|p| {
+/// The model identifiers of `modelDescription/<Id>.xml`, Gain (the zero) first.
+fn models() -> Vec<String> {
+    let mut ids: Vec<String> = std::fs::read_dir(root().join("modelDescription"))
+        .expect("modelDescription/")
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "xml"))
+        .filter_map(|p| p.file_stem().and_then(|s| s.to_str()).map(str::to_owned))
+        .collect();
+    ids.sort_by_key(|id| (id != "Gain", id.clone()));
+    assert_eq!(ids.first().map(String::as_str), Some("Gain"), "modelDescription/Gain.xml is missing");
+    ids
+}
+
+fn or_exit<T>(r: Result<T, Vec<Problem>>) -> T {
+    r.unwrap_or_else(|p| {
         for x in &p {
             eprintln!("{x}");
         }
-        std::process::exit(2)
-    });
-    System::from_plan(plan).unwrap_or_else(|p| {
-        for x in &p {
-            eprintln!("{x}");
-        }
+        eprintln!("(the FMUs are built by `cargo xtask bundle`)");
         std::process::exit(2)
     })
+}
+
+fn system(text: &str) -> System {
+    let plan = or_exit(Plan::from_str(text, &root().join("bench.toml")));
+    or_exit(System::from_plan(plan))
 }
 
 /// Best wall time (initialization and stepping) over `reps` runs, and the doSteps of one run.
@@ -66,69 +88,36 @@ fn single(id: &str) -> String {
     )
 }
 
-fn coupled(step: f64) -> String {
-    let p_base = (0.5 * 1.225 * std::f64::consts::PI * 21.65f64.powi(2) * 0.480011903 * 343.0
-        - 400.0 * (7.7f64 * 7.0 / 21.65).powi(2))
-        / 1.1;
-    format!(
-        r#"[experiment]
-stop = {STOP:?}
-step = {step:?}
-[[fmu]]
-name = "wind"
-path = {wind:?}
-[[fmu]]
-name = "pfc"
-path = {pfc:?}
-[[fmu]]
-name = "wt"
-path = {wt:?}
-[fmu.parameters]
-P_base = {p_base:?}
-omega_r_start = 2.4896
-[[fmu]]
-name = "omib"
-path = {omib:?}
-[fmu.parameters]
-feedforward = false
-[[connection]]
-from = "wind.v"
-to = "pfc.v_meas"
-[[connection]]
-from = "wt.omega_r"
-to = "pfc.omega_r"
-[[connection]]
-from = "wind.v"
-to = "wt.v"
-[[connection]]
-from = "pfc.T_g"
-to = "wt.T_g"
-[[connection]]
-from = "wt.P_e_pu"
-to = "omib.P_m"
-[record]
-signals = ["wind.v", "wt.omega_r", "wt.P_e_pu", "omib.delta", "omib.P_upfc"]
-"#,
-        wind = fmu("TurbulentWind"),
-        pfc = fmu("PowerFlowController"),
-        wt = fmu("WindTurbine"),
-        omib = fmu("OmibUpfc"),
-    )
+/// The coupled system of [`COUPLED`] with the UPFC on feedback only, at a communication
+/// step of `step`, recording [`RECORDED`].
+fn coupled(step: f64) -> System {
+    let path = root().join(COUPLED);
+    let plan = or_exit(Plan::from_file(&path));
+    let mut plan = or_exit(plan.with_overrides(
+        &[("grid.feedforward".to_owned(), Value::Boolean(false))],
+        Some(STOP),
+    ));
+    plan.experiment.step = step;
+    let record: Vec<_> = RECORDED
+        .iter()
+        .map(|name| {
+            *plan
+                .record
+                .iter()
+                .find(|r| plan.qualified(**r) == *name)
+                .unwrap_or_else(|| panic!("{} does not record {name}", path.display()))
+        })
+        .collect();
+    plan.record = record;
+    or_exit(System::from_plan(plan))
 }
 
 fn main() {
     let reps = 5;
-    let models = [
-        "Gain",
-        "TurbulentWind",
-        "WindTurbine",
-        "PowerFlowController",
-        "OmibUpfc",
-    ];
     let mut per_step = Vec::new();
     println!("per-doStep cost, each FMU alone, {STOP} s at {STEP} s steps, best of {reps}:");
-    for id in models {
-        let mut sys = system(&single(id));
+    for id in models() {
+        let mut sys = system(&single(&id));
         let (wall, n) = best(&mut sys, reps);
         let ns = wall.as_secs_f64() * 1e9 / n as f64;
         per_step.push((id, ns, wall.as_secs_f64()));
@@ -140,7 +129,7 @@ fn main() {
             ns / gain_ns
         );
     }
-    let mut sys = system(&coupled(STEP));
+    let mut sys = coupled(STEP);
     let (wall, n) = best(&mut sys, reps);
     // The turbine's power as the OMIB saw it: the SciPy comparison integrates the same
     // OMIB + UPFC equations driven by this record.
@@ -159,7 +148,7 @@ fn main() {
     );
     // The same scenario at a 20 ms communication step: how the cost scales with the step
     // (at 20 ms the OMIB's eigenvalue bound times the step exceeds the explicit pair's limit).
-    let mut sys20 = system(&coupled(2.0 * STEP));
+    let mut sys20 = coupled(2.0 * STEP);
     let (wall20, n20) = best(&mut sys20, reps);
     let w20 = wall20.as_secs_f64();
     println!(
