@@ -63,7 +63,7 @@ def main():
         walls.append(time.perf_counter() - t0)
     assert sol.success, sol.message
     scipy_wall = min(walls)
-    diff = float(np.max(np.abs(sol.y[0] - data["omib.delta"])))
+    diff = float(np.max(np.abs(sol.y[0] - data["grid.delta"])))
     print(f"SciPy solve_ivp (LSODA, rtol 1e-6, max_step = the 10 ms input hold), OMIB+UPFC over 600 s "
           f"driven by the recorded turbine power: {scipy_wall * 1e3:.0f} ms ({sol.nfev} rhs evaluations); "
           f"its delta differs from the FMU's by at most {diff:.1e} rad")
