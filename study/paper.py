@@ -35,7 +35,7 @@ import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
 
@@ -43,6 +43,7 @@ from . import coupling
 
 ROOT = Path(__file__).resolve().parent.parent
 P_MREF = coupling.P_MREF
+V_MEAN = coupling.V_MEAN  # m/s, the mean wind of the study
 TRANSIENT = 30.0  # s excluded from the averages: the start of the controllers
 
 # The torque laws compared: (prefix, law, controller parameters, label). Every law runs with the
@@ -73,6 +74,7 @@ class Constants:
     k_t: float  # drive-train damping [N.m.s/rad]
     cp_max: float  # the C_P peak of the built-in surface
     k_opt: float  # the ISC gain in use [N.m.s2/rad2]
+    p_rated: float  # the controller's rated-power ceiling [W]
 
     def omega_opt(self, v):
         return self.lambda_opt * v / self.radius
@@ -136,7 +138,7 @@ class Master:
             rho=coupling.start(wt, "rho"), radius=coupling.start(wt, "R"),
             lambda_opt=coupling.start(pfc, "lambda_opt"), j_t=coupling.start(wt, "J_T"),
             k_t=coupling.start(wt, "K_T"), cp_max=coupling.start(pfc, "C_p_max"),
-            k_opt=k_opt["pfc.K_opt_used"],
+            k_opt=k_opt["pfc.K_opt_used"], p_rated=coupling.start(pfc, "P_rated"),
         )
 
 
@@ -154,7 +156,7 @@ def chain(prefix, law, omega_start, wind="wind", pfc_params=None, wt_params=None
     return fmus, coupling.connections({"wind": wind, **names}), coupling.recorded(names)
 
 
-def comparison_system(consts, v0, seed, v_hub=7.0, isc=None, hss=None, wt=None, stop=600.0, step=0.01,
+def comparison_system(consts, v0, seed, v_hub=V_MEAN, isc=None, hss=None, wt=None, stop=600.0, step=0.01,
                       prefixes=("isc", "hss")) -> System:
     """The laws of `prefixes` side by side in the same wind; each rotor starts on the optimal speed
     of the first wind sample v0."""
@@ -199,8 +201,10 @@ class Case:
 def sensitivity_cases(master, consts, stop, peaked, sensitivity=True) -> List[Case]:
     """The base case (every law, seed 1) and, with `sensitivity`, one change at a time against it
     (`peaked`: the C_P table of peaked_table)."""
-    v0 = lambda seed=1, v_hub=7.0: master.first_wind_sample(seed, v_hub, stop)
-    comp = lambda seed=1, v_hub=7.0, **kw: comparison_system(consts, v0(seed, v_hub), seed, v_hub=v_hub, stop=stop, **kw)
+    def comp(seed=1, v_hub=V_MEAN, **kw):
+        v0 = master.first_wind_sample(seed, v_hub, stop)
+        return comparison_system(consts, v0, seed, v_hub=v_hub, stop=stop, **kw)
+
     cases = [Case("base", "CART defaults, seed 1", comp(prefixes=COMPARED))]
     if not sensitivity:
         return cases
@@ -226,7 +230,9 @@ def sensitivity_cases(master, consts, stop, peaked, sensitivity=True) -> List[Ca
 def seed_cases(master, consts, stop, seeds, sensitivity=True) -> List[Case]:
     """Every law in the wind of seeds 2..seeds and, with `sensitivity`, ISC with K_opt 75 % high in
     each: the setting that reproduces the paper's gap."""
-    comp = lambda seed, **kw: comparison_system(consts, master.first_wind_sample(seed, 7.0, stop), seed, stop=stop, **kw)
+    def comp(seed, **kw):
+        return comparison_system(consts, master.first_wind_sample(seed, V_MEAN, stop), seed, stop=stop, **kw)
+
     cases = [Case(f"seed_{s}", f"wind seed {s}", comp(s, prefixes=COMPARED)) for s in range(2, seeds + 1)]
     if sensitivity:
         cases += [Case(f"seed_{s}_isc_+75", f"wind seed {s}, ISC gain K_opt 75 % high",
@@ -237,7 +243,9 @@ def seed_cases(master, consts, stop, seeds, sensitivity=True) -> List[Case]:
 def coupled_cases(master, consts, p_base, stop, seeds) -> Tuple[Case, List[Case]]:
     """The coupled system in seed 1 and, with the same P_base and P_mref chosen a priori from seed 1
     (the seed-1 run's own mean is hindsight for that record only), in seeds 2..seeds."""
-    coupled = lambda seed: paper_system(consts, master.first_wind_sample(seed, 7.0, stop), p_base, stop=stop, seed=seed)
+    def coupled(seed):
+        return paper_system(consts, master.first_wind_sample(seed, V_MEAN, stop), p_base, stop=stop, seed=seed)
+
     return (Case("paper", "coupled system", coupled(1)),
             [Case(f"paper_seed_{s}", f"coupled system, seed {s}", coupled(s)) for s in range(2, seeds + 1)])
 
@@ -247,7 +255,7 @@ def drift_cases(master, consts, sensitivity=True) -> List[Case]:
     if not sensitivity:
         return []
     return [Case(f"drift_seed_{s}", f"wind seed {s}, 3600 s",
-                 comparison_system(consts, master.first_wind_sample(s, 7.0, 3600.0), s, stop=3600.0, prefixes=DRIFT))
+                 comparison_system(consts, master.first_wind_sample(s, V_MEAN, 3600.0), s, stop=3600.0, prefixes=DRIFT))
             for s in range(1, 4)]
 
 
@@ -522,7 +530,7 @@ def summary_turbine(d, base, consts, stop, p_base) -> List[str]:
         "# The paper's study through the FMUs\n",
         f"Co-simulation of TurbulentWind -> PowerFlowController <-> WindTurbine -> OmibUpfc by the Rust master, "
         f"{stop:g} s at a {float(t[1] - t[0]):g} s communication step; averages over t >= {TRANSIENT:g} s. "
-        f"Every controller runs with its rated-power ceiling (600 kW) and pitch loop, beta wired to the turbine; "
+        f"Every controller runs with its rated-power ceiling ({consts.p_rated / 1e3:g} kW) and pitch loop, beta wired to the turbine; "
         f"each rotor starts on the optimal speed of the first wind sample, {float(v[0]):.3f} m/s. "
         f"P_base = {p_base / 1e3:.2f} kW maps the turbine's mean power under HSSPFC to P_mref = {P_MREF} pu.\n",
         "## Wind turbine: every torque law in the same wind (paper Sec. V.A, seed 1)\n",
@@ -590,7 +598,7 @@ def summary_grid(d, apriori, consts, p_base, seeds, wall) -> List[str]:
                    f"(the same P_base and P_mref) for seeds 2-{seeds}, the feedforward storage needs "
                    f"{min(kwh):.2f}-{max(kwh):.2f} kWh: a mean below P_mref drains it, so it must be sized for the "
                    f"drift of the mean as well as for the fluctuation.\n")
-    j_kin = 0.5 * consts.j_t * consts.omega_opt(7.0) ** 2
+    j_kin = 0.5 * consts.j_t * consts.omega_opt(V_MEAN) ** 2
     out.append(f"The OMIB's inertia constant H_inertia = 0.2268 s is the paper's, for a synchronous machine; it is not "
                f"the turbine's: 1/2 J_T omega^2 / P_base = {j_kin / p_base:.2f} s at the 7 m/s optimum.\n")
     out.append(f"Wall time of the coupled run in the Rust master: {wall:.2f} s including process start.\n")

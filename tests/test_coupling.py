@@ -93,7 +93,8 @@ def test_the_sweep_description_has_the_connections():
 
 @pytest.mark.parametrize("which", ["paper", "comparison", "drift"])
 def test_the_paper_runs_are_wired_as_the_coupling(which):
-    consts = paper.Constants(rho=1.225, radius=21.65, lambda_opt=7.7, j_t=3.9e5, k_t=400.0, cp_max=0.48, k_opt=1.0)
+    consts = paper.Constants(rho=1.225, radius=21.65, lambda_opt=7.7, j_t=3.9e5, k_t=400.0, cp_max=0.48, k_opt=1.0,
+                             p_rated=6e5)
     s = {"paper": lambda: paper.paper_system(consts, 7.0, 1e5),
          "comparison": lambda: paper.comparison_system(consts, 7.0, 1, prefixes=paper.COMPARED),
          "drift": lambda: paper.comparison_system(consts, 7.0, 1, stop=3600.0, prefixes=paper.DRIFT)}[which]()
