@@ -22,7 +22,8 @@ void cosim_fmi2_log_forward(void *environment, const char *instance_name, int st
 
 size_t cosim_fmi2_log_buffer_bytes(void) { return COSIM_LOG_BUFFER_BYTES; }
 
-void cosim_fmi2_logger(void *environment, const char *instance_name, int status,
+/* status is the C enum fmi2Status, an unsigned int; the Rust side reads it as int. */
+void cosim_fmi2_logger(void *environment, const char *instance_name, unsigned int status,
                        const char *category, const char *format, ...) {
     char buffer[COSIM_LOG_BUFFER_BYTES];
     size_t length = 0;
@@ -45,6 +46,6 @@ void cosim_fmi2_logger(void *environment, const char *instance_name, int status,
             length = (size_t)n;
         }
     }
-    cosim_fmi2_log_forward(environment, instance_name, status, category,
+    cosim_fmi2_log_forward(environment, instance_name, (int)status, category,
                            format != NULL ? buffer : NULL, length, truncated);
 }

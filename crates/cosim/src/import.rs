@@ -63,8 +63,7 @@ pub const PLATFORM_FOLDER: Option<&str> = if cfg!(all(target_os = "linux", targe
 /// The shared library suffix of this platform (`.so`, `.dll`, `.dylib`).
 pub const LIBRARY_SUFFIX: &str = std::env::consts::DLL_SUFFIX;
 
-/// fmi2Type: fmi2CoSimulation.
-const FMI2_COSIMULATION: api::Fmi2Enum = 1;
+const FMI2_COSIMULATION: api::Fmi2Type = fmi2_abi::fmi2CoSimulation;
 
 /// An `.fmu` archive whose entries and model description have been checked.
 pub struct Archive {
@@ -419,10 +418,10 @@ impl Library {
         });
         let callbacks = Box::new(CallbackFunctions {
             logger: Some(logger::logger_callback()),
-            allocate_memory: Some(calloc),
-            free_memory: Some(free),
-            step_finished: None,
-            component_environment: &*environment as *const logger::Environment as *mut c_void,
+            allocateMemory: Some(calloc),
+            freeMemory: Some(free),
+            stepFinished: None,
+            componentEnvironment: &*environment as *const logger::Environment as *mut c_void,
         });
         // SAFETY: all pointers are valid C strings or live boxes that the Instance keeps as
         // long as the component exists.
@@ -493,7 +492,7 @@ fn check(status: api::Fmi2Status) -> Result<(), Status> {
         3 => Err(Status::Error),
         4 => Err(Status::Fatal),
         5 => Err(Status::Pending),
-        other => Err(Status::Invalid(other)),
+        other => Err(Status::Invalid(other as i32)),
     }
 }
 

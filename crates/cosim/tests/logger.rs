@@ -70,7 +70,8 @@ fn the_logger_callback_survives_whatever_an_fmu_passes() {
         log(
             env,
             null(),
-            -3,
+            // -3 in the C enum's unsigned representation.
+            (-3i32) as u32,
             null(),
             c"%d items of %s, %.2f".as_ptr(),
             42 as c_int,

@@ -2,7 +2,11 @@
 //! unsafe code of the project's FMUs: pointers are checked here, turned into
 //! slices and strings, and every call runs under `catch_unwind` so that no
 //! panic crosses the C boundary. `export_fmi2!` instantiates these under the
-//! standard's names.
+//! standard's names, with the signatures of [`fmi2_abi::fmi2_functions!`].
+//!
+//! No call in a step (the get and set functions of Real, Integer and Boolean,
+//! fmi2DoStep, the status queries) allocates, unless it fails or `logCalls`
+//! is enabled.
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
 use crate::ffi::*;
@@ -17,6 +21,10 @@ use std::path::PathBuf;
 /// Largest array a master may pass; beyond it the count is taken for garbage.
 const MAX_ARRAY: usize = 1 << 24;
 
+/// What the body of an entry point returns: `Err` for a refused call, so
+/// that each check is one `?`.
+type Outcome = Result<Status, Status>;
+
 fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
     p.downcast_ref::<&str>()
         .map(|s| s.to_string())
@@ -28,7 +36,7 @@ fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
 unsafe fn call<M: Model>(
     c: fmi2Component,
     func: &str,
-    f: impl FnOnce(&mut Instance<M>) -> Status,
+    f: impl FnOnce(&mut Instance<M>) -> Outcome,
 ) -> fmi2Status {
     if c.is_null() {
         return fmi2Error;
@@ -37,7 +45,7 @@ unsafe fn call<M: Model>(
         f(unsafe { &mut *(c as *mut Instance<M>) })
     }));
     match r {
-        Ok(s) => s as fmi2Status,
+        Ok(Ok(s) | Err(s)) => s as fmi2Status,
         Err(p) => {
             let inst = unsafe { &mut *(c as *mut Instance<M>) };
             let text = panic_text(&*p);
@@ -47,6 +55,7 @@ unsafe fn call<M: Model>(
     }
 }
 
+/// The `n` elements at `p`; a null pointer is refused unless `n` is 0.
 unsafe fn slice<'a, T>(
     inst: &Instance<impl Model>,
     func: &str,
@@ -83,6 +92,19 @@ unsafe fn slice_mut<'a, T>(
         return Err(inst.error(func, &format!("array length {n} is not plausible")));
     }
     Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
+}
+
+/// The pointer behind `p`, refused if null.
+unsafe fn non_null<'a, T>(
+    inst: &Instance<impl Model>,
+    func: &str,
+    what: &str,
+    p: *mut T,
+) -> Result<&'a mut T, Status> {
+    match unsafe { p.as_mut() } {
+        Some(r) => Ok(r),
+        None => Err(inst.error(func, &format!("{what} is a null pointer"))),
+    }
 }
 
 unsafe fn str_arg<'a>(p: fmi2String) -> Option<&'a str> {
@@ -136,11 +158,11 @@ fn without_slash_before_drive(path: &str) -> &str {
     }
 }
 
-pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+pub extern "C" fn fmi2GetTypesPlatform<M: Model>() -> *const c_char {
     c"default".as_ptr()
 }
 
-pub extern "C" fn fmi2GetVersion() -> *const c_char {
+pub extern "C" fn fmi2GetVersion<M: Model>() -> *const c_char {
     c"2.0".as_ptr()
 }
 
@@ -214,28 +236,17 @@ pub unsafe extern "C" fn fmi2SetDebugLogging<M: Model>(
     nCategories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
+    const F: &str = "fmi2SetDebugLogging";
     unsafe {
-        call::<M>(c, "fmi2SetDebugLogging", |inst| {
-            let cats = match slice(
-                inst,
-                "fmi2SetDebugLogging",
-                "categories",
-                categories,
-                nCategories,
-            ) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
-            let mut names = Vec::with_capacity(cats.len());
-            for p in cats {
-                match str_arg(*p) {
-                    Some(s) => names.push(s),
-                    None => {
-                        return inst.error("fmi2SetDebugLogging", "a category is null or not UTF-8")
-                    }
-                }
-            }
-            inst.set_debug_logging(loggingOn != fmi2False, &names)
+        call::<M>(c, F, |inst| {
+            let cats = slice(inst, F, "categories", categories, nCategories)?;
+            let names = cats
+                .iter()
+                .map(|p| {
+                    str_arg(*p).ok_or_else(|| inst.error(F, "a category is null or not UTF-8"))
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok(inst.set_debug_logging(loggingOn != fmi2False, &names))
         })
     }
 }
@@ -250,11 +261,11 @@ pub unsafe extern "C" fn fmi2SetupExperiment<M: Model>(
 ) -> fmi2Status {
     unsafe {
         call::<M>(c, "fmi2SetupExperiment", |inst| {
-            inst.setup_experiment(
+            Ok(inst.setup_experiment(
                 (toleranceDefined != fmi2False).then_some(tolerance),
                 startTime,
                 (stopTimeDefined != fmi2False).then_some(stopTime),
-            )
+            ))
         })
     }
 }
@@ -262,7 +273,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment<M: Model>(
 pub unsafe extern "C" fn fmi2EnterInitializationMode<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
         call::<M>(c, "fmi2EnterInitializationMode", |i| {
-            i.enter_initialization_mode()
+            Ok(i.enter_initialization_mode())
         })
     }
 }
@@ -270,182 +281,124 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode<M: Model>(c: fmi2Component)
 pub unsafe extern "C" fn fmi2ExitInitializationMode<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
         call::<M>(c, "fmi2ExitInitializationMode", |i| {
-            i.exit_initialization_mode()
+            Ok(i.exit_initialization_mode())
         })
     }
 }
 
 pub unsafe extern "C" fn fmi2Terminate<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { call::<M>(c, "fmi2Terminate", |i| i.terminate()) }
+    unsafe { call::<M>(c, "fmi2Terminate", |i| Ok(i.terminate())) }
 }
 
 pub unsafe extern "C" fn fmi2Reset<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { call::<M>(c, "fmi2Reset", |i| i.reset()) }
+    unsafe { call::<M>(c, "fmi2Reset", |i| Ok(i.reset())) }
 }
 
-macro_rules! getter {
-    ($name:ident, $cty:ty, $rty:ty, $method:ident, $conv:expr, $def:expr) => {
-        pub unsafe extern "C" fn $name<M: Model>(
+/// The get and set functions of the four variable types, one row each:
+/// `fmi2Get..., fmi2Set...: C type => getter(the C output array as the getter
+/// takes it), setter(the C input array as the setter takes it)`. Only the
+/// String setter converts into a new array: strings are parameters, never set
+/// in a step.
+macro_rules! get_set {
+    ($($get:ident, $set:ident: $cty:ty => $getter:ident($out:expr), $setter:ident($conv:expr);)*) => {$(
+        pub unsafe extern "C" fn $get<M: Model>(
             c: fmi2Component,
             vr: *const fmi2ValueReference,
             nvr: usize,
             value: *mut $cty,
         ) -> fmi2Status {
-            const F: &str = stringify!($name);
+            const F: &str = stringify!($get);
             unsafe {
                 call::<M>(c, F, |inst| {
-                    let vrs = match slice(inst, F, "vr", vr, nvr) {
-                        Ok(s) => s,
-                        Err(s) => return s,
-                    };
-                    let out = match slice_mut(inst, F, "value", value, nvr) {
-                        Ok(s) => s,
-                        Err(s) => return s,
-                    };
-                    let mut tmp: Vec<$rty> = vec![$def; nvr];
-                    let st = inst.$method(vrs, &mut tmp);
-                    if st <= Status::Warning {
-                        for (o, v) in out.iter_mut().zip(tmp) {
-                            *o = $conv(v);
-                        }
-                    }
-                    st
+                    let vrs = slice(inst, F, "vr", vr, nvr)?;
+                    let out = slice_mut(inst, F, "value", value, nvr)?;
+                    #[allow(clippy::redundant_closure_call)]
+                    Ok(inst.$getter(vrs, ($out)(out)))
                 })
             }
         }
-    };
-}
 
-pub unsafe extern "C" fn fmi2GetReal<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Real,
-) -> fmi2Status {
-    const F: &str = "fmi2GetReal";
-    unsafe {
-        call::<M>(c, F, |inst| {
-            let vrs = match slice(inst, F, "vr", vr, nvr) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
-            match slice_mut(inst, F, "value", value, nvr) {
-                Ok(out) => inst.get_real(vrs, out),
-                Err(s) => s,
-            }
-        })
-    }
-}
-
-pub unsafe extern "C" fn fmi2GetInteger<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Integer,
-) -> fmi2Status {
-    const F: &str = "fmi2GetInteger";
-    unsafe {
-        call::<M>(c, F, |inst| {
-            let vrs = match slice(inst, F, "vr", vr, nvr) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
-            match slice_mut(inst, F, "value", value, nvr) {
-                Ok(out) => inst.get_integer(vrs, out),
-                Err(s) => s,
-            }
-        })
-    }
-}
-
-getter!(
-    fmi2GetBoolean,
-    fmi2Boolean,
-    bool,
-    get_boolean,
-    |b: bool| b as fmi2Boolean,
-    false
-);
-
-pub unsafe extern "C" fn fmi2GetString<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2String,
-) -> fmi2Status {
-    const F: &str = "fmi2GetString";
-    unsafe {
-        call::<M>(c, F, |inst| {
-            let vrs = match slice(inst, F, "vr", vr, nvr) {
-                Ok(s) => s,
-                Err(s) => return s,
-            };
-            match slice_mut(inst, F, "value", value, nvr) {
-                Ok(out) => inst.get_string(vrs, out),
-                Err(s) => s,
-            }
-        })
-    }
-}
-
-macro_rules! setter {
-    ($name:ident, $cty:ty, $method:ident, $conv:expr) => {
-        pub unsafe extern "C" fn $name<M: Model>(
+        pub unsafe extern "C" fn $set<M: Model>(
             c: fmi2Component,
             vr: *const fmi2ValueReference,
             nvr: usize,
             value: *const $cty,
         ) -> fmi2Status {
-            const F: &str = stringify!($name);
+            const F: &str = stringify!($set);
             unsafe {
                 call::<M>(c, F, |inst| {
-                    let vrs = match slice(inst, F, "vr", vr, nvr) {
-                        Ok(s) => s,
-                        Err(s) => return s,
-                    };
-                    let vals = match slice(inst, F, "value", value, nvr) {
-                        Ok(s) => s,
-                        Err(s) => return s,
-                    };
+                    let vrs = slice(inst, F, "vr", vr, nvr)?;
+                    let values = slice(inst, F, "value", value, nvr)?;
                     #[allow(clippy::redundant_closure_call)]
-                    let conv: Result<Vec<_>, Status> =
-                        vals.iter().map(|v| $conv(inst, *v)).collect();
-                    match conv {
-                        Ok(v) => inst.$method(vrs, &v),
-                        Err(s) => s,
-                    }
+                    let values = ($conv)(&*inst, values)?;
+                    Ok(inst.$setter(vrs, &values))
                 })
             }
         }
-    };
+    )*};
 }
 
-setter!(
-    fmi2SetReal,
-    fmi2Real,
-    set_real,
-    |_: &Instance<M>, v: f64| Ok::<f64, Status>(v)
-);
-setter!(
-    fmi2SetInteger,
-    fmi2Integer,
-    set_integer,
-    |_: &Instance<M>, v: i32| Ok::<i32, Status>(v)
-);
-setter!(
-    fmi2SetBoolean,
-    fmi2Boolean,
-    set_boolean,
-    |_: &Instance<M>, v: fmi2Boolean| Ok::<bool, Status>(v != fmi2False)
-);
-setter!(
-    fmi2SetString,
-    fmi2String,
-    set_string,
-    |inst: &Instance<M>, p: fmi2String| {
-        str_arg(p).ok_or_else(|| inst.error("fmi2SetString", "a value is null or not UTF-8"))
+get_set! {
+    fmi2GetReal, fmi2SetReal: fmi2Real =>
+        get_real(|o| o), set_real(|_, v| Ok::<_, Status>(v));
+    fmi2GetInteger, fmi2SetInteger: fmi2Integer =>
+        get_integer(|o| o), set_integer(|_, v| Ok::<_, Status>(v));
+    fmi2GetBoolean, fmi2SetBoolean: fmi2Boolean =>
+        get_boolean(CBoolean::from_c_mut), set_boolean(|_, v| Ok::<_, Status>(CBoolean::from_c(v)));
+    fmi2GetString, fmi2SetString: fmi2String =>
+        get_string(|o| o), set_string(|inst: &Instance<M>, v: &[fmi2String]| {
+            v.iter()
+                .map(|p| str_arg(*p).ok_or_else(|| inst.error("fmi2SetString", "a value is null or not UTF-8")))
+                .collect::<Result<Vec<_>, _>>()
+        });
+}
+
+/// A C Boolean as the instance's getters and setters take it: the layout of
+/// `fmi2Boolean`, any non-zero value true, shown as `true` or `false` in the
+/// `logCalls` log.
+#[repr(transparent)]
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub struct CBoolean(pub fmi2Boolean);
+
+impl CBoolean {
+    pub fn from_c(values: &[fmi2Boolean]) -> &[CBoolean] {
+        // SAFETY: CBoolean is a repr(transparent) fmi2Boolean.
+        unsafe { std::slice::from_raw_parts(values.as_ptr().cast(), values.len()) }
     }
-);
+    pub fn from_c_mut(values: &mut [fmi2Boolean]) -> &mut [CBoolean] {
+        // SAFETY: CBoolean is a repr(transparent) fmi2Boolean.
+        unsafe { std::slice::from_raw_parts_mut(values.as_mut_ptr().cast(), values.len()) }
+    }
+}
+
+impl std::fmt::Debug for CBoolean {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        bool::from(*self).fmt(f)
+    }
+}
+
+impl From<CBoolean> for bool {
+    fn from(b: CBoolean) -> bool {
+        b.0 != fmi2False
+    }
+}
+
+impl From<bool> for CBoolean {
+    fn from(b: bool) -> CBoolean {
+        CBoolean(b as fmi2Boolean)
+    }
+}
+
+/// The snapshot behind an `fmi2FMUstate`, checked to be this model's.
+unsafe fn snapshot<'a, M: Model>(
+    inst: &Instance<M>,
+    func: &str,
+    state: fmi2FMUstate,
+) -> Result<&'a Snapshot<M>, Status> {
+    let snap = unsafe { &*(state as *const Snapshot<M>) };
+    inst.check_snapshot(func, snap)?;
+    Ok(snap)
+}
 
 pub unsafe extern "C" fn fmi2GetFMUstate<M: Model>(
     c: fmi2Component,
@@ -454,19 +407,12 @@ pub unsafe extern "C" fn fmi2GetFMUstate<M: Model>(
     const F: &str = "fmi2GetFMUstate";
     unsafe {
         call::<M>(c, F, |inst| {
-            if state.is_null() {
-                return inst.error(F, "FMUstate is a null pointer");
+            let state = non_null(inst, F, "FMUstate", state)?;
+            if !state.is_null() {
+                return Ok(inst.update_fmu_state(&mut *(*state as *mut Snapshot<M>)));
             }
-            if !(*state).is_null() {
-                return inst.update_fmu_state(&mut *(*state as *mut Snapshot<M>));
-            }
-            match inst.get_fmu_state() {
-                Ok(b) => {
-                    *state = Box::into_raw(b) as fmi2FMUstate;
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
+            *state = Box::into_raw(inst.get_fmu_state()?) as fmi2FMUstate;
+            Ok(Status::Ok)
         })
     }
 }
@@ -475,12 +421,13 @@ pub unsafe extern "C" fn fmi2SetFMUstate<M: Model>(
     c: fmi2Component,
     state: fmi2FMUstate,
 ) -> fmi2Status {
+    const F: &str = "fmi2SetFMUstate";
     unsafe {
-        call::<M>(c, "fmi2SetFMUstate", |inst| {
+        call::<M>(c, F, |inst| {
             if state.is_null() {
-                return inst.error("fmi2SetFMUstate", "FMUstate is a null pointer");
+                return Err(inst.error(F, "FMUstate is a null pointer"));
             }
-            inst.set_fmu_state(&*(state as *const Snapshot<M>))
+            Ok(inst.set_fmu_state(&*(state as *const Snapshot<M>)))
         })
     }
 }
@@ -492,18 +439,14 @@ pub unsafe extern "C" fn fmi2FreeFMUstate<M: Model>(
     const F: &str = "fmi2FreeFMUstate";
     unsafe {
         call::<M>(c, F, |inst| {
+            let state = non_null(inst, F, "FMUstate", state)?;
             if state.is_null() {
-                return inst.error(F, "FMUstate is a null pointer");
+                return Ok(Status::Ok);
             }
-            if (*state).is_null() {
-                return Status::Ok;
-            }
-            if let Err(s) = inst.check_snapshot(F, &*(*state as *const Snapshot<M>)) {
-                return s;
-            }
+            snapshot(inst, F, *state)?;
             drop(Box::from_raw(*state as *mut Snapshot<M>));
             *state = std::ptr::null_mut();
-            Status::Ok
+            Ok(Status::Ok)
         })
     }
 }
@@ -517,14 +460,10 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize<M: Model>(
     unsafe {
         call::<M>(c, F, |inst| {
             if state.is_null() || size.is_null() {
-                return inst.error(F, "FMUstate or size is a null pointer");
+                return Err(inst.error(F, "FMUstate or size is a null pointer"));
             }
-            let snap = &*(state as *const Snapshot<M>);
-            if let Err(s) = inst.check_snapshot(F, snap) {
-                return s;
-            }
-            *size = Instance::<M>::serialize(snap).len();
-            Status::Ok
+            *size = Instance::<M>::serialize(snapshot(inst, F, state)?).len();
+            Ok(Status::Ok)
         })
     }
 }
@@ -539,29 +478,19 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate<M: Model>(
     unsafe {
         call::<M>(c, F, |inst| {
             if state.is_null() {
-                return inst.error(F, "FMUstate is a null pointer");
+                return Err(inst.error(F, "FMUstate is a null pointer"));
             }
-            let snap = &*(state as *const Snapshot<M>);
-            if let Err(s) = inst.check_snapshot(F, snap) {
-                return s;
-            }
-            let bytes = Instance::<M>::serialize(snap);
+            let bytes = Instance::<M>::serialize(snapshot(inst, F, state)?);
             if size != bytes.len() {
-                return inst.error(
-                    F,
-                    &format!(
-                        "size {size} differs from fmi2SerializedFMUstateSize = {}",
-                        bytes.len()
-                    ),
+                let e = format!(
+                    "size {size} differs from fmi2SerializedFMUstateSize = {}",
+                    bytes.len()
                 );
+                return Err(inst.error(F, &e));
             }
-            match slice_mut(inst, F, "serializedState", serializedState as *mut u8, size) {
-                Ok(out) => {
-                    out.copy_from_slice(&bytes);
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
+            slice_mut(inst, F, "serializedState", serializedState as *mut u8, size)?
+                .copy_from_slice(&bytes);
+            Ok(Status::Ok)
         })
     }
 }
@@ -575,43 +504,30 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate<M: Model>(
     const F: &str = "fmi2DeSerializeFMUstate";
     unsafe {
         call::<M>(c, F, |inst| {
-            if state.is_null() {
-                return inst.error(F, "FMUstate is a null pointer");
-            }
-            let bytes = match slice(
+            let state = non_null(inst, F, "FMUstate", state)?;
+            let bytes = slice(
                 inst,
                 F,
                 "serializedState",
                 serializedState as *const u8,
                 size,
-            ) {
-                Ok(b) => b,
-                Err(s) => return s,
-            };
-            match inst.deserialize(bytes) {
-                Ok(snap) => {
-                    if !(*state).is_null() {
-                        if let Err(s) = inst.check_snapshot(F, &*(*state as *const Snapshot<M>)) {
-                            return s;
-                        }
-                        drop(Box::from_raw(*state as *mut Snapshot<M>));
-                    }
-                    *state = Box::into_raw(snap) as fmi2FMUstate;
-                    Status::Ok
-                }
-                Err(s) => s,
+            )?;
+            let snap = inst.deserialize(bytes)?;
+            if !state.is_null() {
+                snapshot(inst, F, *state)?;
+                drop(Box::from_raw(*state as *mut Snapshot<M>));
             }
+            *state = Box::into_raw(snap) as fmi2FMUstate;
+            Ok(Status::Ok)
         })
     }
 }
 
 /// Capability flags in the XML say these are not provided; they still check
 /// the state and answer with an error and a reason.
-fn unsupported<M: Model>(inst: &Instance<M>, func: &str, allowed: u8, why: &str) -> Status {
-    match inst.check(func, allowed) {
-        Err(s) => s,
-        Ok(()) => inst.error(func, why),
-    }
+fn unsupported<M: Model>(inst: &Instance<M>, func: &str, allowed: u8, why: &str) -> Outcome {
+    inst.check(func, allowed)?;
+    Err(inst.error(func, why))
 }
 
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative<M: Model>(
@@ -684,7 +600,7 @@ pub unsafe extern "C" fn fmi2DoStep<M: Model>(
 ) -> fmi2Status {
     unsafe {
         call::<M>(c, "fmi2DoStep", |i| {
-            i.do_step(currentCommunicationPoint, communicationStepSize)
+            Ok(i.do_step(currentCommunicationPoint, communicationStepSize))
         })
     }
 }
@@ -693,13 +609,11 @@ pub unsafe extern "C" fn fmi2CancelStep<M: Model>(c: fmi2Component) -> fmi2Statu
     const F: &str = "fmi2CancelStep";
     unsafe {
         call::<M>(c, F, |i| {
-            i.error(
-                F,
-                &format!(
-                    "no asynchronous step is in progress (state {})",
-                    i.machine_state().name()
-                ),
-            )
+            let e = format!(
+                "no asynchronous step is in progress (state {})",
+                i.machine_state().name()
+            );
+            Err(i.error(F, &e))
         })
     }
 }
@@ -707,12 +621,11 @@ pub unsafe extern "C" fn fmi2CancelStep<M: Model>(c: fmi2Component) -> fmi2Statu
 pub unsafe extern "C" fn fmi2GetStatus<M: Model>(
     c: fmi2Component,
     _s: fmi2StatusKind,
-    value: *mut fmi2Status,
+    _value: *mut fmi2Status,
 ) -> fmi2Status {
     const F: &str = "fmi2GetStatus";
     unsafe {
         call::<M>(c, F, |i| {
-            let _ = value;
             unsupported(
                 i,
                 F,
@@ -731,22 +644,13 @@ pub unsafe extern "C" fn fmi2GetRealStatus<M: Model>(
     const F: &str = "fmi2GetRealStatus";
     unsafe {
         call::<M>(c, F, |i| {
-            if value.is_null() {
-                return i.error(F, "value is a null pointer");
-            }
+            let value = non_null(i, F, "value", value)?;
             if s != fmi2LastSuccessfulTime {
-                return i.error(
-                    F,
-                    &format!("status kind {s} has no Real value (use fmi2LastSuccessfulTime)"),
-                );
+                let e = format!("status kind {s} has no Real value (use fmi2LastSuccessfulTime)");
+                return Err(i.error(F, &e));
             }
-            match i.last_successful_time() {
-                Ok(t) => {
-                    *value = t;
-                    Status::Ok
-                }
-                Err(st) => st,
-            }
+            *value = i.last_successful_time()?;
+            Ok(Status::Ok)
         })
     }
 }
@@ -777,22 +681,13 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus<M: Model>(
     const F: &str = "fmi2GetBooleanStatus";
     unsafe {
         call::<M>(c, F, |i| {
-            if value.is_null() {
-                return i.error(F, "value is a null pointer");
-            }
+            let value = non_null(i, F, "value", value)?;
             if s != fmi2Terminated {
-                return i.error(
-                    F,
-                    &format!("status kind {s} has no Boolean value (use fmi2Terminated)"),
-                );
+                let e = format!("status kind {s} has no Boolean value (use fmi2Terminated)");
+                return Err(i.error(F, &e));
             }
-            match i.terminated_status() {
-                Ok(b) => {
-                    *value = b as fmi2Boolean;
-                    Status::Ok
-                }
-                Err(st) => st,
-            }
+            *value = i.terminated_status()? as fmi2Boolean;
+            Ok(Status::Ok)
         })
     }
 }
@@ -814,7 +709,6 @@ pub unsafe extern "C" fn fmi2GetStringStatus<M: Model>(
         })
     }
 }
-
 #[cfg(test)]
 mod uri_tests {
     use super::resource_path_from_uri;

@@ -460,9 +460,10 @@ impl<M: Model> Instance<M> {
             v.get_integer(r)
         })
     }
-    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Status {
+    /// Into `bool` or the C Boolean (`api::CBoolean`).
+    pub fn get_boolean<B: From<bool>>(&mut self, vrs: &[u32], out: &mut [B]) -> Status {
         self.get("fmi2GetBoolean", VarType::Boolean, vrs, out, |v, r| {
-            v.get_boolean(r)
+            v.get_boolean(r).map(B::from)
         })
     }
     /// Writes pointers to NUL-terminated copies that stay valid until the next call.
@@ -498,13 +499,17 @@ impl<M: Model> Instance<M> {
             |v, r, x| v.set_integer(r, x),
         )
     }
-    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Status {
+    /// From `bool` or the C Boolean (`api::CBoolean`).
+    pub fn set_boolean<B>(&mut self, vrs: &[u32], values: &[B]) -> Status
+    where
+        B: Copy + std::fmt::Debug + Into<bool>,
+    {
         self.set(
             "fmi2SetBoolean",
             VarType::Boolean,
             vrs,
             values,
-            |v, r, x| v.set_boolean(r, x),
+            |v, r, x| v.set_boolean(r, x.into()),
         )
     }
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Status {

@@ -34,6 +34,20 @@ pub fn allocations() -> usize {
     ALLOCATIONS.with(Cell::get)
 }
 
+/// Feature `count-allocations`: the FMU binary's allocator counts, and the
+/// test that loads the binary reads the count of its thread with
+/// `fmu_export_allocations()`.
+#[cfg(feature = "count-allocations")]
+mod counted_binary {
+    #[global_allocator]
+    static GLOBAL: super::CountingAlloc = super::CountingAlloc;
+
+    #[unsafe(no_mangle)]
+    pub extern "C" fn fmu_export_allocations() -> usize {
+        super::allocations()
+    }
+}
+
 /// A fresh directory, unique per process and call, removed on drop: for tests
 /// that write wind files or C_P tables.
 pub struct TempDir(pub PathBuf);

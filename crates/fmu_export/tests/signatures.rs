@@ -1,308 +1,162 @@
-//! The exported functions have exactly the standard's signatures: each generic
-//! entry point of `fmu_export::api` is assigned to the `fmi2*TYPE` typedef that
-//! bindgen generated from the FMI 2.0 headers (fmi-sys). A mismatch in any
-//! argument or return type is a compile error of this test.
+//! The ABI against the FMI 2.0 standard, written out here independently of
+//! the table in `fmi2_abi`: the 34 function names of `fmi2Functions.h` in its
+//! order, each function type of `fmi2FunctionTypes.h` in the primitive C types
+//! its typedefs expand to (on the platforms FMI 2.0 binaries run on: 32-bit
+//! `int`, pointer-sized `size_t`), the sizes and layout of the types and the
+//! callback struct, and the values of the enums.
+//!
+//! Both the table's pointer types and the export layer's generic functions
+//! (`fmu_export::api`) must coerce to each function type below; as Rust has no
+//! implicit conversion between function pointer types, a difference in any
+//! argument or result type is a compile error of this test.
 
-use fmi_sys::fmi2 as std_h;
-use fmu_export::api::*;
+mod common;
+
+use common::Tiny;
+use fmu_export::api;
 use fmu_export::ffi;
-use fmu_export::{
-    Environment, Model, Report, StateError, StateReader, StateWriter, VarInfo, VarTable,
-};
+use std::ffi::{c_char, c_int, c_uint, c_void};
 use std::mem::{align_of, offset_of, size_of};
 
-#[derive(Clone, Default)]
-struct NoVars;
+type M = Tiny;
 
-impl VarTable for NoVars {
-    const MODEL_IDENTIFIER: &'static str = "Empty";
-    const GUID: &'static str = "{empty}";
-    const LOG_CATEGORIES: &'static [&'static str] = &[
-        "logStatusError",
-        "logStatusWarning",
-        "logEvents",
-        "logCalls",
-    ];
-    fn variables() -> &'static [VarInfo] {
-        &[]
-    }
-    fn info(_: u32) -> Option<&'static VarInfo> {
-        None
-    }
-    fn get_real(&self, _: u32) -> Option<f64> {
-        None
-    }
-    fn set_real(&mut self, _: u32, _: f64) -> bool {
-        false
-    }
-    fn get_integer(&self, _: u32) -> Option<i32> {
-        None
-    }
-    fn set_integer(&mut self, _: u32, _: i32) -> bool {
-        false
-    }
-    fn get_boolean(&self, _: u32) -> Option<bool> {
-        None
-    }
-    fn set_boolean(&mut self, _: u32, _: bool) -> bool {
-        false
-    }
-    fn get_string(&self, _: u32) -> Option<&str> {
-        None
-    }
-    fn set_string(&mut self, _: u32, _: &str) -> bool {
-        false
-    }
-    fn save(&self, _: &mut StateWriter) {}
-    fn load(&mut self, _: &mut StateReader) -> Result<(), StateError> {
-        Ok(())
-    }
+// The C types of fmi2TypesPlatform.h and fmi2FunctionTypes.h, in primitives.
+type Component = *mut c_void; // fmi2Component, fmi2ComponentEnvironment, fmi2FMUstate
+type Str = *const c_char; // fmi2String
+type Int = c_int; // fmi2Integer, fmi2Boolean
+type Vr = c_uint; // fmi2ValueReference
+type Enum = c_uint; // fmi2Status, fmi2Type, fmi2StatusKind (all values non-negative)
+
+/// Compiles only if `A` and `B` are one type.
+fn same_type<A, B>()
+where
+    A: Same<B>,
+{
 }
+trait Same<T> {}
+impl<T> Same<T> for T {}
 
-#[derive(Clone)]
-struct Empty(NoVars);
-
-impl Model for Empty {
-    type Vars = NoVars;
-    fn new(v: NoVars, _: &Environment) -> Self {
-        Self(v)
-    }
-    fn vars(&self) -> &NoVars {
-        &self.0
-    }
-    fn vars_mut(&mut self) -> &mut NoVars {
-        &mut self.0
-    }
-    fn initialize(&mut self, _: &Environment, _: &mut dyn Report) -> Result<(), String> {
-        Ok(())
-    }
-    fn update_outputs(&mut self, _: &mut dyn Report) {}
-    fn do_step(&mut self, _: f64, _: f64, _: &mut dyn Report) -> Result<(), String> {
-        Ok(())
-    }
-    fn save_state(&self, _: &mut StateWriter) {}
-    fn load_state(&mut self, _: &mut StateReader) -> Result<(), StateError> {
-        Ok(())
-    }
-}
-
-type M = Empty;
-
-/// Coerces the function to the header's typedef: a compile error unless the signatures match.
-macro_rules! check {
-    ($ty:ident, $f:expr) => {{
-        let p: std_h::$ty = Some($f);
-        p.is_some()
+/// `header! { name: fn(C argument types) -> C result; ... }` checks each row
+/// against the table and the export layer, and lists the names.
+macro_rules! header {
+    ($($name:ident: fn($($arg:ty),*) $(-> $ret:ty)?;)*) => {{
+        $(
+            same_type::<ffi::types::$name, unsafe extern "C" fn($($arg),*) $(-> $ret)?>();
+            let _: unsafe extern "C" fn($($arg),*) $(-> $ret)? = api::$name::<M>;
+        )*
+        [$(stringify!($name)),*]
     }};
 }
 
 #[test]
-fn every_entry_point_has_the_standard_signature() {
-    let table: Vec<(&str, bool)> = vec![
-        (
-            "fmi2GetTypesPlatform",
-            check!(fmi2GetTypesPlatformTYPE, fmi2GetTypesPlatform),
-        ),
-        ("fmi2GetVersion", check!(fmi2GetVersionTYPE, fmi2GetVersion)),
-        (
-            "fmi2SetDebugLogging",
-            check!(fmi2SetDebugLoggingTYPE, fmi2SetDebugLogging::<M>),
-        ),
-        (
-            "fmi2FreeInstance",
-            check!(fmi2FreeInstanceTYPE, fmi2FreeInstance::<M>),
-        ),
-        (
-            "fmi2SetupExperiment",
-            check!(fmi2SetupExperimentTYPE, fmi2SetupExperiment::<M>),
-        ),
-        (
-            "fmi2EnterInitializationMode",
-            check!(
-                fmi2EnterInitializationModeTYPE,
-                fmi2EnterInitializationMode::<M>
-            ),
-        ),
-        (
-            "fmi2ExitInitializationMode",
-            check!(
-                fmi2ExitInitializationModeTYPE,
-                fmi2ExitInitializationMode::<M>
-            ),
-        ),
-        (
-            "fmi2Terminate",
-            check!(fmi2TerminateTYPE, fmi2Terminate::<M>),
-        ),
-        ("fmi2Reset", check!(fmi2ResetTYPE, fmi2Reset::<M>)),
-        ("fmi2GetReal", check!(fmi2GetRealTYPE, fmi2GetReal::<M>)),
-        (
-            "fmi2GetInteger",
-            check!(fmi2GetIntegerTYPE, fmi2GetInteger::<M>),
-        ),
-        (
-            "fmi2GetBoolean",
-            check!(fmi2GetBooleanTYPE, fmi2GetBoolean::<M>),
-        ),
-        (
-            "fmi2GetString",
-            check!(fmi2GetStringTYPE, fmi2GetString::<M>),
-        ),
-        ("fmi2SetReal", check!(fmi2SetRealTYPE, fmi2SetReal::<M>)),
-        (
-            "fmi2SetInteger",
-            check!(fmi2SetIntegerTYPE, fmi2SetInteger::<M>),
-        ),
-        (
-            "fmi2SetBoolean",
-            check!(fmi2SetBooleanTYPE, fmi2SetBoolean::<M>),
-        ),
-        (
-            "fmi2SetString",
-            check!(fmi2SetStringTYPE, fmi2SetString::<M>),
-        ),
-        (
-            "fmi2GetFMUstate",
-            check!(fmi2GetFMUstateTYPE, fmi2GetFMUstate::<M>),
-        ),
-        (
-            "fmi2SetFMUstate",
-            check!(fmi2SetFMUstateTYPE, fmi2SetFMUstate::<M>),
-        ),
-        (
-            "fmi2FreeFMUstate",
-            check!(fmi2FreeFMUstateTYPE, fmi2FreeFMUstate::<M>),
-        ),
-        (
-            "fmi2SerializedFMUstateSize",
-            check!(
-                fmi2SerializedFMUstateSizeTYPE,
-                fmi2SerializedFMUstateSize::<M>
-            ),
-        ),
-        (
-            "fmi2SerializeFMUstate",
-            check!(fmi2SerializeFMUstateTYPE, fmi2SerializeFMUstate::<M>),
-        ),
-        (
-            "fmi2DeSerializeFMUstate",
-            check!(fmi2DeSerializeFMUstateTYPE, fmi2DeSerializeFMUstate::<M>),
-        ),
-        (
-            "fmi2GetDirectionalDerivative",
-            check!(
-                fmi2GetDirectionalDerivativeTYPE,
-                fmi2GetDirectionalDerivative::<M>
-            ),
-        ),
-        (
-            "fmi2SetRealInputDerivatives",
-            check!(
-                fmi2SetRealInputDerivativesTYPE,
-                fmi2SetRealInputDerivatives::<M>
-            ),
-        ),
-        (
-            "fmi2GetRealOutputDerivatives",
-            check!(
-                fmi2GetRealOutputDerivativesTYPE,
-                fmi2GetRealOutputDerivatives::<M>
-            ),
-        ),
-        ("fmi2DoStep", check!(fmi2DoStepTYPE, fmi2DoStep::<M>)),
-        (
-            "fmi2CancelStep",
-            check!(fmi2CancelStepTYPE, fmi2CancelStep::<M>),
-        ),
-        (
-            "fmi2GetStatus",
-            check!(fmi2GetStatusTYPE, fmi2GetStatus::<M>),
-        ),
-        (
-            "fmi2GetRealStatus",
-            check!(fmi2GetRealStatusTYPE, fmi2GetRealStatus::<M>),
-        ),
-        (
-            "fmi2GetIntegerStatus",
-            check!(fmi2GetIntegerStatusTYPE, fmi2GetIntegerStatus::<M>),
-        ),
-        (
-            "fmi2GetBooleanStatus",
-            check!(fmi2GetBooleanStatusTYPE, fmi2GetBooleanStatus::<M>),
-        ),
-        (
-            "fmi2GetStringStatus",
-            check!(fmi2GetStringStatusTYPE, fmi2GetStringStatus::<M>),
-        ),
-    ];
-    // fmi2Instantiate differs only in naming its own (layout-identical) callback struct.
-    let instantiate: unsafe extern "C" fn(
-        std_h::fmi2String,
-        std_h::fmi2Type,
-        std_h::fmi2String,
-        std_h::fmi2String,
-        *const ffi::fmi2CallbackFunctions,
-        std_h::fmi2Boolean,
-        std_h::fmi2Boolean,
-    ) -> std_h::fmi2Component = fmi2Instantiate::<M>;
-    let _ = instantiate;
-    let mut names: Vec<&str> = table.iter().map(|(n, _)| *n).collect();
-    names.push("fmi2Instantiate");
-    names.sort();
-    let mut expected = fmu_export::FMI2_CS_FUNCTIONS.to_vec();
-    expected.sort();
-    assert_eq!(
-        names, expected,
-        "every CS function of the standard is checked"
+fn every_function_has_the_standard_name_and_signature() {
+    let names = header! {
+        fmi2GetTypesPlatform: fn() -> Str;
+        fmi2GetVersion: fn() -> Str;
+        fmi2SetDebugLogging: fn(Component, Int, usize, *const Str) -> Enum;
+        fmi2Instantiate: fn(Str, Enum, Str, Str, *const ffi::fmi2CallbackFunctions, Int, Int) -> Component;
+        fmi2FreeInstance: fn(Component);
+        fmi2SetupExperiment: fn(Component, Int, f64, f64, Int, f64) -> Enum;
+        fmi2EnterInitializationMode: fn(Component) -> Enum;
+        fmi2ExitInitializationMode: fn(Component) -> Enum;
+        fmi2Terminate: fn(Component) -> Enum;
+        fmi2Reset: fn(Component) -> Enum;
+        fmi2GetReal: fn(Component, *const Vr, usize, *mut f64) -> Enum;
+        fmi2GetInteger: fn(Component, *const Vr, usize, *mut Int) -> Enum;
+        fmi2GetBoolean: fn(Component, *const Vr, usize, *mut Int) -> Enum;
+        fmi2GetString: fn(Component, *const Vr, usize, *mut Str) -> Enum;
+        fmi2SetReal: fn(Component, *const Vr, usize, *const f64) -> Enum;
+        fmi2SetInteger: fn(Component, *const Vr, usize, *const Int) -> Enum;
+        fmi2SetBoolean: fn(Component, *const Vr, usize, *const Int) -> Enum;
+        fmi2SetString: fn(Component, *const Vr, usize, *const Str) -> Enum;
+        fmi2GetFMUstate: fn(Component, *mut Component) -> Enum;
+        fmi2SetFMUstate: fn(Component, Component) -> Enum;
+        fmi2FreeFMUstate: fn(Component, *mut Component) -> Enum;
+        fmi2SerializedFMUstateSize: fn(Component, Component, *mut usize) -> Enum;
+        fmi2SerializeFMUstate: fn(Component, Component, *mut c_char, usize) -> Enum;
+        fmi2DeSerializeFMUstate: fn(Component, *const c_char, usize, *mut Component) -> Enum;
+        fmi2GetDirectionalDerivative: fn(Component, *const Vr, usize, *const Vr, usize, *const f64, *mut f64) -> Enum;
+        fmi2SetRealInputDerivatives: fn(Component, *const Vr, usize, *const Int, *const f64) -> Enum;
+        fmi2GetRealOutputDerivatives: fn(Component, *const Vr, usize, *const Int, *mut f64) -> Enum;
+        fmi2DoStep: fn(Component, f64, f64, Int) -> Enum;
+        fmi2CancelStep: fn(Component) -> Enum;
+        fmi2GetStatus: fn(Component, Enum, *mut Enum) -> Enum;
+        fmi2GetRealStatus: fn(Component, Enum, *mut f64) -> Enum;
+        fmi2GetIntegerStatus: fn(Component, Enum, *mut Int) -> Enum;
+        fmi2GetBooleanStatus: fn(Component, Enum, *mut Int) -> Enum;
+        fmi2GetStringStatus: fn(Component, Enum, *mut Str) -> Enum;
+    };
+    // The names and order of fmi2Functions.h: the common functions, then the
+    // Co-Simulation ones. An FMU exports exactly these.
+    assert_eq!(names.len(), 34);
+    assert_eq!(fmu_export::FMI2_CS_FUNCTIONS, names);
+    assert_eq!(ffi::FUNCTION_NAMES, names);
+}
+
+#[test]
+fn types_and_the_callback_struct_have_the_header_layout() {
+    let ptr = size_of::<*const c_void>();
+    assert_eq!(size_of::<ffi::fmi2Real>(), 8);
+    assert_eq!(size_of::<ffi::fmi2Integer>(), 4);
+    assert_eq!(size_of::<ffi::fmi2Boolean>(), 4);
+    assert_eq!(size_of::<ffi::fmi2ValueReference>(), 4);
+    assert_eq!(size_of::<ffi::fmi2Char>(), 1);
+    assert_eq!(size_of::<ffi::fmi2Byte>(), 1);
+    assert_eq!(size_of::<ffi::fmi2Status>(), 4);
+    assert_eq!(size_of::<ffi::fmi2Type>(), 4);
+    assert_eq!(size_of::<ffi::fmi2StatusKind>(), 4);
+    assert_eq!(size_of::<ffi::fmi2Component>(), ptr);
+    assert_eq!(size_of::<ffi::fmi2String>(), ptr);
+
+    // typedef struct { logger; allocateMemory; freeMemory; stepFinished;
+    // componentEnvironment; } fmi2CallbackFunctions: five pointers in order,
+    // the function pointers nullable (None is NULL).
+    type Callbacks = ffi::fmi2CallbackFunctions;
+    assert_eq!(size_of::<Callbacks>(), 5 * ptr);
+    assert_eq!(align_of::<Callbacks>(), align_of::<*const c_void>());
+    assert_eq!(offset_of!(Callbacks, logger), 0);
+    assert_eq!(offset_of!(Callbacks, allocateMemory), ptr);
+    assert_eq!(offset_of!(Callbacks, freeMemory), 2 * ptr);
+    assert_eq!(offset_of!(Callbacks, stepFinished), 3 * ptr);
+    assert_eq!(offset_of!(Callbacks, componentEnvironment), 4 * ptr);
+    assert_eq!(size_of::<Option<ffi::fmi2CallbackLogger>>(), ptr);
+    same_type::<ffi::fmi2CallbackAllocateMemory, unsafe extern "C" fn(usize, usize) -> *mut c_void>(
+    );
+    same_type::<ffi::fmi2CallbackFreeMemory, unsafe extern "C" fn(*mut c_void)>();
+    same_type::<ffi::fmi2StepFinished, unsafe extern "C" fn(Component, Enum)>();
+    same_type::<ffi::fmi2CallbackLogger, unsafe extern "C" fn(Component, Str, Enum, Str, Str, ...)>(
     );
 }
 
 #[test]
-fn callback_struct_and_logger_match_the_header() {
-    type Ours = ffi::fmi2CallbackFunctions;
-    type Theirs = std_h::fmi2CallbackFunctions;
-    assert_eq!(size_of::<Ours>(), size_of::<Theirs>());
-    assert_eq!(align_of::<Ours>(), align_of::<Theirs>());
-    assert_eq!(offset_of!(Ours, logger), offset_of!(Theirs, logger));
+fn enum_values_are_the_standard_ones() {
+    assert_eq!((ffi::fmi2False, ffi::fmi2True), (0, 1));
     assert_eq!(
-        offset_of!(Ours, allocateMemory),
-        offset_of!(Theirs, allocateMemory)
+        [
+            ffi::fmi2OK,
+            ffi::fmi2Warning,
+            ffi::fmi2Discard,
+            ffi::fmi2Error,
+            ffi::fmi2Fatal,
+            ffi::fmi2Pending
+        ],
+        [0, 1, 2, 3, 4, 5]
     );
-    assert_eq!(offset_of!(Ours, freeMemory), offset_of!(Theirs, freeMemory));
+    assert_eq!((ffi::fmi2ModelExchange, ffi::fmi2CoSimulation), (0, 1));
     assert_eq!(
-        offset_of!(Ours, stepFinished),
-        offset_of!(Theirs, stepFinished)
+        [
+            ffi::fmi2DoStepStatus,
+            ffi::fmi2PendingStatus,
+            ffi::fmi2LastSuccessfulTime,
+            ffi::fmi2Terminated
+        ],
+        [0, 1, 2, 3]
     );
-    assert_eq!(
-        offset_of!(Ours, componentEnvironment),
-        offset_of!(Theirs, componentEnvironment)
-    );
-    // Field types: each of ours converts to the header's without a cast.
-    let ours = Ours {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    };
-    let _theirs = Theirs {
-        logger: ours.logger,
-        allocateMemory: ours.allocateMemory,
-        freeMemory: ours.freeMemory,
-        stepFinished: ours.stepFinished,
-        componentEnvironment: ours.componentEnvironment,
-    };
-    // The status and enum constants have the standard's values.
-    assert_eq!(ffi::fmi2OK, std_h::fmi2Status_fmi2OK);
-    assert_eq!(ffi::fmi2Warning, std_h::fmi2Status_fmi2Warning);
-    assert_eq!(ffi::fmi2Discard, std_h::fmi2Status_fmi2Discard);
-    assert_eq!(ffi::fmi2Error, std_h::fmi2Status_fmi2Error);
-    assert_eq!(ffi::fmi2Fatal, std_h::fmi2Status_fmi2Fatal);
-    assert_eq!(ffi::fmi2Pending, std_h::fmi2Status_fmi2Pending);
-    assert_eq!(ffi::fmi2CoSimulation, std_h::fmi2Type_fmi2CoSimulation);
-    assert_eq!(
-        ffi::fmi2LastSuccessfulTime,
-        std_h::fmi2StatusKind_fmi2LastSuccessfulTime
-    );
-    assert_eq!(ffi::fmi2Terminated, std_h::fmi2StatusKind_fmi2Terminated);
+    // The layer's status enum has the same values.
+    use fmu_export::Status;
+    assert_eq!(Status::Ok as ffi::fmi2Status, ffi::fmi2OK);
+    assert_eq!(Status::Warning as ffi::fmi2Status, ffi::fmi2Warning);
+    assert_eq!(Status::Discard as ffi::fmi2Status, ffi::fmi2Discard);
+    assert_eq!(Status::Error as ffi::fmi2Status, ffi::fmi2Error);
+    assert_eq!(Status::Fatal as ffi::fmi2Status, ffi::fmi2Fatal);
 }

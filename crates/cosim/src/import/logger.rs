@@ -11,21 +11,14 @@ use std::ffi::{c_char, c_int, c_void};
 use crate::model::escape_control;
 
 /// The C type of `fmi2CallbackLogger`.
-pub type LoggerCallback = unsafe extern "C" fn(
-    environment: *mut c_void,
-    instance_name: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-    ...
-);
+pub type LoggerCallback = fmi2_abi::fmi2CallbackLogger;
 
 extern "C" {
     /// csrc/logger.c
     fn cosim_fmi2_logger(
         environment: *mut c_void,
         instance_name: *const c_char,
-        status: c_int,
+        status: fmi2_abi::fmi2Status,
         category: *const c_char,
         message: *const c_char,
         ...

@@ -1,0 +1,288 @@
+//! The FMI 2.0 Co-Simulation C ABI, declared once: the types of
+//! `fmi2TypesPlatform.h` and `fmi2FunctionTypes.h`, and the 34 functions of
+//! `fmi2Functions.h` as one table, [`fmi2_functions!`].
+//!
+//! The export layer (`fmu_export`) generates the FMUs' exported functions from
+//! the table; the importer (`cosim`) derives its function-pointer struct and
+//! the symbol names it resolves from it. Neither writes a signature of its own.
+//!
+//! Only declarations: no code, no dependencies, `no_std`.
+#![no_std]
+#![forbid(unsafe_code)]
+#![allow(non_camel_case_types, non_snake_case, non_upper_case_globals)]
+
+use core::ffi::{c_char, c_int, c_uint, c_void};
+
+pub type fmi2Component = *mut c_void;
+pub type fmi2ComponentEnvironment = *mut c_void;
+pub type fmi2FMUstate = *mut c_void;
+pub type fmi2ValueReference = c_uint;
+pub type fmi2Real = f64;
+pub type fmi2Integer = c_int;
+pub type fmi2Boolean = c_int;
+pub type fmi2Char = c_char;
+pub type fmi2String = *const fmi2Char;
+pub type fmi2Byte = c_char;
+
+/// The C enums `fmi2Status`, `fmi2Type` and `fmi2StatusKind` (all values are
+/// non-negative, so C compilers give them the representation of `unsigned int`).
+pub type fmi2Status = c_uint;
+pub type fmi2Type = c_uint;
+pub type fmi2StatusKind = c_uint;
+
+pub const fmi2True: fmi2Boolean = 1;
+pub const fmi2False: fmi2Boolean = 0;
+
+pub const fmi2OK: fmi2Status = 0;
+pub const fmi2Warning: fmi2Status = 1;
+pub const fmi2Discard: fmi2Status = 2;
+pub const fmi2Error: fmi2Status = 3;
+pub const fmi2Fatal: fmi2Status = 4;
+pub const fmi2Pending: fmi2Status = 5;
+
+pub const fmi2ModelExchange: fmi2Type = 0;
+pub const fmi2CoSimulation: fmi2Type = 1;
+
+pub const fmi2DoStepStatus: fmi2StatusKind = 0;
+pub const fmi2PendingStatus: fmi2StatusKind = 1;
+pub const fmi2LastSuccessfulTime: fmi2StatusKind = 2;
+pub const fmi2Terminated: fmi2StatusKind = 3;
+
+/// `fmi2CallbackLogger`: a printf format and its arguments after `message`.
+pub type fmi2CallbackLogger = unsafe extern "C" fn(
+    componentEnvironment: fmi2ComponentEnvironment,
+    instanceName: fmi2String,
+    status: fmi2Status,
+    category: fmi2String,
+    message: fmi2String,
+    ...
+);
+pub type fmi2CallbackAllocateMemory = unsafe extern "C" fn(nobj: usize, size: usize) -> *mut c_void;
+pub type fmi2CallbackFreeMemory = unsafe extern "C" fn(obj: *mut c_void);
+pub type fmi2StepFinished =
+    unsafe extern "C" fn(componentEnvironment: fmi2ComponentEnvironment, status: fmi2Status);
+
+/// `fmi2CallbackFunctions`. FMI 2.0 lets the FMU keep the pointer to it, so the
+/// master keeps it alive as long as the instance.
+#[repr(C)]
+#[derive(Clone, Copy)]
+pub struct fmi2CallbackFunctions {
+    pub logger: Option<fmi2CallbackLogger>,
+    pub allocateMemory: Option<fmi2CallbackAllocateMemory>,
+    pub freeMemory: Option<fmi2CallbackFreeMemory>,
+    pub stepFinished: Option<fmi2StepFinished>,
+    pub componentEnvironment: fmi2ComponentEnvironment,
+}
+
+/// The 34 functions of the FMI 2.0 Co-Simulation API, in the order of
+/// `fmi2Functions.h`: each row is `name / snake_case_name: fn(arguments) -> result;`.
+///
+/// `fmi2_functions!(callback!(extra tokens))` expands to
+/// `callback! { (extra tokens) rows... }`, so that a user generates what it
+/// needs (extern functions, a struct of function pointers, a list of names)
+/// from this one table. The types are written with full paths into this crate.
+///
+/// ```
+/// macro_rules! names {
+///     (() $($name:ident / $snake:ident: fn($($arg:ident: $ty:ty),*) $(-> $ret:ty)?;)*) => {
+///         [$(stringify!($name)),*]
+///     };
+/// }
+/// let names = fmi2_abi::fmi2_functions!(names!());
+/// assert_eq!(names.len(), 34);
+/// assert_eq!(names[27], "fmi2DoStep");
+/// ```
+#[macro_export]
+macro_rules! fmi2_functions {
+    ($($callback:ident)::+ ! ( $($extra:tt)* )) => {
+        $($callback)::+ ! {
+            ($($extra)*)
+            // Common functions
+            fmi2GetTypesPlatform / get_types_platform: fn() -> *const ::core::ffi::c_char;
+            fmi2GetVersion / get_version: fn() -> *const ::core::ffi::c_char;
+            fmi2SetDebugLogging / set_debug_logging: fn(
+                c: $crate::fmi2Component,
+                loggingOn: $crate::fmi2Boolean,
+                nCategories: usize,
+                categories: *const $crate::fmi2String
+            ) -> $crate::fmi2Status;
+            fmi2Instantiate / instantiate: fn(
+                instanceName: $crate::fmi2String,
+                fmuType: $crate::fmi2Type,
+                fmuGUID: $crate::fmi2String,
+                fmuResourceLocation: $crate::fmi2String,
+                functions: *const $crate::fmi2CallbackFunctions,
+                visible: $crate::fmi2Boolean,
+                loggingOn: $crate::fmi2Boolean
+            ) -> $crate::fmi2Component;
+            fmi2FreeInstance / free_instance: fn(c: $crate::fmi2Component);
+            fmi2SetupExperiment / setup_experiment: fn(
+                c: $crate::fmi2Component,
+                toleranceDefined: $crate::fmi2Boolean,
+                tolerance: $crate::fmi2Real,
+                startTime: $crate::fmi2Real,
+                stopTimeDefined: $crate::fmi2Boolean,
+                stopTime: $crate::fmi2Real
+            ) -> $crate::fmi2Status;
+            fmi2EnterInitializationMode / enter_initialization_mode: fn(
+                c: $crate::fmi2Component
+            ) -> $crate::fmi2Status;
+            fmi2ExitInitializationMode / exit_initialization_mode: fn(
+                c: $crate::fmi2Component
+            ) -> $crate::fmi2Status;
+            fmi2Terminate / terminate: fn(c: $crate::fmi2Component) -> $crate::fmi2Status;
+            fmi2Reset / reset: fn(c: $crate::fmi2Component) -> $crate::fmi2Status;
+            fmi2GetReal / get_real: fn(
+                c: $crate::fmi2Component,
+                vr: *const $crate::fmi2ValueReference,
+                nvr: usize,
+                value: *mut $crate::fmi2Real
+            ) -> $crate::fmi2Status;
+            fmi2GetInteger / get_integer: fn(
+                c: $crate::fmi2Component,
+                vr: *const $crate::fmi2ValueReference,
+                nvr: usize,
+                value: *mut $crate::fmi2Integer
+            ) -> $crate::fmi2Status;
+            fmi2GetBoolean / get_boolean: fn(
+                c: $crate::fmi2Component,
+                vr: *const $crate::fmi2ValueReference,
+                nvr: usize,
+                value: *mut $crate::fmi2Boolean
+            ) -> $crate::fmi2Status;
+            fmi2GetString / get_string: fn(
+                c: $crate::fmi2Component,
+                vr: *const $crate::fmi2ValueReference,
+                nvr: usize,
+                value: *mut $crate::fmi2String
+            ) -> $crate::fmi2Status;
+            fmi2SetReal / set_real: fn(
+                c: $crate::fmi2Component,
+                vr: *const $crate::fmi2ValueReference,
+                nvr: usize,
+                value: *const $crate::fmi2Real
+            ) -> $crate::fmi2Status;
+            fmi2SetInteger / set_integer: fn(
+                c: $crate::fmi2Component,
+                vr: *const $crate::fmi2ValueReference,
+                nvr: usize,
+                value: *const $crate::fmi2Integer
+            ) -> $crate::fmi2Status;
+            fmi2SetBoolean / set_boolean: fn(
+                c: $crate::fmi2Component,
+                vr: *const $crate::fmi2ValueReference,
+                nvr: usize,
+                value: *const $crate::fmi2Boolean
+            ) -> $crate::fmi2Status;
+            fmi2SetString / set_string: fn(
+                c: $crate::fmi2Component,
+                vr: *const $crate::fmi2ValueReference,
+                nvr: usize,
+                value: *const $crate::fmi2String
+            ) -> $crate::fmi2Status;
+            fmi2GetFMUstate / get_fmu_state: fn(
+                c: $crate::fmi2Component,
+                FMUstate: *mut $crate::fmi2FMUstate
+            ) -> $crate::fmi2Status;
+            fmi2SetFMUstate / set_fmu_state: fn(
+                c: $crate::fmi2Component,
+                FMUstate: $crate::fmi2FMUstate
+            ) -> $crate::fmi2Status;
+            fmi2FreeFMUstate / free_fmu_state: fn(
+                c: $crate::fmi2Component,
+                FMUstate: *mut $crate::fmi2FMUstate
+            ) -> $crate::fmi2Status;
+            fmi2SerializedFMUstateSize / serialized_fmu_state_size: fn(
+                c: $crate::fmi2Component,
+                FMUstate: $crate::fmi2FMUstate,
+                size: *mut usize
+            ) -> $crate::fmi2Status;
+            fmi2SerializeFMUstate / serialize_fmu_state: fn(
+                c: $crate::fmi2Component,
+                FMUstate: $crate::fmi2FMUstate,
+                serializedState: *mut $crate::fmi2Byte,
+                size: usize
+            ) -> $crate::fmi2Status;
+            fmi2DeSerializeFMUstate / deserialize_fmu_state: fn(
+                c: $crate::fmi2Component,
+                serializedState: *const $crate::fmi2Byte,
+                size: usize,
+                FMUstate: *mut $crate::fmi2FMUstate
+            ) -> $crate::fmi2Status;
+            fmi2GetDirectionalDerivative / get_directional_derivative: fn(
+                c: $crate::fmi2Component,
+                vUnknown_ref: *const $crate::fmi2ValueReference,
+                nUnknown: usize,
+                vKnown_ref: *const $crate::fmi2ValueReference,
+                nKnown: usize,
+                dvKnown: *const $crate::fmi2Real,
+                dvUnknown: *mut $crate::fmi2Real
+            ) -> $crate::fmi2Status;
+            // Co-Simulation functions
+            fmi2SetRealInputDerivatives / set_real_input_derivatives: fn(
+                c: $crate::fmi2Component,
+                vr: *const $crate::fmi2ValueReference,
+                nvr: usize,
+                order: *const $crate::fmi2Integer,
+                value: *const $crate::fmi2Real
+            ) -> $crate::fmi2Status;
+            fmi2GetRealOutputDerivatives / get_real_output_derivatives: fn(
+                c: $crate::fmi2Component,
+                vr: *const $crate::fmi2ValueReference,
+                nvr: usize,
+                order: *const $crate::fmi2Integer,
+                value: *mut $crate::fmi2Real
+            ) -> $crate::fmi2Status;
+            fmi2DoStep / do_step: fn(
+                c: $crate::fmi2Component,
+                currentCommunicationPoint: $crate::fmi2Real,
+                communicationStepSize: $crate::fmi2Real,
+                noSetFMUStatePriorToCurrentPoint: $crate::fmi2Boolean
+            ) -> $crate::fmi2Status;
+            fmi2CancelStep / cancel_step: fn(c: $crate::fmi2Component) -> $crate::fmi2Status;
+            fmi2GetStatus / get_status: fn(
+                c: $crate::fmi2Component,
+                s: $crate::fmi2StatusKind,
+                value: *mut $crate::fmi2Status
+            ) -> $crate::fmi2Status;
+            fmi2GetRealStatus / get_real_status: fn(
+                c: $crate::fmi2Component,
+                s: $crate::fmi2StatusKind,
+                value: *mut $crate::fmi2Real
+            ) -> $crate::fmi2Status;
+            fmi2GetIntegerStatus / get_integer_status: fn(
+                c: $crate::fmi2Component,
+                s: $crate::fmi2StatusKind,
+                value: *mut $crate::fmi2Integer
+            ) -> $crate::fmi2Status;
+            fmi2GetBooleanStatus / get_boolean_status: fn(
+                c: $crate::fmi2Component,
+                s: $crate::fmi2StatusKind,
+                value: *mut $crate::fmi2Boolean
+            ) -> $crate::fmi2Status;
+            fmi2GetStringStatus / get_string_status: fn(
+                c: $crate::fmi2Component,
+                s: $crate::fmi2StatusKind,
+                value: *mut $crate::fmi2String
+            ) -> $crate::fmi2Status;
+        }
+    };
+}
+
+/// The header's `fmi2<Name>TYPE` typedefs, one per row of the table.
+macro_rules! function_types {
+    (() $($name:ident / $snake:ident: fn($($arg:ident: $ty:ty),*) $(-> $ret:ty)?;)*) => {
+        /// The function types of `fmi2FunctionTypes.h` (`fmi2GetRealTYPE`, ...), as pointers.
+        pub mod types {
+            $(
+                #[doc = concat!("`", stringify!($name), "TYPE*`")]
+                pub type $name = unsafe extern "C" fn($($arg: $ty),*) $(-> $ret)?;
+            )*
+        }
+
+        /// The symbol names of the 34 functions, in the order of the table.
+        pub const FUNCTION_NAMES: [&str; 34] = [$(stringify!($name)),*];
+    };
+}
+
+fmi2_functions!(function_types!());

@@ -1,0 +1,245 @@
+//! A tiny model for the export layer's own tests: one variable of each type
+//! and causality the layer distinguishes, and a step that can fail or panic
+//! on request.
+#![allow(dead_code)]
+
+use fmu_export::{
+    Causality, Environment, Model, Report, StateError, StateReader, StateWriter, VarInfo, VarTable,
+    VarType, Variability,
+};
+
+pub mod vr {
+    /// Real input u.
+    pub const U: u32 = 0;
+    /// Tunable Real parameter k.
+    pub const K: u32 = 1;
+    /// Real output y = k u + x.
+    pub const Y: u32 = 2;
+    /// Fixed Real parameter x0, the start of the state x.
+    pub const X0: u32 = 3;
+    /// Integer input n and output m = n + 1.
+    pub const N: u32 = 4;
+    pub const M: u32 = 5;
+    /// Boolean input b and output nb = !b.
+    pub const B: u32 = 6;
+    pub const NB: u32 = 7;
+    /// String parameter label.
+    pub const LABEL: u32 = 8;
+}
+
+const fn var(
+    name: &'static str,
+    vr: u32,
+    ty: VarType,
+    causality: Causality,
+    variability: Variability,
+) -> VarInfo {
+    VarInfo {
+        name,
+        vr,
+        ty,
+        causality,
+        variability,
+        unit: "",
+    }
+}
+
+static VARIABLES: [VarInfo; 9] = {
+    use Causality::*;
+    use VarType::*;
+    use Variability::*;
+    [
+        var("u", vr::U, Real, Input, Continuous),
+        var("k", vr::K, Real, Parameter, Tunable),
+        var("y", vr::Y, Real, Output, Continuous),
+        var("x0", vr::X0, Real, Parameter, Fixed),
+        var("n", vr::N, Integer, Input, Discrete),
+        var("m", vr::M, Integer, Output, Discrete),
+        var("b", vr::B, Boolean, Input, Discrete),
+        var("nb", vr::NB, Boolean, Output, Discrete),
+        var("label", vr::LABEL, String, Parameter, Fixed),
+    ]
+};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Vars {
+    pub u: f64,
+    pub k: f64,
+    pub y: f64,
+    pub x0: f64,
+    pub n: i32,
+    pub m: i32,
+    pub b: bool,
+    pub nb: bool,
+    pub label: String,
+}
+
+impl Default for Vars {
+    fn default() -> Self {
+        Vars {
+            u: 1.0,
+            k: 2.0,
+            y: 0.0,
+            x0: 0.5,
+            n: 0,
+            m: 0,
+            b: false,
+            nb: false,
+            label: "tiny".into(),
+        }
+    }
+}
+
+impl VarTable for Vars {
+    const MODEL_IDENTIFIER: &'static str = "Tiny";
+    const GUID: &'static str = "{7e5a1c9e-0000-4000-8000-000000000001}";
+    const LOG_CATEGORIES: &'static [&'static str] = &[
+        "logStatusError",
+        "logStatusWarning",
+        "logEvents",
+        "logCalls",
+    ];
+    fn variables() -> &'static [VarInfo] {
+        &VARIABLES
+    }
+    fn info(vr: u32) -> Option<&'static VarInfo> {
+        VARIABLES.get(vr as usize)
+    }
+    fn get_real(&self, vr: u32) -> Option<f64> {
+        match vr {
+            vr::U => Some(self.u),
+            vr::K => Some(self.k),
+            vr::Y => Some(self.y),
+            vr::X0 => Some(self.x0),
+            _ => None,
+        }
+    }
+    fn set_real(&mut self, vr: u32, value: f64) -> bool {
+        match vr {
+            vr::U => self.u = value,
+            vr::K => self.k = value,
+            vr::Y => self.y = value,
+            vr::X0 => self.x0 = value,
+            _ => return false,
+        }
+        true
+    }
+    fn get_integer(&self, vr: u32) -> Option<i32> {
+        match vr {
+            vr::N => Some(self.n),
+            vr::M => Some(self.m),
+            _ => None,
+        }
+    }
+    fn set_integer(&mut self, vr: u32, value: i32) -> bool {
+        match vr {
+            vr::N => self.n = value,
+            vr::M => self.m = value,
+            _ => return false,
+        }
+        true
+    }
+    fn get_boolean(&self, vr: u32) -> Option<bool> {
+        match vr {
+            vr::B => Some(self.b),
+            vr::NB => Some(self.nb),
+            _ => None,
+        }
+    }
+    fn set_boolean(&mut self, vr: u32, value: bool) -> bool {
+        match vr {
+            vr::B => self.b = value,
+            vr::NB => self.nb = value,
+            _ => return false,
+        }
+        true
+    }
+    fn get_string(&self, vr: u32) -> Option<&str> {
+        (vr == vr::LABEL).then_some(self.label.as_str())
+    }
+    fn set_string(&mut self, vr: u32, value: &str) -> bool {
+        if vr != vr::LABEL {
+            return false;
+        }
+        self.label = value.to_owned();
+        true
+    }
+    fn save(&self, w: &mut StateWriter) {
+        w.f64s(&[self.u, self.k, self.y, self.x0]);
+        w.i32(&self.n);
+        w.i32(&self.m);
+        w.bool(&self.b);
+        w.bool(&self.nb);
+        w.str(&self.label);
+    }
+    fn load(&mut self, r: &mut StateReader) -> Result<(), StateError> {
+        [self.u, self.k, self.y, self.x0] = r.f64s()?;
+        self.n = r.i32()?;
+        self.m = r.i32()?;
+        self.b = r.bool()?;
+        self.nb = r.bool()?;
+        self.label = r.string()?;
+        Ok(())
+    }
+}
+
+/// dx/dt = u over each step (explicit), y = k u + x. A NaN input makes the
+/// step fail; an input of [`PANIC_INPUT`] makes it panic.
+#[derive(Clone)]
+pub struct Tiny {
+    pub v: Vars,
+    pub x: f64,
+}
+
+pub const PANIC_INPUT: f64 = -999.0;
+
+impl Tiny {
+    fn outputs(&mut self) {
+        self.v.y = self.v.k * self.v.u + self.x;
+        self.v.m = self.v.n.wrapping_add(1);
+        self.v.nb = !self.v.b;
+    }
+}
+
+impl Model for Tiny {
+    type Vars = Vars;
+    fn new(v: Vars, _: &Environment) -> Self {
+        let x = v.x0;
+        Tiny { v, x }
+    }
+    fn vars(&self) -> &Vars {
+        &self.v
+    }
+    fn vars_mut(&mut self) -> &mut Vars {
+        &mut self.v
+    }
+    fn initialize(&mut self, _: &Environment, _: &mut dyn Report) -> Result<(), String> {
+        if !self.v.x0.is_finite() {
+            return Err(format!("x0 = {} is not finite", self.v.x0));
+        }
+        self.x = self.v.x0;
+        self.outputs();
+        Ok(())
+    }
+    fn update_outputs(&mut self, _: &mut dyn Report) {
+        self.outputs();
+    }
+    fn do_step(&mut self, _t: f64, h: f64, _: &mut dyn Report) -> Result<(), String> {
+        if self.v.u == PANIC_INPUT {
+            panic!("the tiny model panics on request");
+        }
+        if !self.v.u.is_finite() {
+            return Err(format!("input u = {} is not finite", self.v.u));
+        }
+        self.x += h * self.v.u;
+        self.outputs();
+        Ok(())
+    }
+    fn save_state(&self, w: &mut StateWriter) {
+        w.f64(&self.x);
+    }
+    fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
+        self.x = r.f64()?;
+        Ok(())
+    }
+}
