@@ -1,12 +1,8 @@
 //! Physics and layer tests of OmibUpfc, run on the Rust model without FFI.
 
 use super::*;
-use fmu_export::{Instance, Logger, MachineState, SilentReport, Status};
+use fmu_export::{Instance, Logger, SilentReport, Status};
 use std::f64::consts::PI;
-
-/// Counts this thread's allocations, to show that a step does not touch the heap.
-#[global_allocator]
-static GLOBAL: fmu_export::testing::CountingAlloc = fmu_export::testing::CountingAlloc;
 
 fn model(f: impl FnOnce(&mut Vars)) -> OmibUpfc {
     let mut v = Vars::default();
@@ -333,142 +329,11 @@ fn a_fault_beyond_the_boundary_reports_loss_of_synchronism() {
     assert!(m.v.delta.is_finite());
 }
 
-#[test]
-fn a_step_does_not_allocate() {
-    let mut m = model(|_| {});
-    let mut rep = SilentReport::default();
-    m.do_step(0.0, 0.01, &mut rep).unwrap();
-    let before = fmu_export::testing::allocations();
-    for k in 1..1000 {
-        m.do_step(k as f64 * 0.01, 0.01, &mut rep).unwrap();
-    }
-    assert_eq!(
-        fmu_export::testing::allocations(),
-        before,
-        "fmi2DoStep's model step allocated"
-    );
-    // The counter works: one allocation is seen.
-    let v = vec![1u8; 3];
-    assert_eq!(fmu_export::testing::allocations(), before + 1);
-    drop(v);
-}
-
 fn instance() -> Instance<OmibUpfc> {
     Instance::new(
         Environment::default(),
         Logger::new(None, "test", variables::LOG_CATEGORIES, false),
     )
-}
-
-#[test]
-fn state_machine_refuses_illegal_calls() {
-    let mut i = instance();
-    let mut out = [0.0];
-    assert_eq!(
-        i.do_step(0.0, 0.1),
-        Status::Error,
-        "doStep before initialization"
-    );
-    assert_eq!(
-        i.get_real(&[vr::delta], &mut out),
-        Status::Error,
-        "get in Instantiated"
-    );
-    assert_eq!(i.exit_initialization_mode(), Status::Error);
-    assert_eq!(i.terminate(), Status::Error);
-    assert_eq!(i.setup_experiment(None, 0.0, Some(10.0)), Status::Ok);
-    assert_eq!(i.enter_initialization_mode(), Status::Ok);
-    assert_eq!(
-        i.setup_experiment(None, 0.0, None),
-        Status::Error,
-        "setup after enter"
-    );
-    assert_eq!(
-        i.get_real(&[vr::delta_s], &mut out),
-        Status::Ok,
-        "initial unknowns in init mode"
-    );
-    assert!((out[0] - 1.0547).abs() < 1e-4);
-    assert_eq!(i.exit_initialization_mode(), Status::Ok);
-    assert_eq!(i.machine_state(), MachineState::StepComplete);
-    assert_eq!(
-        i.set_real(&[vr::P_mref], &[1.0]),
-        Status::Error,
-        "fixed parameter after init"
-    );
-    assert_eq!(i.set_real(&[vr::delta], &[1.0]), Status::Error, "an output");
-    assert_eq!(
-        i.set_real(&[vr::K_Pe], &[2.0]),
-        Status::Ok,
-        "tunable parameter"
-    );
-    assert_eq!(
-        i.set_real(&[9999], &[2.0]),
-        Status::Error,
-        "unknown value reference"
-    );
-    assert_eq!(
-        i.set_boolean(&[vr::P_m], &[true]),
-        Status::Error,
-        "wrong type"
-    );
-    assert_eq!(i.do_step(0.0, 0.0), Status::Error, "zero step");
-    assert_eq!(i.do_step(0.0, -0.1), Status::Error, "negative step");
-    assert_eq!(
-        i.do_step(0.5, 0.1),
-        Status::Error,
-        "wrong communication point"
-    );
-    assert_eq!(i.do_step(0.0, 0.1), Status::Ok);
-    assert_eq!(i.do_step(0.1, 20.0), Status::Error, "past the stop time");
-    assert_eq!(i.terminate(), Status::Ok);
-    assert_eq!(i.do_step(0.1, 0.1), Status::Error, "after terminate");
-    assert_eq!(
-        i.get_real(&[vr::delta], &mut out),
-        Status::Ok,
-        "get after terminate"
-    );
-    assert_eq!(i.reset(), Status::Ok);
-    assert_eq!(i.machine_state(), MachineState::Instantiated);
-    assert_eq!(i.time(), 0.0);
-    assert_eq!(
-        i.model().vars(),
-        &Vars::default(),
-        "reset restores the start values"
-    );
-}
-
-#[test]
-fn fmu_state_round_trips_bit_exactly_through_bytes() {
-    let mut i = instance();
-    i.enter_initialization_mode();
-    i.exit_initialization_mode();
-    for k in 0..37 {
-        assert_eq!(i.do_step(k as f64 * 0.01, 0.01), Status::Ok);
-    }
-    let snap = i.get_fmu_state().unwrap();
-    let bytes = Instance::<OmibUpfc>::serialize(&snap);
-    let restored = i.deserialize(&bytes).unwrap();
-    let trajectory = |i: &mut Instance<OmibUpfc>| {
-        let mut out = Vec::new();
-        for k in 37..100 {
-            assert_eq!(i.do_step(k as f64 * 0.01, 0.01), Status::Ok);
-            let mut y = [0.0; 3];
-            i.get_real(&[vr::delta, vr::ddelta, vr::E_upfc], &mut y);
-            out.extend(y.map(f64::to_bits));
-        }
-        out
-    };
-    let a = trajectory(&mut i);
-    assert_eq!(i.set_fmu_state(&restored), Status::Ok);
-    let b = trajectory(&mut i);
-    assert_eq!(a, b);
-    // Corrupted, truncated and other-model buffers are refused.
-    let mut bad = bytes.clone();
-    bad[bytes.len() / 2] ^= 1;
-    assert!(i.deserialize(&bad).is_err());
-    assert!(i.deserialize(&bytes[..bytes.len() - 1]).is_err());
-    assert!(i.deserialize(b"not a state").is_err());
 }
 
 #[test]

@@ -7,10 +7,6 @@ use crate::control_laws::aero_torque;
 use fmu_export::{Instance, Logger, MachineState, SilentReport, Status, VarTable};
 use numerics::{integrate, OdeSystem, Tolerances};
 
-/// Counts this thread's allocations, to show that a step does not touch the heap.
-#[global_allocator]
-static GLOBAL: fmu_export::testing::CountingAlloc = fmu_export::testing::CountingAlloc;
-
 const RHO: f64 = 1.225;
 const RADIUS: f64 = 21.65;
 const LAMBDA_OPT: f64 = 7.7;
@@ -519,96 +515,12 @@ fn non_finite_input_is_an_error_and_leaves_the_state() {
     assert_eq!(i.time(), 0.01);
 }
 
-/// A deterministic input history: the FMU state round trip must reproduce it.
+/// A deterministic input history.
 fn inputs_at(t: f64) -> (f64, f64) {
     (
         2.45 + 0.1 * (0.7 * t).sin(),
         7.0 + 0.8 * (0.4 * t).sin() + 0.3 * (1.9 * t).cos(),
     )
-}
-
-fn drive(i: &mut Pfc, from: usize, to: usize, h: f64) -> Vec<u64> {
-    let mut out = Vec::new();
-    for k in from..to {
-        let t = k as f64 * h;
-        let (w, v) = inputs_at(t);
-        assert_eq!(i.set_real(&[vr::omega_r, vr::v_meas], &[w, v]), Status::Ok);
-        assert_eq!(i.do_step(t, h), Status::Ok);
-        let mut y = [0.0; 6];
-        i.get_real(
-            &[vr::T_g, vr::v_hat, vr::J_T_hat, vr::K_T_hat, vr::H, vr::u],
-            &mut y,
-        );
-        out.extend(y.map(f64::to_bits));
-    }
-    out
-}
-
-#[test]
-fn fmu_state_round_trips_bit_exactly_through_bytes() {
-    let h = 0.02;
-    let (w, v) = inputs_at(0.0);
-    let mut i = started(2, &[], w, v);
-    drive(&mut i, 0, 40, h);
-    // A tunable changed before the snapshot must persist through it.
-    assert_eq!(i.set_real(&[vr::K_D], &[3e5]), Status::Ok);
-    drive(&mut i, 40, 57, h);
-    let snap = i.get_fmu_state().unwrap();
-    let bytes = Pfc::serialize(&snap);
-    let restored = i.deserialize(&bytes).unwrap();
-    let a = drive(&mut i, 57, 200, h);
-    assert_eq!(i.set_fmu_state(&restored), Status::Ok);
-    assert_eq!(i.time(), 57.0 * h);
-    let b = drive(&mut i, 57, 200, h);
-    assert_eq!(a, b);
-    // A fresh instance (as in another process) continues identically too.
-    let mut fresh = instance();
-    let s = fresh.deserialize(&bytes).unwrap();
-    assert_eq!(fresh.set_fmu_state(&s), Status::Ok);
-    assert_eq!(fresh.machine_state(), MachineState::StepComplete);
-    assert_eq!(drive(&mut fresh, 57, 200, h), a);
-    // Corrupted, truncated and foreign buffers are refused.
-    let mut bad = bytes.clone();
-    bad[bytes.len() / 2] ^= 1;
-    assert!(i.deserialize(&bad).is_err());
-    assert!(i.deserialize(&bytes[..bytes.len() - 1]).is_err());
-    assert!(i.deserialize(b"not a state").is_err());
-    // A state taken before initialization restores to an uninitialized model.
-    let early = instance();
-    let bytes = Pfc::serialize(&early.get_fmu_state().unwrap());
-    let s = i.deserialize(&bytes).unwrap();
-    assert_eq!(i.set_fmu_state(&s), Status::Ok);
-    assert_eq!(i.machine_state(), MachineState::Instantiated);
-    assert!(i.model().controller().is_none());
-}
-
-#[test]
-fn a_step_does_not_allocate() {
-    let mut m = model(|v| v.omega_r += 0.05);
-    let mut rep = SilentReport::default();
-    m.do_step(0.0, 0.01, &mut rep).unwrap();
-    let before = fmu_export::testing::allocations();
-    for k in 1..1000 {
-        let t = k as f64 * 0.01;
-        let (w, v) = inputs_at(t);
-        m.vars_mut().omega_r = w;
-        m.vars_mut().v_meas = v;
-        if k == 500 {
-            m.vars_mut().K_D = 3e5;
-            m.vars_mut().law = 1;
-        }
-        m.update_outputs(&mut rep);
-        m.do_step(t, 0.01, &mut rep).unwrap();
-    }
-    assert_eq!(
-        fmu_export::testing::allocations(),
-        before,
-        "a model step or output update allocated"
-    );
-    // The counter works: one allocation is seen.
-    let v = vec![1u8; 3];
-    assert_eq!(fmu_export::testing::allocations(), before + 1);
-    drop(v);
 }
 
 #[test]

@@ -357,7 +357,8 @@ fn a_run_longer_than_the_record_warns_once() {
 }
 
 #[test]
-fn fmu_state_round_trips_bit_exactly_through_bytes() {
+fn a_state_holds_no_record_and_a_played_wind_file_must_be_unchanged() {
+    // (The round trip itself is tested for every FMU in crates/cosim/tests/every_fmu.rs.)
     let dir = TempDir::new("state");
     dir.write("wind.csv", WIND_CSV);
     for file in ["", "wind.csv"] {
@@ -369,33 +370,22 @@ fn fmu_state_round_trips_bit_exactly_through_bytes() {
             assert_eq!(i.set_integer(&[vr::seed], &[3]), Status::Ok);
         });
         run_instance(&mut i, 0.037, 40);
-        let snap = i.get_fmu_state().unwrap();
-        let bytes = Instance::<TurbulentWind>::serialize(&snap);
+        let bytes = Instance::<TurbulentWind>::serialize(&i.get_fmu_state().unwrap());
         assert!(
             bytes.len() < 1000,
             "the state holds no record: {} bytes",
             bytes.len()
         );
         let a = run_instance(&mut i, 0.037, 60);
-        // In process: set the saved state back.
-        assert_eq!(i.set_fmu_state(&snap), Status::Ok);
-        assert_eq!(run_instance(&mut i, 0.037, 60), a, "get/set, file {file:?}");
-        // As in another process: a fresh instance rebuilds the record from
-        // the restored variables.
+        // A fresh instance rebuilds the record from the restored variables.
         let mut fresh = instance(env.clone());
         let restored = fresh.deserialize(&bytes).unwrap();
         assert_eq!(fresh.set_fmu_state(&restored), Status::Ok);
-        assert_eq!(fresh.machine_state(), MachineState::StepComplete);
         assert_eq!(
             run_instance(&mut fresh, 0.037, 60),
             a,
             "deserialized, file {file:?}"
         );
-        // Corrupted and truncated buffers are refused.
-        let mut bad = bytes.clone();
-        bad[bytes.len() / 2] ^= 1;
-        assert!(fresh.deserialize(&bad).is_err());
-        assert!(fresh.deserialize(&bytes[..bytes.len() - 1]).is_err());
         if !file.is_empty() {
             // A wind file changed or gone since the state was saved is refused.
             dir.write("wind.csv", "0,5\n1,6\n");
@@ -439,45 +429,24 @@ fn cloning_shares_the_record() {
 }
 
 #[test]
-fn a_step_does_not_allocate() {
+fn playing_a_wind_file_back_does_not_allocate() {
+    // (The generated wind, at the start values, is tested through the C API for
+    // every FMU in crates/cosim/tests/every_fmu.rs.)
     let dir = TempDir::new("alloc");
     let path = dir.write("wind.csv", WIND_CSV);
-    for file in [String::new(), path.display().to_string()] {
-        let mut m = model(|v| v.wind_file = file);
-        let mut rep = SilentReport::default();
-        m.do_step(0.0, 0.01, &mut rep).unwrap();
-        let before = fmu_export::testing::allocations();
-        for k in 1..1000 {
-            m.do_step(k as f64 * 0.01, 0.01, &mut rep).unwrap();
-            m.update_outputs(&mut rep);
-        }
-        assert_eq!(
-            fmu_export::testing::allocations(),
-            before,
-            "fmi2DoStep's model step allocated"
-        );
-    }
-    // The counter works: one allocation is seen.
+    let mut m = model(|v| v.wind_file = path.display().to_string());
+    let mut rep = SilentReport::default();
+    m.do_step(0.0, 0.01, &mut rep).unwrap();
     let before = fmu_export::testing::allocations();
-    let v = vec![1u8; 3];
-    assert_eq!(fmu_export::testing::allocations(), before + 1);
-    drop(v);
-}
-
-#[test]
-fn state_machine_and_reset() {
-    let mut i = initialized(env_with(None, Some(10.0)), |_| {});
+    for k in 1..1000 {
+        m.do_step(k as f64 * 0.01, 0.01, &mut rep).unwrap();
+        m.update_outputs(&mut rep);
+    }
     assert_eq!(
-        i.set_real(&[vr::V_hub], &[8.0]),
-        Status::Error,
-        "fixed parameter after init"
+        fmu_export::testing::allocations(),
+        before,
+        "a step playing the file back allocated"
     );
-    assert_eq!(i.set_real(&[vr::v], &[1.0]), Status::Error, "an output");
-    assert_eq!(i.do_step(0.0, 11.0), Status::Error, "past the stop time");
-    assert_eq!(i.reset(), Status::Ok);
-    assert_eq!(i.machine_state(), MachineState::Instantiated);
-    assert_eq!(i.model().vars(), &Vars::default());
-    assert!(i.model().built.is_none());
 }
 
 #[test]

@@ -493,57 +493,26 @@ fn instance(env: Environment) -> Instance<WindTurbine> {
 }
 
 #[test]
-fn fmu_state_round_trips_bit_exactly_through_bytes() {
+fn a_state_with_a_cp_table_file_needs_the_same_table() {
+    // (The round trip itself is tested for every FMU in crates/cosim/tests/every_fmu.rs.)
     let dir = TempDir::new("state");
     dir.write(TABLE_NAME, &shipped_table_text());
-    for (drive_train, table) in [(1, ""), (2, TABLE_NAME)] {
-        let mut i = instance(env_with(Some(dir.0.clone())));
-        i.set_integer(&[vr::drive_train], &[drive_train]);
-        i.set_string(&[vr::cp_table], &[table]);
-        i.enter_initialization_mode();
-        assert_eq!(i.exit_initialization_mode(), Status::Ok);
-        for k in 0..37 {
-            assert_eq!(i.do_step(k as f64 * 0.01, 0.01), Status::Ok);
-        }
-        let snap = i.get_fmu_state().unwrap();
-        let bytes = Instance::<WindTurbine>::serialize(&snap);
-        let restored = i.deserialize(&bytes).unwrap();
-        let trajectory = |i: &mut Instance<WindTurbine>| {
-            let mut out = Vec::new();
-            for k in 37..300 {
-                // A varying input, so the continuation exercises the integrator.
-                let wind = 7.0 + (0.1 * k as f64).sin();
-                assert_eq!(i.set_real(&[vr::v], &[wind]), Status::Ok);
-                assert_eq!(i.do_step(k as f64 * 0.01, 0.01), Status::Ok);
-                let mut y = [0.0; 4];
-                i.get_real(
-                    &[vr::omega_r, vr::omega_g, vr::shaft_torque, vr::P_aero],
-                    &mut y,
-                );
-                out.extend(y.map(f64::to_bits));
-            }
-            out
-        };
-        let a = trajectory(&mut i);
-        assert_eq!(i.set_fmu_state(&restored), Status::Ok);
-        let b = trajectory(&mut i);
-        assert_eq!(a, b, "drive_train {drive_train}, table {table:?}");
-        // Corrupted, truncated and foreign buffers are refused.
-        let mut bad = bytes.clone();
-        bad[bytes.len() / 2] ^= 1;
-        assert!(i.deserialize(&bad).is_err());
-        assert!(i.deserialize(&bytes[..bytes.len() - 1]).is_err());
-        assert!(i.deserialize(b"not a state").is_err());
-        if !table.is_empty() {
-            // A table changed on disk since the state was saved is refused.
-            let changed = shipped_table_text().replacen("0.478982", "0.478983", 1);
-            assert_ne!(changed, shipped_table_text());
-            dir.write(TABLE_NAME, &changed);
-            assert!(i.deserialize(&bytes).is_err());
-            dir.write(TABLE_NAME, &shipped_table_text());
-            assert!(i.deserialize(&bytes).is_ok());
-        }
+    let mut i = instance(env_with(Some(dir.0.clone())));
+    i.set_string(&[vr::cp_table], &[TABLE_NAME]);
+    i.enter_initialization_mode();
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    for k in 0..37 {
+        assert_eq!(i.do_step(k as f64 * 0.01, 0.01), Status::Ok);
     }
+    let bytes = Instance::<WindTurbine>::serialize(&i.get_fmu_state().unwrap());
+    assert!(i.deserialize(&bytes).is_ok());
+    // A table changed on disk since the state was saved is refused.
+    let changed = shipped_table_text().replacen("0.478982", "0.478983", 1);
+    assert_ne!(changed, shipped_table_text());
+    dir.write(TABLE_NAME, &changed);
+    assert!(i.deserialize(&bytes).is_err());
+    dir.write(TABLE_NAME, &shipped_table_text());
+    assert!(i.deserialize(&bytes).is_ok());
 }
 
 #[test]
@@ -558,12 +527,14 @@ fn cloned_states_share_the_table() {
 }
 
 #[test]
-fn a_step_does_not_allocate() {
+fn a_step_with_a_cp_table_file_does_not_allocate() {
+    // (The built-in surface, with either drive train, is tested through the C
+    // API for every FMU in crates/cosim/tests/every_fmu.rs.)
     let env = env_with(Some(resources()));
-    for (drive_train, table) in [(1, ""), (2, ""), (1, TABLE_NAME), (2, TABLE_NAME)] {
+    for drive_train in [1, 2] {
         let mut m = try_model(&env, |v| {
             v.drive_train = drive_train;
-            v.cp_table = table.into();
+            v.cp_table = TABLE_NAME.into();
         })
         .unwrap();
         let mut rep = SilentReport::default();
@@ -577,14 +548,9 @@ fn a_step_does_not_allocate() {
         assert_eq!(
             fmu_export::testing::allocations(),
             before,
-            "fmi2DoStep's model step allocated (drive_train {drive_train}, table {table:?})"
+            "a step with the table allocated (drive_train {drive_train})"
         );
     }
-    // The counter works: one allocation is seen.
-    let before = fmu_export::testing::allocations();
-    let v = vec![1u8; 3];
-    assert_eq!(fmu_export::testing::allocations(), before + 1);
-    drop(v);
 }
 
 #[test]
