@@ -23,31 +23,6 @@ pub fn run(cmd: &mut Command) -> Result<()> {
     }
 }
 
-fn has_libclang() -> bool {
-    if std::env::var_os("LIBCLANG_PATH").is_some() {
-        return true;
-    }
-    let in_dir = |dir: &str, pred: &dyn Fn(&str) -> bool| {
-        std::fs::read_dir(dir)
-            .map(|d| {
-                d.flatten()
-                    .any(|e| pred(&e.file_name().to_string_lossy()) && e.path().exists())
-            })
-            .unwrap_or(false)
-    };
-    let llvm = std::fs::read_dir("/usr/lib")
-        .map(|d| {
-            d.flatten().any(|e| {
-                e.file_name().to_string_lossy().starts_with("llvm-")
-                    && e.path().join("lib/libclang.so").exists()
-            })
-        })
-        .unwrap_or(false);
-    llvm || in_dir("/usr/lib/x86_64-linux-gnu", &|n| {
-        n.starts_with("libclang") && n.ends_with(".so")
-    })
-}
-
 fn has_libtbb() -> bool {
     Command::new("ldconfig")
         .arg("-p")
@@ -64,10 +39,9 @@ fn is_root() -> bool {
         .unwrap_or(false)
 }
 
-/// libclang (bindgen of `fmi-sys`, whose FMI 2.0 typedefs check the export layer's
-/// signatures) and libtbb12 (the ecospy master).
+/// libtbb12 (the ecospy master).
 pub fn ensure_system_packages() -> Result<()> {
-    ensure_debian_packages(&[("libclang-dev", &has_libclang), ("libtbb12", &has_libtbb)])
+    ensure_debian_packages(&[("libtbb12", &has_libtbb)])
 }
 
 /// Whether `program` runs from PATH.
