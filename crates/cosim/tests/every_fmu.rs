@@ -1,8 +1,9 @@
 //! Properties every FMU of the project has, tested once for all of them
 //! through the C API: each `modelDescription/<Id>.xml` names an FMU, whose
 //! crate (the `fmus/*` with `[package.metadata.fmu] model-identifier = "<Id>"`)
-//! is built here with the feature `fmu_export/count-allocations`, packed with
-//! its XML and resources, and loaded by the master's importer.
+//! is built here with `--cfg fmu_export_count_allocations` (its binary counts
+//! its allocations), packed with its XML and resources, and loaded by the
+//! master's importer.
 //!
 //! Each FMU runs at its start values and, once per value, with each Integer
 //! parameter of a small declared range (a choice of model, law or drive train)
@@ -85,13 +86,10 @@ fn fmus() -> &'static BTreeMap<String, PathBuf> {
         let mut build = Command::new(cargo);
         build
             .current_dir(workspace_root())
-            .args([
-                "build",
-                "--offline",
-                "--features",
-                "fmu_export/count-allocations",
-            ])
-            .env("CARGO_TARGET_DIR", &target_dir);
+            .args(["build", "--offline"])
+            .env("CARGO_TARGET_DIR", &target_dir)
+            .env("RUSTFLAGS", "--cfg fmu_export_count_allocations")
+            .env_remove("CARGO_ENCODED_RUSTFLAGS");
         for id in &ids {
             build.args(["-p", &crates[id].1]);
         }
@@ -163,12 +161,12 @@ impl Counter {
             std::env::consts::DLL_SUFFIX
         ));
         // SAFETY: the library the importer already loaded (the same handle), and the
-        // function the feature count-allocations exports.
+        // function a binary built with fmu_export_count_allocations exports.
         unsafe {
             let lib = libloading::Library::new(path).unwrap();
             let allocations = *lib
                 .get::<unsafe extern "C" fn() -> usize>(b"fmu_export_allocations\0")
-                .expect("built with fmu_export/count-allocations");
+                .expect("built with --cfg fmu_export_count_allocations");
             Counter {
                 _library: lib,
                 allocations,

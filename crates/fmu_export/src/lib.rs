@@ -22,7 +22,7 @@ pub mod logger;
 pub mod memory;
 pub mod model;
 pub mod state;
-#[cfg(feature = "testing")]
+#[cfg(any(feature = "testing", fmu_export_count_allocations))]
 pub mod testing;
 
 pub use file_param::{excerpt, read_text_file, shown_path, FileError};

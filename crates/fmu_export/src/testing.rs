@@ -34,10 +34,13 @@ pub fn allocations() -> usize {
     ALLOCATIONS.with(Cell::get)
 }
 
-/// Feature `count-allocations`: the FMU binary's allocator counts, and the
-/// test that loads the binary reads the count of its thread with
-/// `fmu_export_allocations()`.
-#[cfg(feature = "count-allocations")]
+/// Built with `--cfg fmu_export_count_allocations` (only by
+/// crates/cosim/tests/every_fmu.rs, into its own target folder): the FMU
+/// binary's allocator counts, and the test that loads the binary reads the
+/// count of its thread with `fmu_export_allocations()`. A configuration flag
+/// and not a feature, so that no feature combination gives an FMU crate's
+/// tests a second global allocator.
+#[cfg(fmu_export_count_allocations)]
 mod counted_binary {
     #[global_allocator]
     static GLOBAL: super::CountingAlloc = super::CountingAlloc;
