@@ -460,11 +460,25 @@ impl<M: Model> Instance<M> {
             v.get_integer(r)
         })
     }
-    /// Into `bool` or the C Boolean (`api::CBoolean`).
+    /// Into `bool` or the C Boolean (`api::CBoolean`). `out` is written only
+    /// when every value is read: first every reference is checked (into an
+    /// array of `()`, which takes no memory), then the values are written.
     pub fn get_boolean<B: From<bool>>(&mut self, vrs: &[u32], out: &mut [B]) -> Status {
-        self.get("fmi2GetBoolean", VarType::Boolean, vrs, out, |v, r| {
-            v.get_boolean(r).map(B::from)
-        })
+        let mut checked = vec![(); vrs.len()];
+        let status = self.get(
+            "fmi2GetBoolean",
+            VarType::Boolean,
+            vrs,
+            &mut checked,
+            |v, r| v.get_boolean(r).map(drop),
+        );
+        if status <= Status::Warning {
+            let vars = self.core.model.vars();
+            for (vr, o) in vrs.iter().zip(out) {
+                *o = B::from(vars.get_boolean(*vr).unwrap_or_default());
+            }
+        }
+        status
     }
     /// Writes pointers to NUL-terminated copies that stay valid until the next call.
     pub fn get_string(&mut self, vrs: &[u32], out: &mut [*const c_char]) -> Status {

@@ -383,3 +383,21 @@ fn reset_restores_the_start_values_and_the_start_time() {
         api::fmi2FreeInstance::<M>(c);
     }
 }
+
+#[test]
+fn a_refused_boolean_get_leaves_the_masters_array_as_it_was() {
+    let c = instance_in(StepComplete);
+    unsafe {
+        let vrs = [vr::NB, 999];
+        let mut out = [7, 7];
+        let status = api::fmi2GetBoolean::<M>(c, vrs.as_ptr(), 2, out.as_mut_ptr());
+        assert_eq!(status, fmi2Error);
+        assert_eq!(out, [7, 7]);
+        assert_eq!(
+            api::fmi2GetBoolean::<M>(c, vrs.as_ptr(), 1, out.as_mut_ptr()),
+            fmi2OK
+        );
+        assert_eq!(out, [fmi2True, 7], "nb = !b, b false at the start");
+        api::fmi2FreeInstance::<M>(c);
+    }
+}
