@@ -486,10 +486,25 @@ impl<M: Model> Instance<M> {
             v.get_integer(r)
         })
     }
-    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Status {
-        self.get("fmi2GetBoolean", VarType::Boolean, vrs, out, |v, r| {
-            v.get_boolean(r)
-        })
+    /// Into `bool` or the C Boolean (`api::CBoolean`). `out` is written only
+    /// when every value is read: first every reference is checked (into an
+    /// array of `()`, which takes no memory), then the values are written.
+    pub fn get_boolean<B: From<bool>>(&mut self, vrs: &[u32], out: &mut [B]) -> Status {
+        let mut checked = vec![(); vrs.len()];
+        let status = self.get(
+            "fmi2GetBoolean",
+            VarType::Boolean,
+            vrs,
+            &mut checked,
+            |v, r| v.get_boolean(r).map(drop),
+        );
+        if status <= Status::Warning {
+            let vars = self.core.model.vars();
+            for (vr, o) in vrs.iter().zip(out) {
+                *o = B::from(vars.get_boolean(*vr).unwrap_or_default());
+            }
+        }
+        status
     }
     /// Writes pointers to NUL-terminated copies that stay valid until the next call.
     pub fn get_string(&mut self, vrs: &[u32], out: &mut [*const c_char]) -> Status {
@@ -530,14 +545,18 @@ impl<M: Model> Instance<M> {
             |v, r, x| v.set_integer(r, x),
         )
     }
-    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Status {
+    /// From `bool` or the C Boolean (`api::CBoolean`).
+    pub fn set_boolean<B>(&mut self, vrs: &[u32], values: &[B]) -> Status
+    where
+        B: Copy + std::fmt::Debug + Into<bool>,
+    {
         self.set(
             "fmi2SetBoolean",
             VarType::Boolean,
             vrs,
             values,
             |_| None,
-            |v, r, x| v.set_boolean(r, x),
+            |v, r, x| v.set_boolean(r, x.into()),
         )
     }
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Status {

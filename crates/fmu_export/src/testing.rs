@@ -34,6 +34,23 @@ pub fn allocations() -> usize {
     ALLOCATIONS.with(Cell::get)
 }
 
+/// Built with `--cfg fmu_export_count_allocations` (only by
+/// crates/cosim/tests/every_fmu.rs, into its own target folder): the FMU
+/// binary's allocator counts, and the test that loads the binary reads the
+/// count of its thread with `fmu_export_allocations()`. A configuration flag
+/// and not a feature, so that no feature combination gives an FMU crate's
+/// tests a second global allocator.
+#[cfg(fmu_export_count_allocations)]
+mod counted_binary {
+    #[global_allocator]
+    static GLOBAL: super::CountingAlloc = super::CountingAlloc;
+
+    #[unsafe(no_mangle)]
+    pub extern "C" fn fmu_export_allocations() -> usize {
+        super::allocations()
+    }
+}
+
 /// A fresh directory, unique per process and call, removed on drop: for tests
 /// that write wind files or C_P tables.
 pub struct TempDir(pub PathBuf);
