@@ -7,7 +7,7 @@ pub const BETZ_LIMIT: f64 = 16.0 / 27.0;
 
 /// Which control law sets the generator torque (FMI parameter `law`). Every
 /// law runs under the same rated-power limit and pitch loop
-/// ([`Controller`](crate::controller::Controller) module docs, "Operating regions").
+/// (the `controller` module docs, "Operating regions").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ControlLaw {
     /// 1: Indirect Speed Control baseline, `T_g = K_opt ω² - K_T ω`.
