@@ -46,7 +46,8 @@ impl OmibUpfc {
     }
 
     fn system(&self) -> Option<SwingSystem> {
-        self.params.map(|p| SwingSystem::new(p, self.v.P_m))
+        self.params
+            .map(|p| SwingSystem::new(p, self.v.P_m, self.y[0]))
     }
 
     fn write_outputs(&mut self) {

@@ -87,7 +87,7 @@ fn internal_steps(p_m: &[f64], tolerance: f64) -> (f64, f64, f64) {
     let (mut acc, mut rej, mut rhs) = (0u64, 0u64, 0u64);
     let n = N.min(p_m.len() - 1);
     for (k, &pm) in p_m.iter().take(n).enumerate() {
-        let sys = SwingSystem::new(p, pm);
+        let sys = SwingSystem::new(p, pm, y[0]);
         let t = k as f64 * H;
         let s = integrate(&sys, t, t + H, &mut y, &tol, &mut h_int).unwrap();
         acc += s.accepted as u64;

@@ -291,16 +291,67 @@ pub struct SwingOutputs {
 pub struct SwingSystem {
     pub p: OmibParams,
     pub p_m: f64,
+    /// The angle at the start of the step with its sine and cosine: the
+    /// right-hand side evaluates sin δ and cos δ by the angle-addition
+    /// expansion around it ([`sin_cos_near`]).
+    reference: AngleReference,
     /// 1/J, so the right-hand side multiplies [rad/(pu.s²)].
     inv_j: f64,
 }
 
+/// An angle [rad] with its sine and cosine.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AngleReference {
+    pub angle: f64,
+    pub sin: f64,
+    pub cos: f64,
+}
+
+impl AngleReference {
+    pub fn new(angle: f64) -> Self {
+        let (sin, cos) = angle.sin_cos();
+        Self { angle, sin, cos }
+    }
+}
+
+/// Below this distance from the reference [rad] the Taylor series of
+/// [`sin_cos_near`] are exact to within a unit in the last place (the first
+/// omitted terms, ε¹⁰/10! and ε¹¹/11!, are below 3e-17 there).
+const NEAR: f64 = 0.1;
+
+/// `(sin x, cos x)` from a nearby reference: sin(a + ε) = sin a cos ε + cos a sin ε,
+/// cos(a + ε) = cos a cos ε − sin a sin ε with the series of sin ε, cos ε to
+/// ε⁹, ε⁸. Within a communication step δ moves by far less than [`NEAR`], so
+/// the evaluations of a step's stages cost a few multiplications each instead of
+/// a libm `sin_cos`; farther away it falls back to `sin_cos`. The OMIB's
+/// doStep costs about 10 % more without it (`cargo bench -p cosim --bench fmus`).
+#[inline]
+pub fn sin_cos_near(x: f64, r: &AngleReference) -> (f64, f64) {
+    let e = x - r.angle;
+    if !(e.abs() <= NEAR) {
+        return x.sin_cos();
+    }
+    // Horner form with the reciprocals as constants (a division would not fold).
+    let e2 = e * e;
+    let sin_e = e
+        * (1.0
+            - e2 * (1.0 / 6.0)
+                * (1.0
+                    - e2 * (1.0 / 20.0) * (1.0 - e2 * (1.0 / 42.0) * (1.0 - e2 * (1.0 / 72.0)))));
+    let cos_e = 1.0
+        - e2 * 0.5
+            * (1.0 - e2 * (1.0 / 12.0) * (1.0 - e2 * (1.0 / 30.0) * (1.0 - e2 * (1.0 / 56.0))));
+    (r.sin * cos_e + r.cos * sin_e, r.cos * cos_e - r.sin * sin_e)
+}
+
 impl SwingSystem {
-    /// The system over a step with the input `p_m` [pu] held.
-    pub fn new(p: OmibParams, p_m: f64) -> Self {
+    /// The system over a step that starts at the angle `delta` [rad], with the
+    /// input `p_m` [pu] held.
+    pub fn new(p: OmibParams, p_m: f64, delta: f64) -> Self {
         Self {
             p,
             p_m,
+            reference: AngleReference::new(delta),
             inv_j: 1.0 / p.j,
         }
     }
@@ -352,7 +403,7 @@ impl OdeSystem<N_STATES> for SwingSystem {
     fn rhs(&self, _t: f64, y: &[f64; N_STATES], dy: &mut [f64; N_STATES]) {
         let p = &self.p;
         let [delta, ddelta, z, ..] = *y;
-        let sc = delta.sin_cos();
+        let sc = sin_cos_near(delta, &self.reference);
         let u = upfc_controls_at(p, sc, ddelta, z, self.p_m);
         let flow = PowerFlow::at(p, sc, u);
         let absorbed = flow.absorbed;
@@ -376,7 +427,7 @@ impl OdeSystem<N_STATES> for SwingSystem {
         let p = &self.p;
         let [delta, ddelta, z, ..] = *y;
         let fb = p.fb();
-        let (s, c) = delta.sin_cos();
+        let (s, c) = sin_cos_near(delta, &self.reference);
         // From the identity u_e1 sin δ − u_e2 cos δ = fb [K_Pe sin(δ − δ_s) + K_De δ' + K_Ie z]
         // − ff r (module docs), with cos(δ − δ_s) expanded.
         let d_abs_d_delta = fb * p.p_max * p.k_pe * (c * p.cos_delta_s + s * p.sin_delta_s);

@@ -459,7 +459,7 @@ fn analytic_jacobian_matches_central_differences() {
             [0.4, -2.0, 0.5, 0.0, 1.0, -1.0],
             [-0.7, 5.0, 0.05, 0.0, 0.0, 0.0],
         ] {
-            let sys = SwingSystem::new(p, 0.9);
+            let sys = SwingSystem::new(p, 0.9, y[0]);
             let mut f0 = [0.0; N_STATES];
             sys.rhs(0.0, &y, &mut f0);
             let mut jac = [[0.0; N_STATES]; N_STATES];
@@ -484,4 +484,25 @@ fn analytic_jacobian_matches_central_differences() {
             }
         }
     }
+}
+
+#[test]
+fn sin_cos_near_a_reference_matches_libm_to_rounding() {
+    use swing::{sin_cos_near, AngleReference};
+    let mut worst = 0.0f64;
+    for a in [-3.0, -1.2, 0.0, 0.4, 1.05468, 1.8, 3.1] {
+        let r = AngleReference::new(a);
+        for k in -100..=100 {
+            let x = a + 0.1 * k as f64 / 100.0;
+            let (s, c) = sin_cos_near(x, &r);
+            worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
+        }
+        // Beyond the near range it is libm's own value.
+        let x = a + 0.3;
+        assert_eq!(sin_cos_near(x, &r), x.sin_cos());
+    }
+    assert!(worst < 5e-16, "worst deviation {worst:e}");
+    let r = AngleReference::new(1.0);
+    let (s, c) = sin_cos_near(f64::NAN, &r);
+    assert!(s.is_nan() && c.is_nan());
 }

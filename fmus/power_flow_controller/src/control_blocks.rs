@@ -66,19 +66,21 @@ impl PiController {
     }
 }
 
-/// Rate of the first-order lag `dy/dt = (x - y)/tau` toward `x`, `tau > 0`
-/// [s] (unit of y per s).
+/// Rate of the first-order lag `dy/dt = (x - y)/tau` toward `x`, given
+/// `inv_tau = 1/tau` [1/s] (unit of y per s). The reciprocal is the
+/// argument so that a right-hand side evaluated several times per step
+/// multiplies rather than divides (see the controller's `Reciprocals`).
 #[inline]
-pub fn first_order_rate(y: f64, x: f64, tau: f64) -> f64 {
-    (x - y) / tau
+pub fn first_order_rate(y: f64, x: f64, inv_tau: f64) -> f64 {
+    (x - y) * inv_tau
 }
 
-/// Weight that ramps from 0 to 1 as `distance` grows from 0 to `width` (> 0),
-/// held at 0 below and at 1 above: a continuous stand-in for the switch
-/// `distance > 0` [-].
+/// Weight that ramps from 0 to 1 as `distance` grows from 0 to the width
+/// `1/inv_width` (> 0), held at 0 below and at 1 above: a continuous stand-in
+/// for the switch `distance > 0` [-].
 #[inline]
-pub fn ramp(distance: f64, width: f64) -> f64 {
-    (distance / width).clamp(0.0, 1.0)
+pub fn ramp(distance: f64, inv_width: f64) -> f64 {
+    (distance * inv_width).clamp(0.0, 1.0)
 }
 
 /// Exact discretisation over `h` [s] of the first-order low-pass
@@ -113,6 +115,23 @@ pub fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_reciprocal_forms_equal_the_plain_ones_to_rounding() {
+        for (y, x, tau) in [(7.0, 9.3, 4.0), (0.3, -1.2, 0.25), (1e5, 2e5, 0.05)] {
+            let plain = (x - y) / tau;
+            let fast = first_order_rate(y, x, 1.0 / tau);
+            assert!(
+                (fast - plain).abs() <= 4.0 * f64::EPSILON * plain.abs(),
+                "{fast} vs {plain}"
+            );
+        }
+        let width = 1620.0_f64;
+        for d in [-5.0_f64, 0.0, 3.0, 810.0, 1620.0, 5000.0] {
+            let plain = (d / width).clamp(0.0, 1.0);
+            assert!((ramp(d, 1.0 / width) - plain).abs() <= 4.0 * f64::EPSILON);
+        }
+    }
 
     #[test]
     fn rate_limited_lag_matches_a_fine_euler_integration() {

@@ -112,6 +112,13 @@ pub fn omega_reference(lambda_opt: f64, radius: f64, wind_speed: f64) -> f64 {
     lambda_opt * wind_speed / radius
 }
 
+/// [`omega_reference`] given `λ_opt/R` [1/m] computed once: one multiplication
+/// per evaluation (see the controller's `Reciprocals`). Linear in the wind
+/// speed, so it maps dv/dt to dω_ref/dt as well.
+pub fn omega_reference_by_ratio(lambda_over_radius: f64, wind_speed: f64) -> f64 {
+    lambda_over_radius * wind_speed
+}
+
 /// Aerodynamic torque from a wind speed and a power coefficient [N.m]:
 /// `T_a = P_a / ω = ½ ρ π R² C_P v³ / ω` (Sec. II).
 ///
@@ -140,6 +147,19 @@ mod tests {
         let omega = lam * v / r;
         let t_a = aero_torque(rho, r, cp, v, omega, 1e-3);
         assert!((k * omega * omega - t_a).abs() < 1e-9 * t_a);
+    }
+
+    #[test]
+    fn omega_reference_by_ratio_is_the_plain_law_to_rounding() {
+        let (lambda, r) = (7.7, 21.65);
+        for v in [3.0, 7.0, 11.15, 25.0, -0.4] {
+            let plain = omega_reference(lambda, r, v);
+            let fast = omega_reference_by_ratio(lambda / r, v);
+            assert!(
+                (fast - plain).abs() <= 4.0 * f64::EPSILON * plain.abs(),
+                "{fast} vs {plain}"
+            );
+        }
     }
 
     #[test]

@@ -55,7 +55,7 @@ use crate::control_blocks::{
 };
 use crate::control_laws::{
     aero_torque, damping_adaptation_rate, hamiltonian, hsspfc_torque, inertia_adaptation_rate,
-    isc_torque, omega_reference, passivity_rate,
+    isc_torque, omega_reference_by_ratio, passivity_rate,
 };
 pub use crate::params::{
     default_power_coefficient, AdaptationLaw, AeroTorqueModel, ControlLaw, ControllerParams,
@@ -239,6 +239,7 @@ struct Evaluation {
 #[derive(Clone, Copy, Debug)]
 pub struct Controller {
     params: ControllerParams,
+    reciprocals: Reciprocals,
     k_opt: f64,
     state: ControllerState,
     /// The sampled (once per communication step) states: pitch loop, law 3's
@@ -252,6 +253,38 @@ pub struct Controller {
     h_guess: f64,
 }
 
+/// The divisions of the right-hand side, done once per parameter set: it
+/// runs seven times per step, and dividing there costs the controller about
+/// 25 % per doStep (`cargo bench -p cosim --bench fmus`: 658-675 ns without,
+/// 527-538 ns with). The blocks take them as arguments
+/// ([`first_order_rate`], [`ramp`], [`omega_reference_by_ratio`]), and their
+/// tests compare them with the plain forms.
+#[derive(Clone, Copy, Debug)]
+struct Reciprocals {
+    /// 1/τ_v, 1/τ_d, 1/τ_g [1/s]
+    inv_tau_v: f64,
+    inv_tau_d: f64,
+    inv_tau_g: f64,
+    /// λ_opt/R [1/m]
+    lambda_over_radius: f64,
+    /// 1 over the widths of the adaptation freeze ramps [1/N.m], [s/N.m]
+    inv_torque_margin: f64,
+    inv_rate_margin: f64,
+}
+
+impl Reciprocals {
+    fn of(p: &ControllerParams) -> Self {
+        Self {
+            inv_tau_v: 1.0 / p.tau_v,
+            inv_tau_d: 1.0 / p.tau_d,
+            inv_tau_g: 1.0 / p.tau_g,
+            lambda_over_radius: p.lambda_opt / p.radius,
+            inv_torque_margin: 1.0 / (FREEZE_TORQUE_MARGIN * p.t_g_max),
+            inv_rate_margin: 1.0 / (FREEZE_RATE_MARGIN * p.t_g_rate_max),
+        }
+    }
+}
+
 impl Controller {
     /// Validates `params` and starts in equilibrium with the given inputs:
     /// v̂ = v_meas with zero derivative, the estimates at their start values
@@ -260,6 +293,7 @@ impl Controller {
         params.validate()?;
         let mut controller = Self {
             params,
+            reciprocals: Reciprocals::of(&params),
             k_opt: params.effective_k_opt(),
             state: [0.0; N_STATES],
             discrete: [0.0; N_DISCRETE],
@@ -297,7 +331,8 @@ impl Controller {
         discrete[didx::PITCH_INTEGRAL] = beta;
         discrete[didx::EXCITATION] = (1.5 * p.pe_threshold).powi(2);
         self.discrete = discrete;
-        let omega_ref_start = omega_reference(p.lambda_opt, p.radius, v_meas).min(p.omega_rated);
+        let omega_ref_start = omega_reference_by_ratio(self.reciprocals.lambda_over_radius, v_meas)
+            .min(p.omega_rated);
         let (lower, upper) = self.torque_limits(omega, omega_ref_start);
         // Law 3 in equilibrium: its integral carries the optimal-curve torque.
         self.discrete[didx::TORQUE_INTEGRAL] =
@@ -405,6 +440,7 @@ impl Controller {
         }
         Ok(Self {
             params,
+            reciprocals: Reciprocals::of(&params),
             k_opt: params.effective_k_opt(),
             state,
             discrete,
@@ -727,8 +763,9 @@ impl Controller {
         let (j_hat, k_hat, t_g) = (y[idx::J_T_HAT], y[idx::K_T_HAT], y[idx::T_G]);
 
         // Wind estimator, and the derivative filter s/(τ_d s + 1) on v̂.
-        let dv_hat_dt = first_order_rate(v_hat, v_meas, p.tau_v);
-        let dv_hat_dt_filtered = first_order_rate(v_lowpass, v_hat, p.tau_d);
+        let r = &self.reciprocals;
+        let dv_hat_dt = first_order_rate(v_hat, v_meas, r.inv_tau_v);
+        let dv_hat_dt_filtered = first_order_rate(v_lowpass, v_hat, r.inv_tau_d);
         let (v_ref, dv_ref_dt_exact) = if p.consistent_reference {
             (v_lowpass, dv_hat_dt_filtered)
         } else {
@@ -737,12 +774,12 @@ impl Controller {
         // ω_ref = min(λ_opt v_ref / R, ω_rated). Below the ceiling ω_ref is
         // linear in v_ref, so its derivatives are the same map of the wind's;
         // at the ceiling (region 3 tracks ω_rated) they are zero.
-        let omega_ref_free = omega_reference(p.lambda_opt, p.radius, v_ref);
+        let omega_ref_free = omega_reference_by_ratio(r.lambda_over_radius, v_ref);
         let (omega_ref, domega_ref_dt, domega_ref_dt_exact) = if omega_ref_free < p.omega_rated {
             (
                 omega_ref_free,
-                omega_reference(p.lambda_opt, p.radius, dv_hat_dt_filtered),
-                omega_reference(p.lambda_opt, p.radius, dv_ref_dt_exact),
+                omega_reference_by_ratio(r.lambda_over_radius, dv_hat_dt_filtered),
+                omega_reference_by_ratio(r.lambda_over_radius, dv_ref_dt_exact),
             )
         } else {
             (p.omega_rated, 0.0, 0.0)
@@ -780,7 +817,7 @@ impl Controller {
         };
         // Torque limits, then the actuator with its rate limit.
         let u_sat = u.clamp(t_lower, t_upper);
-        let demanded_rate = first_order_rate(t_g, u_sat, p.tau_g);
+        let demanded_rate = first_order_rate(t_g, u_sat, r.inv_tau_g);
         let rate_limited = demanded_rate.abs() > p.t_g_rate_max;
         let saturated = !(t_lower..=t_upper).contains(&u) || rate_limited;
 
@@ -793,13 +830,9 @@ impl Controller {
         // multiplies it by the excitation gate (held over the step).
         let adaptation_weight = match p.law {
             ControlLaw::AdaptiveHsspfc => {
-                let torque_margin = FREEZE_TORQUE_MARGIN * p.t_g_max;
-                let below_upper = ramp(t_upper - u, torque_margin);
-                let above_lower = ramp(u - t_lower, torque_margin);
-                let below_rate = ramp(
-                    p.t_g_rate_max - demanded_rate.abs(),
-                    FREEZE_RATE_MARGIN * p.t_g_rate_max,
-                );
+                let below_upper = ramp(t_upper - u, r.inv_torque_margin);
+                let above_lower = ramp(u - t_lower, r.inv_torque_margin);
+                let below_rate = ramp(p.t_g_rate_max - demanded_rate.abs(), r.inv_rate_margin);
                 below_upper * above_lower * below_rate * self.excitation_gate()
             }
             _ => 0.0,
@@ -864,8 +897,8 @@ impl OdeSystem<N_STATES> for Controller {
     /// doubled for the adaptation's coupling to T_g (a few 1/s at the
     /// defaults). A wrong guess costs time, never accuracy.
     fn spectral_radius_hint(&self, _t: f64, _y: &ControllerState) -> Option<f64> {
-        let p = &self.params;
-        Some(2.0 / p.tau_v.min(p.tau_d).min(p.tau_g))
+        let r = &self.reciprocals;
+        Some(2.0 * r.inv_tau_v.max(r.inv_tau_d).max(r.inv_tau_g))
     }
 
     /// The controller's dynamics with the held inputs stored in `self`.
