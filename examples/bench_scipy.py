@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """What a researcher would otherwise run: the OMIB + UPFC equations of the
-OmibUpfc FMU (paper Eqs. 12-13, its default gains, feedback only, faulted start
-delta = 1.8 rad) integrated by SciPy's solve_ivp (LSODA) over 600 s, driven by
+OmibUpfc FMU (paper Eqs. 12-13; its start values, read from its modelDescription:
+the default gains and the faulted start delta = 1.8 rad; feedback only) integrated by SciPy's solve_ivp (LSODA) over 600 s, driven by
 the wind turbine's power P_m(t) as the Rust master's coupled run recorded it
 (held over each 10 ms step, as the FMU sees it), output every 10 ms.
 
@@ -17,15 +17,26 @@ import sys
 import time
 from pathlib import Path
 
+import xml.etree.ElementTree as ET
+
 import numpy as np
 from scipy.integrate import solve_ivp
 
 ROOT = Path(__file__).resolve().parent.parent
-H, F0, E, V, XL = 0.2268, 50.0, 1.075, 1.0, 0.85
-W0 = 2 * math.pi * F0
-J, B, PMAX, PMREF = 2 * H / W0, 2 / W0, E * V / XL, 1.1
+
+
+def start_values(model):
+    """The start values of an FMU's Real parameters, from its modelDescription."""
+    root = ET.parse(ROOT / "modelDescription" / f"{model}.xml").getroot()
+    return {sv.get("name"): float(sv[0].get("start")) for sv in root.iter("ScalarVariable")
+            if sv.get("causality") == "parameter" and sv[0].tag == "Real"}
+
+
+P = start_values("OmibUpfc")
+W0 = 2 * math.pi * P["f_0"]
+J, B, PMAX, PMREF = 2 * P["H_inertia"] / W0, P["B_damping"], P["E_prime"] * P["V_inf"] / P["x_L"], P["P_mref"]
 DS = math.asin(PMREF / PMAX)
-KPE, KDE, KIE = 1.0, 0.05, 5.0
+KPE, KDE, KIE = P["K_Pe"], P["K_De"], P["K_Ie"]
 
 
 def make_rhs(t_grid, p_m, h):
@@ -58,7 +69,7 @@ def main():
     walls = []
     for _ in range(3):
         t0 = time.perf_counter()
-        sol = solve_ivp(rhs, (0.0, float(t_grid[-1])), [1.8, 0.0, 0, 0, 0, 0], method="LSODA",
+        sol = solve_ivp(rhs, (0.0, float(t_grid[-1])), [P["delta_start"], P["ddelta_start"], 0, 0, 0, 0], method="LSODA",
                         t_eval=t_grid, rtol=1e-6, atol=1e-8, max_step=h)
         walls.append(time.perf_counter() - t0)
     assert sol.success, sol.message
