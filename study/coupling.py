@@ -32,7 +32,6 @@ import zipfile
 from pathlib import Path
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
-import tomli_w
 
 #: Instance name -> model identifier. The order is the master's stepping order.
 MODELS = {"wind": "TurbulentWind", "pfc": "PowerFlowController", "wt": "WindTurbine", "grid": "OmibUpfc"}
@@ -111,6 +110,8 @@ def description(fmus: Iterable[Tuple[str, str, Mapping[str, Any]]], connections:
 
 
 def description_text(desc: Mapping[str, Any], written_by: str) -> str:
+    import tomli_w  # here, so that make_ssp.py runs on a bare Python without it
+
     return f"# written by {written_by}\n" + tomli_w.dumps(desc)
 
 
