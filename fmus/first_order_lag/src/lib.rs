@@ -45,6 +45,9 @@ impl Model for FirstOrderLag {
                 self.v.y_start
             ));
         }
+        if !self.v.u.is_finite() {
+            return Err(format!("input u = {} must be finite", self.v.u));
+        }
         self.v.y = self.v.y_start;
         Ok(())
     }
@@ -80,5 +83,22 @@ mod tests {
         assert!((y - (1.0 - (-1.0f64).exp())).abs() < 1e-12, "{y}");
         // The same point in one step of 0.5 s: exact for any step size.
         assert!((lag_step(0.0, 1.0, t, 0.5) - y).abs() < 1e-12);
+    }
+}
+
+#[cfg(test)]
+mod init_tests {
+    use super::*;
+    use fmu_export::{Instance, Logger, Status};
+
+    #[test]
+    fn a_non_finite_input_is_refused_at_the_end_of_initialization() {
+        let mut i = Instance::<FirstOrderLag>::new(
+            Environment::default(),
+            Logger::new(None, "t", variables::LOG_CATEGORIES, false),
+        );
+        i.enter_initialization_mode();
+        assert_eq!(i.set_real(&[vr::u], &[f64::NAN]), Status::Ok);
+        assert_eq!(i.exit_initialization_mode(), Status::Error);
     }
 }
