@@ -26,7 +26,13 @@ fn root() -> PathBuf {
 const COUPLED: &str = "examples/wind_turbine_grid.toml";
 
 /// The signals the coupled runs record: `examples/bench_scipy.py` reads `wt.P_e_pu`.
-const RECORDED: [&str; 5] = ["wind.v", "wt.omega_r", "wt.P_e_pu", "grid.delta", "grid.P_upfc"];
+const RECORDED: [&str; 5] = [
+    "wind.v",
+    "wt.omega_r",
+    "wt.P_e_pu",
+    "grid.delta",
+    "grid.P_upfc",
+];
 
 fn fmu(id: &str) -> String {
     let p = root().join("target/fmu").join(format!("{id}.fmu"));
@@ -47,7 +53,11 @@ fn models() -> Vec<String> {
         .filter_map(|p| p.file_stem().and_then(|s| s.to_str()).map(str::to_owned))
         .collect();
     ids.sort_by_key(|id| (id != "Gain", id.clone()));
-    assert_eq!(ids.first().map(String::as_str), Some("Gain"), "modelDescription/Gain.xml is missing");
+    assert_eq!(
+        ids.first().map(String::as_str),
+        Some("Gain"),
+        "modelDescription/Gain.xml is missing"
+    );
     ids
 }
 
