@@ -17,22 +17,15 @@ import sys
 import time
 from pathlib import Path
 
-import xml.etree.ElementTree as ET
-
 import numpy as np
 from scipy.integrate import solve_ivp
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+from study import coupling  # noqa: E402
 
-
-def start_values(model):
-    """The start values of an FMU's Real parameters, from its modelDescription."""
-    root = ET.parse(ROOT / "modelDescription" / f"{model}.xml").getroot()
-    return {sv.get("name"): float(sv[0].get("start")) for sv in root.iter("ScalarVariable")
-            if sv.get("causality") == "parameter" and sv[0].tag == "Real"}
-
-
-P = start_values("OmibUpfc")
+OMIB = coupling.repository_variables("OmibUpfc")
+P = {name: coupling.start(OMIB, name) for name, v in OMIB.items() if v["causality"] == "parameter" and v["type"] == "Real"}
 W0 = 2 * math.pi * P["f_0"]
 J, B, PMAX, PMREF = 2 * P["H_inertia"] / W0, P["B_damping"], P["E_prime"] * P["V_inf"] / P["x_L"], P["P_mref"]
 DS = math.asin(PMREF / PMAX)

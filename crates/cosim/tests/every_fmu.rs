@@ -18,7 +18,7 @@
 
 mod common;
 
-use common::workspace_root;
+use common::{models, workspace_root};
 use cosim::{Causality, Instance, Library, VarType, Variable};
 use std::{
     collections::BTreeMap,
@@ -27,21 +27,6 @@ use std::{
     process::Command,
     sync::{Arc, OnceLock},
 };
-
-/// Every FMU of the project: one per `modelDescription/<Id>.xml`.
-fn models() -> Vec<String> {
-    let mut ids: Vec<String> = std::fs::read_dir(workspace_root().join("modelDescription"))
-        .expect("modelDescription/")
-        .flatten()
-        .filter_map(|e| {
-            let name = e.file_name().to_string_lossy().into_owned();
-            name.strip_suffix(".xml").map(str::to_owned)
-        })
-        .collect();
-    ids.sort();
-    assert!(!ids.is_empty(), "no FMU in modelDescription/");
-    ids
-}
 
 /// The value of `key = "value"` in a line of a Cargo.toml.
 fn toml_value<'a>(text: &'a str, key: &str) -> Option<&'a str> {

@@ -9,7 +9,7 @@
 
 mod common;
 
-use common::{bundled_fmu as fmu_path, lit, omib_fmu, workspace_root, write_description};
+use common::{bundled_fmu as fmu_path, lit, models, omib_fmu, write_description};
 use cosim::{Fmu, Library, System};
 use std::{
     process::Command,
@@ -17,21 +17,6 @@ use std::{
     sync::{Mutex, Once},
     time::Instant,
 };
-
-/// Every FMU of the project: one per `modelDescription/<Id>.xml`.
-fn models() -> Vec<String> {
-    let mut ids: Vec<String> = std::fs::read_dir(workspace_root().join("modelDescription"))
-        .expect("modelDescription/")
-        .flatten()
-        .filter_map(|e| {
-            let name = e.file_name().to_string_lossy().into_owned();
-            name.strip_suffix(".xml").map(str::to_owned)
-        })
-        .collect();
-    ids.sort();
-    assert!(ids.len() >= 5, "modelDescription/ lists {ids:?}");
-    ids
-}
 
 /// Log records of level Warn and Error: (level, instance name, message); Info is counted.
 struct Capture {

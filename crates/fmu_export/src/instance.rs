@@ -416,10 +416,13 @@ impl<M: Model> Instance<M> {
             Ok(s) => s,
             Err(s) => return s,
         };
-        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
+        // Every reference first, so that a refused call leaves `out` as it was.
+        for vr in vrs {
             if let Err(s) = self.lookup(func, *vr, ty) {
                 return s;
             }
+        }
+        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
             match read(self.core.model.vars(), *vr) {
                 Some(v) => *o = v,
                 None => {
@@ -486,25 +489,11 @@ impl<M: Model> Instance<M> {
             v.get_integer(r)
         })
     }
-    /// Into `bool` or the C Boolean (`api::CBoolean`). `out` is written only
-    /// when every value is read: first every reference is checked (into an
-    /// array of `()`, which takes no memory), then the values are written.
+    /// Into `bool` or the C Boolean (`api::CBoolean`).
     pub fn get_boolean<B: From<bool>>(&mut self, vrs: &[u32], out: &mut [B]) -> Status {
-        let mut checked = vec![(); vrs.len()];
-        let status = self.get(
-            "fmi2GetBoolean",
-            VarType::Boolean,
-            vrs,
-            &mut checked,
-            |v, r| v.get_boolean(r).map(drop),
-        );
-        if status <= Status::Warning {
-            let vars = self.core.model.vars();
-            for (vr, o) in vrs.iter().zip(out) {
-                *o = B::from(vars.get_boolean(*vr).unwrap_or_default());
-            }
-        }
-        status
+        self.get("fmi2GetBoolean", VarType::Boolean, vrs, out, |v, r| {
+            v.get_boolean(r).map(B::from)
+        })
     }
     /// Writes pointers to NUL-terminated copies that stay valid until the next call.
     pub fn get_string(&mut self, vrs: &[u32], out: &mut [*const c_char]) -> Status {

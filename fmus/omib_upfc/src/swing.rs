@@ -221,19 +221,9 @@ impl OmibParams {
     }
 }
 
-/// Eq. (13) plus, when enabled, the feedforward (16): (u_e1, u_e2).
-pub fn upfc_controls(p: &OmibParams, delta: f64, ddelta: f64, z: f64, p_m: f64) -> (f64, f64) {
-    upfc_controls_at(p, delta.sin_cos(), ddelta, z, p_m)
-}
-
-/// [`upfc_controls`] given `(sin δ, cos δ)`: the one encoding of Eq. (13) and (16).
-fn upfc_controls_at(
-    p: &OmibParams,
-    (s, c): (f64, f64),
-    ddelta: f64,
-    z: f64,
-    p_m: f64,
-) -> (f64, f64) {
+/// Eq. (13) plus, when enabled, the feedforward (16): (u_e1, u_e2) at an angle
+/// with sine and cosine `(s, c)`.
+fn upfc_controls(p: &OmibParams, (s, c): (f64, f64), ddelta: f64, z: f64, p_m: f64) -> (f64, f64) {
     let (mut u1, mut u2) = (0.0, 0.0);
     if p.feedback {
         u1 = p.k_pe * p.cos_delta_s + p.k_de * s * ddelta + p.k_ie * s * z;
@@ -362,7 +352,7 @@ impl SwingSystem {
         let p = &self.p;
         let [delta, ddelta, z, ..] = *y;
         let (s, c) = delta.sin_cos();
-        let (u_e1, u_e2) = upfc_controls_at(p, (s, c), ddelta, z, self.p_m);
+        let (u_e1, u_e2) = upfc_controls(p, (s, c), ddelta, z, self.p_m);
         let flow = PowerFlow::at(p, (s, c), (u_e1, u_e2));
         let d = delta - p.delta_s;
         let cos_d = d.cos();
@@ -404,7 +394,7 @@ impl OdeSystem<N_STATES> for SwingSystem {
         let p = &self.p;
         let [delta, ddelta, z, ..] = *y;
         let sc = sin_cos_near(delta, &self.reference);
-        let u = upfc_controls_at(p, sc, ddelta, z, self.p_m);
+        let u = upfc_controls(p, sc, ddelta, z, self.p_m);
         let flow = PowerFlow::at(p, sc, u);
         let absorbed = flow.absorbed;
         // Eq. (12)

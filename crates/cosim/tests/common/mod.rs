@@ -151,3 +151,18 @@ pub fn model_description_of(fmu: &Path) -> String {
         .expect("modelDescription.xml in the archive");
     String::from_utf8(xml.clone()).unwrap()
 }
+
+/// Every FMU of the project, sorted: one per `modelDescription/<Id>.xml`.
+pub fn models() -> Vec<String> {
+    let mut ids: Vec<String> = std::fs::read_dir(workspace_root().join("modelDescription"))
+        .expect("modelDescription/")
+        .flatten()
+        .filter_map(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            name.strip_suffix(".xml").map(str::to_owned)
+        })
+        .collect();
+    ids.sort();
+    assert!(ids.len() >= 5, "modelDescription/ lists {ids:?}");
+    ids
+}
