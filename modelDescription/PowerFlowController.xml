@@ -41,6 +41,8 @@
     <Unit name="kg/m3"><BaseUnit kg="1" m="-3"/></Unit>
     <Unit name="J"><BaseUnit kg="1" m="2" s="-2"/></Unit>
     <Unit name="W"><BaseUnit kg="1" m="2" s="-3"/><DisplayUnit name="kW" factor="0.001"/></Unit>
+    <Unit name="Hz"><BaseUnit s="-1"/></Unit>
+    <Unit name="Hz/s"><BaseUnit s="-2"/></Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logStatusError" description="Errors: refused calls and arguments, invalid parameters (named by their FMU variable), non-finite inputs, integration failures"/>
@@ -126,6 +128,26 @@
     <!-- 74 --><ScalarVariable name="time_at_feedforward_limit" valueReference="73" causality="output" variability="continuous" initial="calculated" description="Time with the inertia feedforward at feedforward_max (law 2 with braking_limits)"><Real unit="s"/></ScalarVariable>
     <!-- 75 --><ScalarVariable name="time_at_pitch_rate_limit" valueReference="74" causality="output" variability="continuous" initial="calculated" description="Time with the pitch actuator at its rate limit"><Real unit="s"/></ScalarVariable>
     <!-- 76 --><ScalarVariable name="time_adaptation_frozen" valueReference="75" causality="output" variability="continuous" initial="calculated" description="Time with the adaptation frozen by the excitation monitor (law 2)"><Real unit="s"/></ScalarVariable>
+    <!-- 77 --><ScalarVariable name="f_grid" valueReference="76" causality="input" variability="continuous" description="Grid frequency at the plant's terminal (from the grid model, or GridConverter.f_meas); used by the frequency support only; must be positive and finite"><Real unit="Hz" start="60" min="0"/></ScalarVariable>
+    <!-- 78 --><ScalarVariable name="P_ref" valueReference="77" causality="input" variability="continuous" description="Power reference for curtailment and reserve: the power ceiling is min(P_rated, P_ref); below rated wind the rotor speeds up and the pitch sheds the rest, so the plant keeps a reserve; laws 1-4. Start: the default P_rated (raise it with P_rated)"><Real unit="W" start="600000.0" min="0" displayUnit="kW"/></ScalarVariable>
+    <!-- 79 --><ScalarVariable name="f_n" valueReference="78" causality="parameter" variability="fixed" description="Nominal grid frequency of the frequency support, 50 or 60 Hz"><Real unit="Hz" start="60" min="0"/></ScalarVariable>
+    <!-- 80 --><ScalarVariable name="frequency_support" valueReference="79" causality="parameter" variability="fixed" description="0 = off (the paper's controller); 1 = synthetic inertia, droop with dead band and LFSM-O on f_grid"><Integer start="0" min="0" max="1"/></ScalarVariable>
+    <!-- 81 --><ScalarVariable name="K_inertia" valueReference="80" causality="parameter" variability="fixed" description="Synthetic inertia gain: Delta P = -K_inertia P_rated (df/dt)/f_n, twice the inertia constant H of the machine emulated; 0 = no inertial response"><Real unit="s" start="10" min="0"/></ScalarVariable>
+    <!-- 82 --><ScalarVariable name="tau_rocof" valueReference="81" causality="parameter" variability="fixed" description="Time constant of the df/dt filter (a filtered derivative exact for ramps)"><Real unit="s" start="0.1" min="0.1"/></ScalarVariable>
+    <!-- 83 --><ScalarVariable name="droop" valueReference="82" causality="parameter" variability="fixed" description="Frequency-sensitive droop s: Delta P = -P_rated (f - f_n - dead band)/(s f_n) on the power ceiling P_ref (RfG Art. 15(2)(d): 2-12 %)"><Real unit="1" start="0.05" min="0.02" max="0.12"/></ScalarVariable>
+    <!-- 84 --><ScalarVariable name="f_deadband" valueReference="83" causality="parameter" variability="fixed" description="Half-width of the droop's dead band around f_n (RfG Art. 15(2)(d): 0-500 mHz)"><Real unit="Hz" start="0.036" min="0" max="0.5"/></ScalarVariable>
+    <!-- 85 --><ScalarVariable name="f_lfsm_o" valueReference="84" causality="parameter" variability="fixed" description="LFSM-O threshold above f_n (RfG Art. 13(2): 50.2-50.5 Hz on 50 Hz)"><Real unit="Hz" start="0.2" min="0.2" max="0.5"/></ScalarVariable>
+    <!-- 86 --><ScalarVariable name="droop_lfsm_o" valueReference="85" causality="parameter" variability="fixed" description="LFSM-O droop: above the threshold the power falls from its value at the threshold by P_rated (f - f_n - f_lfsm_o)/(droop_lfsm_o f_n) (RfG Art. 13(2): 2-12 %)"><Real unit="1" start="0.05" min="0.02" max="0.12"/></ScalarVariable>
+    <!-- 87 --><ScalarVariable name="dP_support_max" valueReference="86" causality="parameter" variability="fixed" description="Bound of the synthetic-inertia power as a fraction of P_rated (GE WindINERTIA: about 10 %)"><Real unit="1" start="0.1" min="0" max="0.5"/></ScalarVariable>
+    <!-- 88 --><ScalarVariable name="t_support_max" valueReference="87" causality="parameter" variability="fixed" description="Longest inertial support before the speed recovery begins"><Real unit="s" start="10" min="0"/></ScalarVariable>
+    <!-- 89 --><ScalarVariable name="omega_support_min" valueReference="88" causality="parameter" variability="fixed" description="Rotor speed below which the inertial support stops and recovery begins"><Real unit="rad/s" start="1.6" min="0" displayUnit="rpm"/></ScalarVariable>
+    <!-- 90 --><ScalarVariable name="recovery_rate" valueReference="89" causality="parameter" variability="fixed" description="Ramp of the power back to the tracking law after inertial support, fraction of P_rated per second; must be positive"><Real unit="1/s" start="0.05" min="0"/></ScalarVariable>
+    <!-- 91 --><ScalarVariable name="recovery_dip_max" valueReference="90" causality="parameter" variability="fixed" description="Largest dip below the pre-event power during the speed recovery, fraction of P_rated"><Real unit="1" start="0.05" min="0" max="1"/></ScalarVariable>
+    <!-- 92 --><ScalarVariable name="rocof" valueReference="91" causality="output" variability="continuous" initial="calculated" description="Filtered rate of change of f_grid (sampled per communication step)"><Real unit="Hz/s"/></ScalarVariable>
+    <!-- 93 --><ScalarVariable name="P_support" valueReference="92" causality="output" variability="continuous" initial="calculated" description="Power the frequency support adds to the tracking law's (negative: it takes power away)"><Real unit="W" displayUnit="kW"/></ScalarVariable>
+    <!-- 94 --><ScalarVariable name="support_phase" valueReference="93" causality="output" variability="discrete" initial="calculated" description="Inertial response: 0 idle, 1 inertial support, 2 speed recovery"><Integer/></ScalarVariable>
+    <!-- 95 --><ScalarVariable name="P_cap" valueReference="94" causality="output" variability="continuous" initial="calculated" description="Power ceiling in use: min(P_rated, P_ref + droop, LFSM-O limit)"><Real unit="W" displayUnit="kW"/></ScalarVariable>
+    <!-- 96 --><ScalarVariable name="E_support" valueReference="95" causality="output" variability="continuous" initial="calculated" description="Energy the frequency support has added since the start"><Real unit="J"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -157,6 +179,11 @@
       <Unknown index="74" dependencies=""/>
       <Unknown index="75" dependencies=""/>
       <Unknown index="76" dependencies=""/>
+      <Unknown index="92" dependencies=""/>
+      <Unknown index="93" dependencies=""/>
+      <Unknown index="94" dependencies=""/>
+      <Unknown index="95" dependencies=""/>
+      <Unknown index="96" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="28"/>
@@ -188,6 +215,11 @@
       <Unknown index="74"/>
       <Unknown index="75"/>
       <Unknown index="76"/>
+      <Unknown index="92"/>
+      <Unknown index="93"/>
+      <Unknown index="94"/>
+      <Unknown index="95"/>
+      <Unknown index="96"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

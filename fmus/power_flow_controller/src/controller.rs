@@ -57,6 +57,7 @@ use crate::control_laws::{
     aero_torque, damping_adaptation_rate, hamiltonian, hsspfc_torque, inertia_adaptation_rate,
     isc_torque, omega_reference_by_ratio, passivity_rate,
 };
+use crate::frequency_support::{SampleInputs, SupportState};
 pub use crate::params::{
     default_power_coefficient, AdaptationLaw, AeroTorqueModel, ControlLaw, ControllerParams,
     PowerCoefficientFn, BETZ_LIMIT,
@@ -213,6 +214,16 @@ pub struct ControllerOutputs {
     pub adaptation_gate: f64,
     /// The time counters [s], [`didx`] `TIME_*` in order.
     pub times: [f64; 8],
+    /// `rocof`: the filtered rate of change of the grid frequency [Hz/s].
+    pub rocof: f64,
+    /// `P_support`: power the frequency support adds to the law's [W].
+    pub p_support: f64,
+    /// `support_phase`: the inertial response's phase code.
+    pub support_phase: i32,
+    /// `P_cap`: the power ceiling in use [W].
+    pub p_cap: f64,
+    /// `E_support`: energy the frequency support has added [J].
+    pub e_support: f64,
 }
 
 /// Everything the right-hand side and the outputs need, evaluated once.
@@ -226,6 +237,8 @@ struct Evaluation {
     dv_hat_dt_filtered: f64,
     aero_torque_estimate: f64,
     u: f64,
+    /// `u` within the torque limits (before the frequency support).
+    u_sat: f64,
     saturated: bool,
     rate_limited: bool,
     feedforward_limited: bool,
@@ -249,6 +262,11 @@ pub struct Controller {
     schedule: PitchSchedule,
     omega: f64,
     v_meas: f64,
+    /// The held grid inputs: frequency [Hz] and power reference [W].
+    f_grid: f64,
+    p_ref: f64,
+    /// The frequency support's sampled state.
+    support: SupportState,
     time: f64,
     h_guess: f64,
 }
@@ -300,6 +318,9 @@ impl Controller {
             schedule: pitch_schedule(&params)?,
             omega: 0.0,
             v_meas: 0.0,
+            f_grid: params.support.f_n,
+            p_ref: params.p_rated,
+            support: SupportState::new(0.0, params.support.f_n, params.p_rated, params.p_rated),
             time: 0.0,
             h_guess: 0.0,
         };
@@ -316,6 +337,7 @@ impl Controller {
     pub fn reinitialize(&mut self, t: f64, omega: f64, v_meas: f64) -> Result<(), String> {
         check_inputs(t, omega, v_meas)?;
         let p = self.params;
+        self.support = SupportState::new(t, self.f_grid, p.p_rated, self.p_ref);
         let mut state = [0.0; N_STATES];
         state[idx::V_HAT] = v_meas;
         state[idx::V_HAT_LOWPASS] = v_meas;
@@ -409,6 +431,7 @@ impl Controller {
 
     /// Rebuilds a controller from saved parts (an FMU state): validates
     /// `params` and checks that the parts are finite and within the bounds.
+    #[allow(clippy::too_many_arguments)]
     pub fn restore(
         params: ControllerParams,
         state: ControllerState,
@@ -417,9 +440,12 @@ impl Controller {
         h_guess: f64,
         omega: f64,
         v_meas: f64,
+        grid: (f64, f64),
+        support: SupportState,
     ) -> Result<Self, String> {
         params.validate()?;
         check_inputs(time, omega, v_meas)?;
+        check_grid_inputs(grid.0, grid.1)?;
         if !(state.iter().all(|s| s.is_finite())
             && discrete.iter().all(|s| s.is_finite())
             && h_guess.is_finite()
@@ -447,9 +473,31 @@ impl Controller {
             schedule: pitch_schedule(&params)?,
             omega,
             v_meas,
+            f_grid: grid.0,
+            p_ref: grid.1,
+            support,
             time,
             h_guess,
         })
+    }
+
+    /// Sets the held grid inputs: the frequency `f_grid` [Hz] (> 0) and the
+    /// power reference `p_ref` [W] (≥ 0). They act from the next step.
+    pub fn set_grid_inputs(&mut self, f_grid: f64, p_ref: f64) -> Result<(), String> {
+        check_grid_inputs(f_grid, p_ref)?;
+        self.f_grid = f_grid;
+        self.p_ref = p_ref;
+        Ok(())
+    }
+
+    /// The held grid inputs (f_grid [Hz], P_ref [W]).
+    pub fn grid_inputs(&self) -> (f64, f64) {
+        (self.f_grid, self.p_ref)
+    }
+
+    /// The frequency support's state.
+    pub fn support_state(&self) -> &SupportState {
+        &self.support
     }
 
     /// The sampled states ([`didx`]).
@@ -547,7 +595,20 @@ impl Controller {
     /// rate-limited actuator over the step.
     fn sample(&mut self, h: f64) {
         let p = self.params;
+        // Frequency support and the power reference: the ceiling first, then
+        // the command from the law's torque under it.
+        let grid = SampleInputs {
+            t: self.time,
+            f: self.f_grid,
+            p_ref: self.p_ref,
+            p_rated: p.p_rated,
+            omega: self.omega,
+            p_delivered: self.state[idx::T_G] * self.omega,
+        };
+        self.support.sample_cap(&p.support, &grid);
         let eval = self.evaluate(&self.state, self.omega, self.v_meas);
+        self.support
+            .sample_command(&p.support, &grid, eval.u_sat * self.omega, h);
         let d = &mut self.discrete;
         let count = |d: &mut DiscreteState, i: usize, on: bool| {
             if on {
@@ -666,6 +727,11 @@ impl Controller {
             excitation_rms: self.discrete[didx::EXCITATION].max(0.0).sqrt(),
             adaptation_gate: self.excitation_gate(),
             times: std::array::from_fn(|i| self.discrete[didx::TIME_ZERO_POWER + i]),
+            rocof: self.support.rocof,
+            p_support: self.support.p_support,
+            support_phase: self.support.phase.code(),
+            p_cap: self.support.p_cap,
+            e_support: self.support.energy,
         }
     }
 
@@ -699,7 +765,7 @@ impl Controller {
     /// minimum torque.
     pub fn torque_limits(&self, omega: f64, omega_ref: f64) -> (f64, f64) {
         let p = &self.params;
-        let upper = p.t_g_max.min(p.p_rated / omega.max(OMEGA_FLOOR));
+        let upper = p.t_g_max.min(self.support.p_cap / omega.max(OMEGA_FLOOR));
         let tracking = matches!(
             p.law,
             ControlLaw::AdaptiveHsspfc | ControlLaw::TsrTrackingPi
@@ -817,7 +883,17 @@ impl Controller {
         };
         // Torque limits, then the actuator with its rate limit.
         let u_sat = u.clamp(t_lower, t_upper);
-        let demanded_rate = first_order_rate(t_g, u_sat, r.inv_tau_g);
+        let command = self.support.command;
+        let u_cmd = if command.is_law() {
+            u_sat
+        } else {
+            let omega = omega.max(OMEGA_FLOOR);
+            let overload = p.p_rated * (1.0 + p.support.dp_max) / omega;
+            command
+                .torque(u_sat, omega)
+                .clamp(0.0, p.t_g_max.min(overload))
+        };
+        let demanded_rate = first_order_rate(t_g, u_cmd, r.inv_tau_g);
         let rate_limited = demanded_rate.abs() > p.t_g_rate_max;
         let saturated = !(t_lower..=t_upper).contains(&u) || rate_limited;
 
@@ -829,7 +905,8 @@ impl Controller {
         // error-controlled integrator chatters to a halt. The robust law
         // multiplies it by the excitation gate (held over the step).
         let adaptation_weight = match p.law {
-            ControlLaw::AdaptiveHsspfc => {
+            // The frequency support sets the torque: the law's is not applied.
+            ControlLaw::AdaptiveHsspfc if command.is_law() => {
                 let below_upper = ramp(t_upper - u, r.inv_torque_margin);
                 let above_lower = ramp(u - t_lower, r.inv_torque_margin);
                 let below_rate = ramp(p.t_g_rate_max - demanded_rate.abs(), r.inv_rate_margin);
@@ -875,6 +952,7 @@ impl Controller {
             dv_hat_dt_filtered,
             aero_torque_estimate,
             u,
+            u_sat,
             saturated,
             rate_limited,
             feedforward_limited,
@@ -920,6 +998,20 @@ fn project(rate: f64, value: f64, min: f64, max: f64) -> f64 {
     } else {
         rate * ((value - min) / margin).clamp(0.0, 1.0)
     }
+}
+
+fn check_grid_inputs(f_grid: f64, p_ref: f64) -> Result<(), String> {
+    if !(f_grid.is_finite() && f_grid > 0.0) {
+        return Err(format!(
+            "input f_grid = {f_grid} Hz must be a positive, finite frequency"
+        ));
+    }
+    if !(p_ref.is_finite() && p_ref >= 0.0) {
+        return Err(format!(
+            "input P_ref = {p_ref} W must be finite and non-negative"
+        ));
+    }
+    Ok(())
 }
 
 fn check_inputs(t: f64, omega: f64, v_meas: f64) -> Result<(), String> {

@@ -19,6 +19,7 @@
 pub mod control_blocks;
 pub mod control_laws;
 pub mod controller;
+pub mod frequency_support;
 pub mod params;
 pub mod pitch_schedule;
 
@@ -27,6 +28,7 @@ use controller::{
     ControllerParams,
 };
 use fmu_export::{Environment, Model, Report, StateError, StateReader, StateWriter, VarTable};
+use frequency_support::{SupportParams, SupportState};
 
 mod variables {
     include!(concat!(env!("OUT_DIR"), "/variables.rs"));
@@ -107,6 +109,29 @@ impl PowerFlowController {
             pe_time_constant: v.pe_time_constant,
             pe_threshold: v.pe_threshold,
             power_coefficient: default_power_coefficient,
+            support: SupportParams {
+                enabled: match v.frequency_support {
+                    0 => false,
+                    1 => true,
+                    code => {
+                        return Err(format!(
+                            "frequency_support = {code} is not a mode: use 0 (off) or 1 (inertia, droop and LFSM-O)"
+                        ))
+                    }
+                },
+                f_n: v.f_n,
+                k_inertia: v.K_inertia,
+                tau_rocof: v.tau_rocof,
+                droop: v.droop,
+                f_deadband: v.f_deadband,
+                f_lfsm_o: v.f_lfsm_o,
+                droop_lfsm_o: v.droop_lfsm_o,
+                dp_max: v.dP_support_max,
+                t_support_max: v.t_support_max,
+                omega_min: v.omega_support_min,
+                recovery_rate: v.recovery_rate,
+                recovery_dip_max: v.recovery_dip_max,
+            },
         };
         p.validate()?;
         Ok(p)
@@ -161,6 +186,11 @@ impl PowerFlowController {
             v.time_adaptation_frozen,
         ] = o.times;
         v.K_opt_used = c.k_opt();
+        v.rocof = o.rocof;
+        v.P_support = o.p_support;
+        v.support_phase = o.support_phase;
+        v.P_cap = o.p_cap;
+        v.E_support = o.e_support;
     }
 }
 
@@ -189,7 +219,14 @@ impl Model for PowerFlowController {
     fn initialize(&mut self, env: &Environment, report: &mut dyn Report) -> Result<(), String> {
         let rtol = env.tolerance.unwrap_or(self.v.tolerance);
         let p = Self::params_from_vars(&self.v, rtol)?;
+        if p.support.enabled && (self.v.f_grid - p.support.f_n).abs() > 0.1 * p.support.f_n {
+            return Err(format!(
+                "f_grid = {} Hz is more than 10 % from f_n = {} Hz with frequency_support on: connect f_grid to the grid's frequency (or set its start)",
+                self.v.f_grid, p.support.f_n
+            ));
+        }
         let mut c = Controller::new(p, self.v.omega_r, self.v.v_meas)?;
+        c.set_grid_inputs(self.v.f_grid, self.v.P_ref)?;
         c.reinitialize(env.start_time, self.v.omega_r, self.v.v_meas)?;
         self.controller = Some(c);
         self.built_from = Some(Box::new(self.v.clone()));
@@ -211,7 +248,8 @@ impl Model for PowerFlowController {
             if let Err(e) = Self::apply_tunables(&self.v, c) {
                 report.warning(&format!("{e}; the previous values stay in use"));
             }
-            if let Err(e) = c.set_inputs(self.v.omega_r, self.v.v_meas) {
+            let grid = c.set_grid_inputs(self.v.f_grid, self.v.P_ref);
+            if let Err(e) = grid.and_then(|()| c.set_inputs(self.v.omega_r, self.v.v_meas)) {
                 report.warning(&format!(
                     "{e}; the outputs keep the previous inputs (the next step will fail)"
                 ));
@@ -226,6 +264,7 @@ impl Model for PowerFlowController {
     fn do_step(&mut self, t: f64, h: f64, report: &mut dyn Report) -> Result<(), String> {
         let mut c = self.controller.ok_or("the controller is not initialized")?;
         Self::apply_tunables(&self.v, &mut c)?;
+        c.set_grid_inputs(self.v.f_grid, self.v.P_ref)?;
         c.step(t, h, self.v.omega_r, self.v.v_meas)?;
         self.controller = Some(c);
         let was_saturated = self.v.saturated;
@@ -255,6 +294,10 @@ impl Model for PowerFlowController {
             w.f64(&c.step_size_guess());
             w.f64(&omega);
             w.f64(&v_meas);
+            let (f_grid, p_ref) = c.grid_inputs();
+            w.f64(&f_grid);
+            w.f64(&p_ref);
+            w.f64s(&c.support_state().to_array());
             w.i32(&p.law.code());
             w.f64(&p.k_d);
             w.f64(&p.gamma_1);
@@ -274,6 +317,8 @@ impl Model for PowerFlowController {
             let h_guess = r.f64()?;
             let omega = r.f64()?;
             let v_meas = r.f64()?;
+            let grid = (r.f64()?, r.f64()?);
+            let support = SupportState::from_array(r.f64s()?).map_err(StateError::Invalid)?;
             // The fixed parameters come from the variables the controller was
             // built from, the tunables from what the controller was using.
             let (law, k_d, gamma_1, gamma_2, rtol) =
@@ -287,8 +332,10 @@ impl Model for PowerFlowController {
             v.gamma_2 = gamma_2;
             let p = Self::params_from_vars(&v, rtol).map_err(StateError::Invalid)?;
             Some(
-                Controller::restore(p, state, discrete, time, h_guess, omega, v_meas)
-                    .map_err(StateError::Invalid)?,
+                Controller::restore(
+                    p, state, discrete, time, h_guess, omega, v_meas, grid, support,
+                )
+                .map_err(StateError::Invalid)?,
             )
         } else {
             None

@@ -238,6 +238,9 @@ pub struct ControllerParams {
     /// `pe_threshold`: RMS dω_ref/dt below which the adaptation freezes
     /// (fully open at twice it) [rad/s²].
     pub pe_threshold: f64,
+    /// The frequency support (`frequency_support`, `f_n`, `K_inertia`, ...;
+    /// module `frequency_support`).
+    pub support: crate::frequency_support::SupportParams,
 }
 
 impl ControllerParams {
@@ -290,6 +293,7 @@ impl ControllerParams {
                 return Err(format!("{name} = {value} must be a finite number"));
             }
         }
+        self.support.validate()?;
         let positive = [
             ("rho", self.rho, "kg/m3"),
             ("R", self.radius, "m"),
