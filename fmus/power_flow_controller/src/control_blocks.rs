@@ -66,6 +66,23 @@ impl PiController {
     }
 }
 
+/// A C¹ minimum of `a` and the ceiling `b` [same unit], with its exact
+/// derivative `d/da` [-]: `a` below `b - width`, `b` above `b + width`, and
+/// between them the parabola `a - (a - b + width)²/(4 width)` that joins both
+/// with matching slopes (`width > 0`). A reference capped by it has a
+/// derivative that goes to zero over the blend instead of stepping there.
+#[inline]
+pub fn smooth_ceiling(a: f64, b: f64, width: f64) -> (f64, f64) {
+    let x = a - b + width;
+    if x <= 0.0 {
+        (a, 1.0)
+    } else if x >= 2.0 * width {
+        (b, 0.0)
+    } else {
+        (a - x * x / (4.0 * width), 1.0 - x / (2.0 * width))
+    }
+}
+
 /// Rate of the first-order lag `dy/dt = (x - y)/tau` toward `x`, given
 /// `inv_tau = 1/tau` [1/s] (unit of y per s). The reciprocal is the
 /// argument so that a right-hand side evaluated several times per step
@@ -115,6 +132,27 @@ pub fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_smooth_ceiling_is_continuous_with_its_slope_and_exact_outside_the_blend() {
+        let (b, w) = (4.0, 0.2);
+        assert_eq!(smooth_ceiling(3.0, b, w), (3.0, 1.0));
+        assert_eq!(smooth_ceiling(5.0, b, w), (4.0, 0.0));
+        let n = 4000;
+        let mut last = smooth_ceiling(b - 2.0 * w, b, w);
+        for i in 1..=n {
+            let a = b - 2.0 * w + 4.0 * w * f64::from(i) / f64::from(n);
+            let (y, dy) = smooth_ceiling(a, b, w);
+            let da = 4.0 * w / f64::from(n);
+            // The derivative is the slope of the values (central difference).
+            assert!(
+                ((y - last.0) / da - 0.5 * (dy + last.1)).abs() < 1e-9,
+                "a = {a}"
+            );
+            assert!(y <= a.min(b) + 1e-15 && (0.0..=1.0).contains(&dy));
+            last = (y, dy);
+        }
+    }
 
     #[test]
     fn the_reciprocal_forms_equal_the_plain_ones_to_rounding() {

@@ -51,7 +51,8 @@
 //! and biases K̂_T under periodic wind (the tests measure it).
 
 use crate::control_blocks::{
-    at_rate_limit, dead_zone, first_order_rate, low_pass, ramp, rate_limited_lag, PiController,
+    at_rate_limit, dead_zone, first_order_rate, low_pass, ramp, rate_limited_lag, smooth_ceiling,
+    PiController,
 };
 use crate::control_laws::{
     aero_torque, damping_adaptation_rate, hamiltonian, hsspfc_torque, inertia_adaptation_rate,
@@ -94,6 +95,18 @@ pub const TORQUE_LOOP_SPEED_FRACTION: f64 = 0.97;
 pub const FLOOR_RELEASE_START: f64 = 0.65;
 /// ... and is released completely at or below this one.
 pub const FLOOR_RELEASE_END: f64 = 0.5;
+
+/// Half-width of the blend of ω_ref into its ceiling ω_rated, as a fraction
+/// of ω_rated ([`smooth_ceiling`]): the feedforward of dω_ref/dt then goes
+/// to zero over about 0.6 m/s of filtered wind instead of stepping.
+pub const CEILING_BLEND: f64 = 0.05;
+
+/// Pitch above `beta_min` [rad] over which the speed-tracking laws (2, 3)
+/// hand the torque to the constant-power ceiling `P/ω` (1°): with the pitch
+/// regulating the speed, a tracking law's `K_D (ω - ω_ref)` would fight it
+/// and unload the generator in lulls (set-point separation, as ROSCO's
+/// set-point smoothing does).
+pub const REGION3_BLEND: f64 = 0.017453292519943295;
 
 /// Generator torque [N.m] at or below which the generator counts as
 /// delivering nothing (the zero-power time).
@@ -353,8 +366,12 @@ impl Controller {
         discrete[didx::PITCH_INTEGRAL] = beta;
         discrete[didx::EXCITATION] = (1.5 * p.pe_threshold).powi(2);
         self.discrete = discrete;
-        let omega_ref_start = omega_reference_by_ratio(self.reciprocals.lambda_over_radius, v_meas)
-            .min(p.omega_rated);
+        let omega_ref_start = smooth_ceiling(
+            omega_reference_by_ratio(self.reciprocals.lambda_over_radius, v_meas),
+            p.omega_rated,
+            CEILING_BLEND * p.omega_rated,
+        )
+        .0;
         let (lower, upper) = self.torque_limits(omega, omega_ref_start);
         // Law 3 in equilibrium: its integral carries the optimal-curve torque.
         self.discrete[didx::TORQUE_INTEGRAL] =
@@ -766,11 +783,7 @@ impl Controller {
     pub fn torque_limits(&self, omega: f64, omega_ref: f64) -> (f64, f64) {
         let p = &self.params;
         let upper = p.t_g_max.min(self.support.p_cap / omega.max(OMEGA_FLOOR));
-        let tracking = matches!(
-            p.law,
-            ControlLaw::AdaptiveHsspfc | ControlLaw::TsrTrackingPi
-        );
-        let lower = if tracking && p.braking_limits {
+        let lower = if tracking_law(p.law) && p.braking_limits {
             let release = if p.law == ControlLaw::AdaptiveHsspfc {
                 ((omega / omega_ref.max(OMEGA_FLOOR) - FLOOR_RELEASE_END)
                     / (FLOOR_RELEASE_START - FLOOR_RELEASE_END))
@@ -783,6 +796,13 @@ impl Controller {
             0.0
         };
         (lower, upper)
+    }
+
+    /// How far the pitch is into region 3, in [0, 1]: 0 at `beta_min`, 1 at
+    /// [`REGION3_BLEND`] above it and beyond.
+    pub fn region3_weight(&self) -> f64 {
+        let p = &self.params;
+        ((self.discrete[didx::BETA] - p.beta_min) / REGION3_BLEND).clamp(0.0, 1.0)
     }
 
     /// The persistency-of-excitation gate in [0, 1] from the monitor's mean
@@ -837,18 +857,20 @@ impl Controller {
         } else {
             (v_hat, dv_hat_dt)
         };
-        // ω_ref = min(λ_opt v_ref / R, ω_rated). Below the ceiling ω_ref is
-        // linear in v_ref, so its derivatives are the same map of the wind's;
-        // at the ceiling (region 3 tracks ω_rated) they are zero.
+        // ω_ref = λ_opt v_ref / R under a C¹ ceiling at ω_rated. Below the
+        // blend ω_ref is linear in v_ref, so its derivatives are the same map
+        // of the wind's; in it they are scaled by the ceiling's slope, and at
+        // the ceiling (region 3 tracks ω_rated) they are zero.
         let omega_ref_free = omega_reference_by_ratio(r.lambda_over_radius, v_ref);
-        let (omega_ref, domega_ref_dt, domega_ref_dt_exact) = if omega_ref_free < p.omega_rated {
+        let (omega_ref, slope) =
+            smooth_ceiling(omega_ref_free, p.omega_rated, CEILING_BLEND * p.omega_rated);
+        let (domega_ref_dt, domega_ref_dt_exact) = if slope > 0.0 {
             (
-                omega_ref_free,
-                omega_reference_by_ratio(r.lambda_over_radius, dv_hat_dt_filtered),
-                omega_reference_by_ratio(r.lambda_over_radius, dv_ref_dt_exact),
+                slope * omega_reference_by_ratio(r.lambda_over_radius, dv_hat_dt_filtered),
+                slope * omega_reference_by_ratio(r.lambda_over_radius, dv_ref_dt_exact),
             )
         } else {
-            (p.omega_rated, 0.0, 0.0)
+            (0.0, 0.0)
         };
         let e = omega - omega_ref;
 
@@ -881,6 +903,15 @@ impl Controller {
                 )
             }
         };
+        // Region 3: with the pitch active, the tracking laws hand over to the
+        // constant-power ceiling (the pitch is held over the step); a command
+        // above the ceiling is saturated anyway and stays the law's.
+        let region3 = self.region3_weight();
+        let u = if region3 > 0.0 && tracking_law(p.law) && u < t_upper {
+            u + region3 * (t_upper - u)
+        } else {
+            u
+        };
         // Torque limits, then the actuator with its rate limit.
         let u_sat = u.clamp(t_lower, t_upper);
         let command = self.support.command;
@@ -910,7 +941,7 @@ impl Controller {
                 let below_upper = ramp(t_upper - u, r.inv_torque_margin);
                 let above_lower = ramp(u - t_lower, r.inv_torque_margin);
                 let below_rate = ramp(p.t_g_rate_max - demanded_rate.abs(), r.inv_rate_margin);
-                below_upper * above_lower * below_rate * self.excitation_gate()
+                below_upper * above_lower * below_rate * self.excitation_gate() * (1.0 - region3)
             }
             _ => 0.0,
         };
@@ -998,6 +1029,12 @@ fn project(rate: f64, value: f64, min: f64, max: f64) -> f64 {
     } else {
         rate * ((value - min) / margin).clamp(0.0, 1.0)
     }
+}
+
+/// The speed-tracking laws (2 and 3), which unload the generator to follow
+/// ω_ref; the K ω² laws never do.
+fn tracking_law(law: ControlLaw) -> bool {
+    matches!(law, ControlLaw::AdaptiveHsspfc | ControlLaw::TsrTrackingPi)
 }
 
 fn check_grid_inputs(f_grid: f64, p_ref: f64) -> Result<(), String> {

@@ -55,6 +55,8 @@ struct Sample {
     beta: f64,
     j_t_hat: f64,
     k_t_hat: f64,
+    /// The law's torque command [N.m] (output `u`).
+    u: f64,
 }
 
 impl Sample {
@@ -91,6 +93,7 @@ fn simulate(
             beta: o.beta,
             j_t_hat: o.j_t_hat,
             k_t_hat: o.k_t_hat,
+            u: o.u,
         });
         if k == n {
             break;
@@ -601,4 +604,53 @@ fn the_excitation_monitor_freezes_the_adaptation_in_steady_wind() {
         after.k_t_hat,
         before.k_t_hat
     );
+}
+
+/// The largest change [N.m] of the law's command `u` between communication points.
+fn largest_command_step(run: &[Sample]) -> f64 {
+    run.windows(2)
+        .map(|w| (w[1].u - w[0].u).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn above_rated_the_tracking_laws_hold_rated_power_in_turbulence() {
+    // 600 s of class-A turbulence about 25 m/s at 10 ms: with the pitch
+    // regulating the speed, laws 2 and 3 hand the torque to P_rated/ω, so the
+    // generator is not unloaded in the lulls (before, law 2 dipped to 444 kW).
+    let wind = KaimalWind::new(25.0, 1, 600.0, 0.01, 1.0);
+    for law in [ControlLaw::AdaptiveHsspfc, ControlLaw::TsrTrackingPi] {
+        let (run, _) = simulate(params(law), &|t| wind.at(t), OMEGA_RATED, 600.0, 0.01);
+        let lowest = run
+            .iter()
+            .filter(|s| s.t >= 60.0)
+            .map(Sample::power)
+            .fold(f64::INFINITY, f64::min);
+        eprintln!("25 m/s {law:?}: min P {:.1} kW", lowest / 1e3);
+        assert!(lowest >= 0.95 * P_RATED, "{law:?}: {lowest}");
+    }
+}
+
+#[test]
+fn the_hsspfc_command_never_steps_where_the_reference_meets_its_ceiling() {
+    // The inertia feedforward -J_T_hat dω_ref/dt goes to zero over the C¹
+    // ceiling's blend instead of in one step (before: up to 39.9 kN.m per
+    // 10 ms at 12 m/s). Bound: 5 kN.m per 10 ms step, at 12 m/s in
+    // turbulence and through a 14 -> 10 m/s wind step.
+    let wind = KaimalWind::new(12.0, 1, 600.0, 0.01, 1.0);
+    let p = params(ControlLaw::AdaptiveHsspfc);
+    let omega_0 = (LAMBDA_OPT * 12.0 / RADIUS).min(OMEGA_RATED);
+    let (run, _) = simulate(p, &|t| wind.at(t), omega_0, 600.0, 0.01);
+    let turbulent = largest_command_step(&run[100..]);
+    let (run, _) = simulate(
+        p,
+        &|t| if t < 60.0 { 14.0 } else { 10.0 },
+        OMEGA_RATED,
+        180.0,
+        0.01,
+    );
+    let stepped = largest_command_step(&run[100..]);
+    eprintln!("largest command step: {turbulent:.0} N.m (12 m/s), {stepped:.0} N.m (14 -> 10 m/s)");
+    assert!(turbulent <= 5e3, "{turbulent}");
+    assert!(stepped <= 5e3, "{stepped}");
 }
