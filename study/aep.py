@@ -29,6 +29,8 @@ import numpy as np
 from .spec import Study
 
 HOURS_PER_YEAR = 8760.0
+#: Cut-out wind speed [m/s] of the AEP-extrapolated (the CART's, as the sweeps' last bin).
+CUT_OUT = 25.0
 
 
 def rayleigh_cdf(v: np.ndarray, v_ave: float) -> np.ndarray:
@@ -47,6 +49,25 @@ def annual_energy_mwh(power_w: Sequence[float], v_hub: Sequence[float], width: f
     """AEP [MWh] of a power curve (mean power [W] per bin) under Rayleigh(v_ave)."""
     p = np.asarray(power_w, dtype=float)
     return float(HOURS_PER_YEAR * np.sum(p * bin_probabilities(v_hub, width, v_ave)) / 1e6)
+
+
+def annual_energy_iec_mwh(power_w: Sequence[float], v_hub: Sequence[float], v_ave: float,
+                          cut_out: float | None = None) -> float:
+    """AEP [MWh] by IEC 61400-12-1's summation: the trapezoid between bin centres,
+
+        AEP = 8760 h * sum_{i=1..N} [F(V_i) - F(V_{i-1})] (P_{i-1} + P_i) / 2,
+
+    with V_0 = V_1 - 0.5 m/s and P_0 = 0 ("AEP-measured"); with `cut_out` [m/s] the
+    last bin's power is held from V_N to the cut-out speed ("AEP-extrapolated",
+    + [F(V_cut-out) - F(V_N)] P_N)."""
+    p = np.concatenate([[0.0], np.asarray(power_w, dtype=float)])
+    v = np.asarray(v_hub, dtype=float)
+    v = np.concatenate([[v[0] - 0.5], v])
+    f = rayleigh_cdf(v, v_ave)
+    energy = np.sum(np.diff(f) * (p[:-1] + p[1:]) / 2.0)
+    if cut_out is not None and cut_out > v[-1]:
+        energy += (rayleigh_cdf(cut_out, v_ave) - f[-1]) * p[-1]
+    return float(HOURS_PER_YEAR * energy / 1e6)
 
 
 def t_interval(samples: Sequence[float], level: float = 0.95) -> Tuple[float, float]:
@@ -91,6 +112,9 @@ class Rows:
 
     def aep(self, law: str, v_ave: float) -> float:
         return annual_energy_mwh(self.power_curve(law)["mean"], self.v_hub, self.study.bin_width, v_ave)
+
+    def aep_iec(self, law: str, v_ave: float, cut_out: float | None = None) -> float:
+        return annual_energy_iec_mwh(self.power_curve(law)["mean"], self.v_hub, v_ave, cut_out)
 
     def aep_gain(self, reference: str, baseline: str, v_ave: float) -> Tuple[float, float]:
         """Mean paired per-seed AEP gain [1] of `reference` over `baseline` and its 95 % half-width."""
@@ -154,7 +178,7 @@ def figure_gain(r: Rows, out: Path) -> str:
         mean = np.array([m for m, _ in g]) * 100
         half = np.nan_to_num(np.array([h for _, h in g]) * 100)
         ax.errorbar(r.v_hub, mean, yerr=half, marker="o", ms=3, capsize=2, label=f"over {base}")
-        table += [(base, v, m / 100, h / 100) for v, (m, h) in zip(r.v_hub, g)]
+        table += [(base, v, m, h) for v, (m, h) in zip(r.v_hub, g)]
     ax.axhline(0, color="k", lw=0.8)
     ax.set(xlabel="hub-height mean wind V_hub [m/s]", ylabel=f"gain of {ref} in mean P_e [%]",
            title=f"{ref} gain per wind bin, 95 % CI over seeds")
@@ -207,8 +231,13 @@ def markdown(r: Rows, figures: Sequence[str], note: str = "") -> str:
     s = r.study
     ref = s.reference
     n_runs = len(r.by)
+    title = f"# Annual energy: {s.description or s.name}"
+    if s.quick:
+        title = (f"# Smoke run, not an AEP: {s.description or s.name}\n\n"
+                 "`--quick` runs a few bins for a short time to check that the sweep works; "
+                 "its numbers are no estimate of annual energy.")
     lines = [
-        f"# Annual energy: {s.description or s.name}",
+        title,
         "",
         f"Written by `cargo xtask sweep{' --quick' if s.quick else ''}` from `runs.parquet` "
         f"({n_runs} scenarios: {len(r.laws)} laws x {len(r.v_hub)} wind bins x {len(r.seeds)} seeds, "
@@ -238,14 +267,25 @@ def markdown(r: Rows, figures: Sequence[str], note: str = "") -> str:
     for law in r.laws:
         mark = "" if r.complete(law) else " (incomplete: bins missing)"
         lines.append(f"| {law}{mark} | " + " | ".join(_fmt(r.aep(law, v)) for _, v in s.classes) + " |")
+    lines += ["", "## AEP per law by IEC 61400-12-1's summation [MWh/year]", "",
+              "The trapezoid between bin centres (V_0 = V_1 - 0.5 m/s, P_0 = 0): AEP-measured over the "
+              "bins run, AEP-extrapolated with the last bin's power held to the 25 m/s cut-out. "
+              "The standard asks 0.5 m/s bins (`bin_width` in the study file).", "",
+              "| law | " + " | ".join(f"class {c} measured / extrapolated" for c, _ in s.classes) + " |",
+              "|---|" + "---|" * len(s.classes)]
+    for law in r.laws:
+        lines.append(f"| {law} | " + " | ".join(
+            f"{_fmt(r.aep_iec(law, v))} / {_fmt(r.aep_iec(law, v, CUT_OUT))}" for _, v in s.classes) + " |")
     lines += ["", f"## Gain of {ref} over each baseline (AEP, 95 % CI over seeds)", "",
               "| baseline | " + " | ".join(f"class {c}" for c, _ in s.classes) + " |",
               "|---|" + "---|" * len(s.classes)]
+    lines[-3] += " (n.s.: the interval does not exclude zero)"
     for base in [x for x in r.laws if x != ref]:
         cells = []
         for _, v in s.classes:
             m, h = r.aep_gain(ref, base, v)
-            cells.append(f"{_fmt(100 * m, 2)} % ± {_fmt(100 * h, 2)}")
+            significant = math.isfinite(h) and abs(m) > h
+            cells.append(f"{_fmt(100 * m, 2)} % ± {_fmt(100 * h, 2)}" + ("" if significant else " (n.s.)"))
         lines.append(f"| {base} | " + " | ".join(cells) + " |")
     lines += ["", "## UPFC and grid, over every scenario of a law", "",
               "| law | storage range median / 95th pct / max [kWh] | peak delivery max [pu] | "
