@@ -676,20 +676,24 @@ impl Controller {
         let d = &mut self.discrete;
         let beta = d[didx::BETA];
         let (k_p, k_i) = self.schedule.gains(beta);
+        let integral_before = d[didx::PITCH_INTEGRAL];
         let mut pitch_pi = PiController {
-            integral: d[didx::PITCH_INTEGRAL],
+            integral: integral_before,
         };
-        let beta_cmd = pitch_pi.update(
-            self.omega - p.omega_rated,
-            k_p,
-            k_i,
-            h,
-            p.beta_min,
-            p.beta_max,
-        );
+        let e = self.omega - p.omega_rated;
+        let mut beta_cmd = pitch_pi.update(e, k_p, k_i, h, p.beta_min, p.beta_max);
+        let rate_limited = at_rate_limit(beta, beta_cmd, p.tau_beta, p.beta_rate_max);
+        if rate_limited && (pitch_pi.integral - integral_before) * (beta_cmd - beta) > 0.0 {
+            // Anti-windup against the rate limit (conditional integration):
+            // the actuator cannot follow, so the integral does not wind on,
+            // or the pitch overshoots far past its steady value once the
+            // speed error reverses (a start at fine pitch in a strong wind).
+            pitch_pi.integral = integral_before;
+            beta_cmd = (k_p * e + integral_before).clamp(p.beta_min, p.beta_max);
+        }
         d[didx::PITCH_INTEGRAL] = pitch_pi.integral;
         d[didx::BETA_CMD] = beta_cmd;
-        if at_rate_limit(beta, beta_cmd, p.tau_beta, p.beta_rate_max) {
+        if rate_limited {
             d[didx::TIME_PITCH_RATE_LIMIT] += h;
         }
         d[didx::BETA] = rate_limited_lag(beta, beta_cmd, p.tau_beta, p.beta_rate_max, h)

@@ -654,3 +654,111 @@ fn the_hsspfc_command_never_steps_where_the_reference_meets_its_ceiling() {
     assert!(turbulent <= 5e3, "{turbulent}");
     assert!(stepped <= 5e3, "{stepped}");
 }
+
+/// Co-simulates as [`simulate`] with the controller started for the wind
+/// `v_start` (fine pitch below rated) while the turbine meets `wind`.
+fn simulate_from(
+    params: ControllerParams,
+    wind: &dyn Fn(f64) -> f64,
+    v_start: f64,
+    omega_start: f64,
+    t_end: f64,
+    h: f64,
+) -> Vec<Sample> {
+    let mut c = Controller::new(params, omega_start, v_start).expect("valid parameters");
+    let mut omega = [omega_start];
+    let mut h_plant = 0.0;
+    let tol = Tolerances::new(1e-8, [1e-9]);
+    let n = (t_end / h).round() as usize;
+    let mut out = Vec::with_capacity(n + 1);
+    for k in 0..=n {
+        let t = k as f64 * h;
+        let v = wind(t);
+        c.set_inputs(omega[0], v).unwrap();
+        let o = c.outputs();
+        out.push(Sample {
+            t,
+            omega: omega[0],
+            t_g: o.t_g,
+            beta: o.beta,
+            j_t_hat: o.j_t_hat,
+            k_t_hat: o.k_t_hat,
+            u: o.u,
+        });
+        if k == n {
+            break;
+        }
+        let plant = HeldTurbine {
+            v,
+            t_g: o.t_g,
+            beta: o.beta,
+        };
+        integrate(&plant, t, t + h, &mut omega, &tol, &mut h_plant).expect("turbine step");
+        c.step(t, h, out[k].omega, v).expect("controller step");
+    }
+    out
+}
+
+#[test]
+fn starts_from_fine_pitch_at_rated_speed_in_strong_winds_settle_without_stalling() {
+    // The controller started for 3 m/s (fine pitch) while the rotor meets a
+    // steady 12 to 25 m/s: the pitch integral winds against the 18 deg/s rate
+    // limit unless it is held (before: 20 and 25 m/s overshot past 40-60 deg,
+    // stalled the rotor and cycled for as long as the run lasted). Bounds:
+    // within 1 % of rated speed and power from 60 s on, never below half the
+    // rated speed, above 1.10 omega_rated only in the first 20 s.
+    for law in LAWS {
+        for v in [12.0, 15.0, 20.0, 25.0] {
+            let run = simulate_from(params(law), &|_| v, 3.0, OMEGA_RATED, 150.0, 0.01);
+            let late = run.iter().filter(|s| s.t >= 60.0);
+            for s in late {
+                assert!(
+                    (s.omega / OMEGA_RATED - 1.0).abs() < 0.01,
+                    "{law:?} {v}: {s:?}"
+                );
+                assert!(
+                    (s.power() / P_RATED - 1.0).abs() < 0.01,
+                    "{law:?} {v}: {s:?}"
+                );
+            }
+            assert!(
+                run.iter().all(|s| s.omega > 0.5 * OMEGA_RATED),
+                "{law:?} {v}"
+            );
+            assert!(
+                run.iter()
+                    .filter(|s| s.t > 20.0)
+                    .all(|s| s.omega <= 1.10 * OMEGA_RATED),
+                "{law:?} {v}"
+            );
+        }
+    }
+}
+
+#[test]
+#[ignore = "probe: prints the start from fine pitch in strong winds"]
+fn probe_start_from_fine_pitch() {
+    for law in LAWS {
+        for v in [12.0, 15.0, 20.0, 25.0] {
+            let run = simulate_from(params(law), &|_| v, 3.0, OMEGA_RATED, 300.0, 0.01);
+            let max_w = run.iter().map(|s| s.omega).fold(0.0, f64::max);
+            let min_w_late = run
+                .iter()
+                .filter(|s| s.t > 60.0)
+                .map(|s| s.omega)
+                .fold(f64::INFINITY, f64::min);
+            let max_w_late = run
+                .iter()
+                .filter(|s| s.t > 60.0)
+                .map(|s| s.omega)
+                .fold(0.0, f64::max);
+            let max_b = run.iter().map(|s| s.beta).fold(0.0, f64::max).to_degrees();
+            let p_late = run
+                .iter()
+                .filter(|s| s.t > 60.0)
+                .map(Sample::power)
+                .fold(f64::INFINITY, f64::min);
+            eprintln!("{law:?} {v}: max w {max_w:.3}, after 60 s w [{min_w_late:.3}, {max_w_late:.3}], min P {:.0} kW, max beta {max_b:.1}", p_late / 1e3);
+        }
+    }
+}
