@@ -164,13 +164,26 @@ impl Model for GridConverter {
     fn initialize(&mut self, _env: &Environment, _report: &mut dyn Report) -> Result<(), String> {
         let v = &self.v;
         for (name, value) in [
+            ("S_n", v.S_n),
+            ("S_base", v.S_base),
+            ("f_n", v.f_n),
+            ("power_factor", v.power_factor),
+            ("V_ref", v.V_ref),
+            ("V_frt", v.V_frt),
+            ("k_frt", v.k_frt),
+        ] {
+            if !value.is_finite() {
+                return Err(format!("parameter {name} = {value} must be finite"));
+            }
+        }
+        for (name, value) in [
             ("Q_V_droop", v.Q_V_droop),
             ("I_max", v.I_max),
             ("P_recovery_rate", v.P_recovery_rate),
             ("T_pll", v.T_pll),
         ] {
-            if !(value > 0.0) {
-                return Err(format!("parameter {name} = {value} must be positive"));
+            if !(value > 0.0 && value.is_finite()) {
+                return Err(format!("parameter {name} = {value} must be positive and finite"));
             }
         }
         if v.q_mode == 1 && v.power_factor.abs() < 0.1 {
