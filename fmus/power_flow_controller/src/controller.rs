@@ -782,8 +782,8 @@ impl Controller {
     /// down to [`FLOOR_RELEASE_END`] ω_ref): there the rotor is near stall (a
     /// C_P more peaked than the controller assumes collapses at low λ, and a
     /// fixed floor would hold it there as ISC's torque curve does) and needs
-    /// all the unloading it can get. Law 3 keeps its floor, as ROSCO keeps a
-    /// minimum torque.
+    /// all the unloading it can get. Law 3 keeps its floor unreleased (a
+    /// choice of this controller, not ROSCO's default).
     pub fn torque_limits(&self, omega: f64, omega_ref: f64) -> (f64, f64) {
         let p = &self.params;
         let upper = p.t_g_max.min(self.support.p_cap / omega.max(OMEGA_FLOOR));
