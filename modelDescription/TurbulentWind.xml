@@ -47,6 +47,7 @@
     <!-- 9 --><ScalarVariable name="dv_dt" valueReference="8" causality="output" variability="continuous" initial="calculated" description="Time derivative of v, the exact derivative of the played-back wind speed (consistent with v at any communication step)"><Real unit="m/s2"/></ScalarVariable>
     <!-- 10 --><ScalarVariable name="sigma_1" valueReference="9" causality="calculatedParameter" variability="fixed" description="IEC 61400-1 Ed. 3 NTM standard deviation of the longitudinal wind, I_ref (0.75 V_hub + 5.6); the synthesised record's standard deviation equals it exactly (not used for wind-file playback)"><Real unit="m/s"/></ScalarVariable>
     <!-- 11 --><ScalarVariable name="L_1" valueReference="10" causality="calculatedParameter" variability="fixed" description="Kaimal integral length of the longitudinal component, L_1 = 8.1 Lambda_1 (IEC 61400-1 Ed. 3, Annex B; not used for wind-file playback)"><Real unit="m"/></ScalarVariable>
+    <!-- 12 --><ScalarVariable name="rotor_diameter" valueReference="11" causality="parameter" variability="fixed" description="Synthesis only: 0 = the wind at the hub point (default); D &gt; 0 = the rotor-effective wind, the NTM spectrum times the rotor admittance (the IEC 61400-1 Annex B coherence averaged over a disk of diameter D; the CART: 43.3 m)"><Real unit="m" start="0" min="0"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

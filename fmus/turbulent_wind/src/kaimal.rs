@@ -61,6 +61,50 @@ pub fn kaimal_spectrum(f: f64, sigma: f64, length: f64, v_hub: f64) -> f64 {
     sigma * sigma * 4.0 * time_scale / (1.0 + 6.0 * f * time_scale).powf(5.0 / 3.0)
 }
 
+/// IEC 61400-1 (Ed. 3, Annex B, Eq. B.16) coherence of the longitudinal
+/// wind between two points `r` \[m\] apart at frequency `f` \[Hz\]:
+/// `exp(-12 sqrt((f r / V_hub)² + (0.12 r / L_c)²))`, `L_c` the Kaimal
+/// length (as [`kaimal_length`]).
+pub fn iec_coherence(f: f64, r: f64, v_hub: f64, length: f64) -> f64 {
+    (-12.0 * ((f * r / v_hub).powi(2) + (0.12 * r / length).powi(2)).sqrt()).exp()
+}
+
+/// Probability density \[1/m\] of the distance `d` between two points drawn
+/// uniformly on a disk of radius `radius`: `4d/(π R²) (acos(u) - u √(1 - u²))`,
+/// `u = d/(2R)`, on `[0, 2R]`.
+pub fn disk_distance_density(d: f64, radius: f64) -> f64 {
+    let u = d / (2.0 * radius);
+    if !(0.0..=1.0).contains(&u) {
+        return 0.0;
+    }
+    4.0 * d / (PI * radius * radius) * (u.acos() - u * (1.0 - u * u).sqrt())
+}
+
+/// Intervals of the Simpson rule of [`rotor_admittance`] (even).
+const ADMITTANCE_INTERVALS: usize = 128;
+
+/// The rotor's aerodynamic admittance `χ(f)` \[-\]: the coherence averaged
+/// over every pair of points of a disk of diameter `diameter` \[m\],
+/// `χ = ∫ Coh(d, f) p(d) dd`, so that the spectrum of the disk-averaged wind
+/// is `χ(f) S(f)`. 1 for a point (`diameter = 0`); below 1 and falling with
+/// `f` for a rotor (the eddies smaller than it average out).
+pub fn rotor_admittance(f: f64, diameter: f64, v_hub: f64, length: f64) -> f64 {
+    if diameter <= 0.0 {
+        return 1.0;
+    }
+    let radius = 0.5 * diameter;
+    let n = ADMITTANCE_INTERVALS;
+    let step = diameter / n as f64;
+    let g = |i: usize| {
+        let d = i as f64 * step;
+        iec_coherence(f, d, v_hub, length) * disk_distance_density(d, radius)
+    };
+    let inner: f64 = (1..n)
+        .map(|i| if i % 2 == 1 { 4.0 * g(i) } else { 2.0 * g(i) })
+        .sum();
+    (g(0) + inner + g(n)) * step / 3.0
+}
+
 /// Parameters of an NTM hub-height synthesis (named as the FMU's variables).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NtmParams {
@@ -77,6 +121,10 @@ pub struct NtmParams {
     /// Requested grid step \[s\]; adjusted to `t_record / n` with
     /// `n = round(t_record / dt)` so the record holds exactly one period.
     pub dt: f64,
+    /// `rotor_diameter` \[m\]: 0 = the wind at the hub point; `D > 0` = the
+    /// rotor-effective wind, averaged over a disk of diameter D
+    /// ([`rotor_admittance`]).
+    pub rotor_diameter: f64,
 }
 
 impl Default for NtmParams {
@@ -90,6 +138,7 @@ impl Default for NtmParams {
             seed: 1,
             t_record: 600.0,
             dt: DEFAULT_DT,
+            rotor_diameter: 0.0,
         }
     }
 }
@@ -159,6 +208,8 @@ pub(crate) struct RawSynthesis {
     pub(crate) fluctuation: Vec<f64>,
     pub(crate) derivative: Vec<f64>,
     pub(crate) dt: f64,
+    /// `sum_k A_k² / 2` of the point spectrum (before the rotor admittance).
+    pub(crate) point_variance: f64,
 }
 
 /// Number of cosines in the sum for an `n`-point grid: `k = 1 .. ceil(n/2) - 1`.
@@ -214,10 +265,15 @@ pub(crate) fn synthesize_raw(p: &NtmParams, n: usize) -> Result<RawSynthesis, St
     let zero = Complex64::new(0.0, 0.0);
     let mut values = try_vec("the synthesis' spectrum", zero, n)?;
     let mut slopes = try_vec("the synthesis' derivative spectrum", zero, n)?;
+    let mut point_variance = 0.0;
     for (index, phase) in phase_stream(p.seed).take(count).enumerate() {
         let k = index + 1;
         let f = k as f64 * df;
-        let amplitude = (2.0 * kaimal_spectrum(f, sigma, length, p.v_hub) * df).sqrt();
+        let mut amplitude = (2.0 * kaimal_spectrum(f, sigma, length, p.v_hub) * df).sqrt();
+        point_variance += 0.5 * amplitude * amplitude;
+        if p.rotor_diameter > 0.0 {
+            amplitude *= rotor_admittance(f, p.rotor_diameter, p.v_hub, length).sqrt();
+        }
         let half = Complex64::from_polar(0.5 * amplitude, phase);
         let omega = 2.0 * PI * f;
         values[k] = half;
@@ -249,6 +305,7 @@ pub(crate) fn synthesize_raw(p: &NtmParams, n: usize) -> Result<RawSynthesis, St
         fluctuation,
         derivative,
         dt,
+        point_variance,
     })
 }
 
@@ -279,7 +336,13 @@ pub fn synthesize(p: &NtmParams) -> Result<WindRecord, String> {
     let n = p.validate()?;
     let mut raw = synthesize_raw(p, n)?;
     let target_sigma = sigma_1(p.v_hub, p.i_ref);
-    let (_, realised_sigma) = mean_and_std(&raw.fluctuation);
+    let (_, realised_sigma) = if p.rotor_diameter > 0.0 {
+        // The rotor-effective wind keeps the point spectrum's truncation
+        // factor: its variance is what the admittance leaves of sigma_1².
+        (0.0, raw.point_variance.sqrt())
+    } else {
+        mean_and_std(&raw.fluctuation)
+    };
     let scale = if realised_sigma > 0.0 {
         target_sigma / realised_sigma
     } else {
@@ -304,6 +367,64 @@ mod tests {
             seed,
             ..NtmParams::default()
         }
+    }
+
+    #[test]
+    fn the_disk_distance_density_integrates_to_one_with_the_known_mean() {
+        // Mean distance of two uniform points of a disk: 128 R / (45 pi).
+        let radius = 21.65;
+        let n = 200_000;
+        let h = 2.0 * radius / n as f64;
+        let (mut total, mut mean) = (0.0, 0.0);
+        for i in 0..n {
+            let d = (i as f64 + 0.5) * h;
+            let p = disk_distance_density(d, radius);
+            total += p * h;
+            mean += d * p * h;
+        }
+        assert!((total - 1.0).abs() < 1e-8, "{total}");
+        assert!((mean - 128.0 * radius / (45.0 * PI)).abs() < 1e-6, "{mean}");
+    }
+
+    #[test]
+    fn the_rotor_admittance_is_one_for_a_point_and_falls_with_frequency() {
+        let (v, length) = (7.0, kaimal_length(36.6));
+        assert_eq!(rotor_admittance(0.3, 0.0, v, length), 1.0);
+        let chi: Vec<f64> = [0.0, 0.01, 0.05, 0.2, 1.0]
+            .iter()
+            .map(|f| rotor_admittance(*f, 43.3, v, length))
+            .collect();
+        assert!(chi.windows(2).all(|w| w[1] < w[0]), "{chi:?}");
+        // At f = 0 only the length-scale term decays: exp(-1.44 d / L_c)
+        // averaged over the disk, just below 1 for a rotor much smaller than L_c.
+        assert!(chi[0] < 1.0 && chi[0] > 0.8, "{chi:?}");
+        assert!(chi[4] < 0.05, "a 1 Hz eddy averages out over 43 m: {chi:?}");
+    }
+
+    #[test]
+    fn the_rotor_effective_wind_has_the_admittance_weighted_variance() {
+        let point = NtmParams::default();
+        let rotor = NtmParams {
+            rotor_diameter: 43.3,
+            ..point
+        };
+        let n = point.validate().unwrap();
+        let df = 1.0 / point.t_record;
+        let (sigma, length) = (sigma_1(7.0, 0.16), kaimal_length(36.6));
+        let (mut all, mut kept) = (0.0, 0.0);
+        for k in 1..=frequency_count(n) {
+            let f = k as f64 * df;
+            let s = kaimal_spectrum(f, sigma, length, 7.0);
+            all += s;
+            kept += s * rotor_admittance(f, 43.3, 7.0, length);
+        }
+        let expected = sigma * (kept / all).sqrt();
+        let (_, got) = mean_and_std(synthesize(&rotor).unwrap().node_speeds());
+        assert!((got / expected - 1.0).abs() < 1e-9, "{got} vs {expected}");
+        // The point wind is unchanged by the new parameter (bit for bit).
+        let before = synthesize(&point).unwrap();
+        assert!((mean_and_std(before.node_speeds()).1 - sigma).abs() < 1e-12);
+        assert!(got < 0.95 * sigma);
     }
 
     #[test]

@@ -101,6 +101,12 @@ impl TurbulentWind {
         }
         positive("T_record", "s", v.T_record)?;
         positive("dt_synthesis", "s", v.dt_synthesis)?;
+        if !(v.rotor_diameter.is_finite() && v.rotor_diameter >= 0.0) {
+            return Err(format!(
+                "parameter rotor_diameter = {} m must be a finite number >= 0 (0 = the wind at the hub point)",
+                v.rotor_diameter
+            ));
+        }
         let file = v.wind_file.trim();
         if file.is_empty() {
             return Ok(Source::Synthesis(NtmParams {
@@ -110,6 +116,7 @@ impl TurbulentWind {
                 seed: v.seed as u64,
                 t_record: v.T_record,
                 dt: v.dt_synthesis,
+                rotor_diameter: v.rotor_diameter,
             }));
         }
         self.file_source(file)
@@ -273,7 +280,14 @@ impl Model for TurbulentWind {
             match &b.source {
                 Source::Synthesis(p) => {
                     w.bool(&true);
-                    w.f64s(&[p.v_hub, p.z_hub, p.i_ref, p.t_record, p.dt]);
+                    w.f64s(&[
+                        p.v_hub,
+                        p.z_hub,
+                        p.i_ref,
+                        p.t_record,
+                        p.dt,
+                        p.rotor_diameter,
+                    ]);
                     w.u64(p.seed);
                 }
                 // The parameter as given: a restored state resolves it against
@@ -316,7 +330,7 @@ impl Model for TurbulentWind {
         self.built = None;
         if initialized {
             let source = if r.bool()? {
-                let [v_hub, z_hub, i_ref, t_record, dt] = r.f64s::<5>()?;
+                let [v_hub, z_hub, i_ref, t_record, dt, rotor_diameter] = r.f64s::<6>()?;
                 let seed = r.u64()?;
                 Ok(Source::Synthesis(NtmParams {
                     v_hub,
@@ -325,6 +339,7 @@ impl Model for TurbulentWind {
                     seed,
                     t_record,
                     dt,
+                    rotor_diameter,
                 }))
             } else {
                 let file = r.string()?;
