@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import hashlib
 import math
+import os
+import stat
 import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -22,6 +24,15 @@ else:  # pragma: no cover
 
 #: IEC 61400-1 Ed. 3 (Table 1): reference turbulence intensity I_ref of each class.
 TURBULENCE_CLASSES = {"A": 0.16, "B": 0.14, "C": 0.12}
+
+#: Most scenarios a study may have (laws x wind bins x seeds), checked before the grid
+#: is built: the default study has 414.
+MAX_SCENARIOS = 1_000_000
+#: Most macro steps of one scenario: the master's own limit (crates/cosim, MAX_STEPS),
+#: refused here before any scenario runs.
+MAX_STEPS = 1_000_000_000
+#: Largest study file read (a study is a few hundred bytes; /dev/zero is not one).
+MAX_FILE_BYTES = 16 * 1024 * 1024
 
 
 class StudyError(ValueError):
@@ -171,6 +182,9 @@ def _bins(r: _Reader) -> Tuple[float, ...]:
     if v_out < v_in:
         r.fail("v_out", f"must not be below v_in = {v_in}, got {v_out}")
     n = (v_out - v_in) / width
+    if not n < MAX_SCENARIOS:
+        r.fail("bin_width", f"{v_out} - {v_in} m/s in bins of {width} m/s is {n:.3g} bins, "
+                            f"more than a study may have (MAX_SCENARIOS = {MAX_SCENARIOS})")
     if abs(n - round(n)) > 1e-9 * max(n, 1.0):
         r.fail("bin_width", f"{v_out} - {v_in} m/s is not a whole number of bins of {width} m/s")
     return tuple(round(v_in + i * width, 9) for i in range(int(round(n)) + 1))
@@ -225,6 +239,8 @@ def _apply_quick(study: Study, raw: Any, source: str) -> Study:
     v_hub = q.get("v_hub", list, default=list(study.v_hub), required=False)
     if not v_hub or not all(isinstance(v, (int, float)) and v > 0 for v in v_hub):
         q.fail("v_hub", f"must be a list of positive wind speeds in m/s, got {v_hub!r}")
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in v_hub):
+        q.fail("v_hub", f"must be a list of finite wind speeds in m/s, got {v_hub!r}")
     names = q.get("laws", list, default=[x.name for x in study.laws], required=False)
     for n in names:
         if n not in [x.name for x in study.laws]:
@@ -232,15 +248,19 @@ def _apply_quick(study: Study, raw: Any, source: str) -> Study:
     seeds = q.get("seeds_per_bin", int, default=study.seeds_per_bin, required=False)
     if seeds < 1:
         q.fail("seeds_per_bin", f"must be positive, got {seeds}")
+    if len(v_hub) * seeds > MAX_SCENARIOS:
+        q.fail("seeds_per_bin", f"{seeds} seeds in {len(v_hub)} bins is more than a study may have "
+                                f"(MAX_SCENARIOS = {MAX_SCENARIOS})")
     if not names:
         q.fail("laws", "at least one law is needed")
+    duration = q.positive("duration", float, default=study.duration) if "duration" in raw else study.duration
     return replace(
         study,
         name=study.name + "-quick",
         v_hub=tuple(float(v) for v in v_hub),
         seeds_per_bin=seeds,
         laws=tuple(x for x in study.laws if x.name in names),
-        duration=float(q.get("duration", float, default=study.duration, required=False)),
+        duration=float(duration),
         quick=True,
     )
 
@@ -249,19 +269,55 @@ def _check(study: Study, run: _Reader, a: _Reader) -> None:
     if not 0 <= study.transient < study.duration:
         run.fail("transient", f"must lie in [0, duration = {study.duration}), got {study.transient}")
     n = study.duration / study.step
+    if not n <= MAX_STEPS:
+        run.fail("duration", f"{study.duration} s in steps of {study.step} s is {n:.3g} steps a scenario, "
+                             f"more than the master runs (MAX_STEPS = {MAX_STEPS})")
     if abs(n - round(n)) > 1e-6 * n:
         run.fail("step", f"duration {study.duration} s is not a whole number of steps of {study.step} s")
     if study.reference not in [x.name for x in study.laws]:
         a.fail("reference", f"{study.reference!r} is not a [[law]] name of the study")
+    count = grid_size(study)
+    if count > MAX_SCENARIOS:
+        raise StudyError(f"{study.source or '<study>'}: the grid has {count} scenarios "
+                         f"({len(study.laws)} laws x {len(study.v_hub)} wind bins x {study.seeds_per_bin} seeds), "
+                         f"more than a study may have (MAX_SCENARIOS = {MAX_SCENARIOS})")
+
+
+def grid_size(study: Study) -> int:
+    """The number of scenarios of the study's grid, without building it."""
+    return len(study.laws) * len(study.v_hub) * study.seeds_per_bin
+
+
+def read_text_file(path: Path, what: str = "study file", limit: int = MAX_FILE_BYTES) -> str:
+    """A regular file's text: opened without blocking (a FIFO or a device is refused, not
+    waited on), at most `limit` bytes, UTF-8 (a bad byte is reported with its line)."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except OSError as e:
+        raise StudyError(f"{path}: cannot read the {what}: {e.strerror}") from None
+    with os.fdopen(fd, "rb") as f:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise StudyError(f"{path}: the {what} is not a regular file")
+        if st.st_size > limit:
+            raise StudyError(f"{path}: the {what} has {st.st_size} bytes, more than {limit}")
+        data = f.read(limit + 1)
+    if len(data) > limit:
+        raise StudyError(f"{path}: the {what} has more than {limit} bytes")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data.count(b"\n", 0, e.start) + 1
+        raise StudyError(f"{path}: line {line}: the {what} is not UTF-8 "
+                         f"(byte 0x{data[e.start]:02x} at offset {e.start})") from None
 
 
 def load_study(path, quick: bool = False) -> Study:
     """Read and validate a study file (`quick`: apply its [quick] table)."""
     path = Path(path)
+    text = read_text_file(path)
     try:
-        data = tomllib.loads(path.read_text())
-    except OSError as e:
-        raise StudyError(f"{path}: cannot read the study file: {e.strerror}") from None
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise StudyError(f"{path}: TOML: {e}") from None
     return parse_study(data, str(path), quick)

@@ -2,16 +2,20 @@
 
 The FMUs and the description travel with the tasks (a `Bundle`, scattered once
 to every worker), so a worker needs only this package and hsspfc_cosim, not
-the repository: it unpacks them once per build into its temporary folder.
+the repository: it unpacks them once per bundle into a private temporary folder
+(mkdtemp, mode 0700), removed with the Simulators when the process exits.
 """
 
 from __future__ import annotations
 
+import atexit
+import hashlib
 import os
+import shutil
 import tempfile
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Dict, Mapping, Tuple
 
@@ -30,26 +34,83 @@ class Bundle:
     digest: str
     files: Mapping[str, bytes]
     description: str
+    #: A SHA-256 of everything that shapes a run from this bundle (computed once): the
+    #: format, the description text (step, duration, wiring), every file's name and bytes.
+    key: str = field(init=False, default="")
+
+    def __post_init__(self):
+        h = hashlib.sha256(f"{BUNDLE_FORMAT}\0{self.digest}\0".encode())
+        h.update(self.description.encode("utf-8"))
+        for name in sorted(self.files):
+            data = self.files[name]
+            h.update(f"\0{name}\0{len(data)}\0".encode())
+            h.update(data)
+        object.__setattr__(self, "key", h.hexdigest())
+
+
+#: This process's unpacked bundles: bundle key -> (its private folder, made by mkdtemp
+#: with mode 0700 so that no other local user can plant or change what the workers load;
+#: the identity of each file written there, checked before every reuse).
+_UNPACKED: Dict[str, Tuple[Path, Dict[str, Tuple[int, int, int, int]]]] = {}
+_UNPACK_LOCK = threading.Lock()
+
+
+def _identity(path: Path) -> Tuple[int, int, int, int]:
+    st = os.lstat(path)
+    return (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
+
+
+def _intact(folder: Path, identities: Mapping[str, Tuple[int, int, int, int]]) -> bool:
+    """Whether `folder` still holds the files as written (device, inode, size, mtime)."""
+    try:
+        st = os.lstat(folder)
+        if st.st_uid != os.getuid() or st.st_mode & 0o077:
+            return False
+        return all(_identity(folder / name) == ident for name, ident in identities.items())
+    except OSError:
+        return False
 
 
 def unpack(bundle: Bundle) -> Path:
-    """The description file of `bundle` on this machine, written once per build and
-    process-safely (a folder filled under a temporary name, then renamed)."""
-    folder = Path(tempfile.gettempdir()) / f"hsspfc-sweep-{bundle.digest}-{BUNDLE_FORMAT}"
-    description = folder / "description.toml"
-    if description.exists():
-        return description
-    staging = Path(tempfile.mkdtemp(prefix=f".hsspfc-sweep-{bundle.digest}-"))
-    for name, data in bundle.files.items():
-        (staging / name).write_bytes(data)
-    (staging / "description.toml").write_text(bundle.description)
-    try:
-        os.rename(staging, folder)
-    except OSError:  # another worker process on this machine was first
-        for p in staging.iterdir():
-            p.unlink()
-        staging.rmdir()
-    return description
+    """The description file of `bundle` on this machine, written once per bundle and
+    process into a private temporary folder (`tempfile.mkdtemp`: unpredictable name,
+    mode 0700). It is never looked up by name in a shared folder: a folder another user
+    planted is never used, and one bundle's files are never taken for another's. The
+    folders are removed when the process exits (see `cleanup`)."""
+    with _UNPACK_LOCK:
+        known = _UNPACKED.pop(bundle.key, None)
+        if known is not None and _intact(*known):
+            _UNPACKED[bundle.key] = known
+            return known[0] / "description.toml"
+        if known is not None:  # changed under us: forget it and its Simulators
+            _forget(known[0])
+        folder = Path(tempfile.mkdtemp(prefix="hsspfc-sweep-"))
+        files = {**bundle.files, "description.toml": bundle.description.encode("utf-8")}
+        for name, data in files.items():
+            with open(folder / name, "xb") as f:
+                f.write(data)
+        if not _UNPACKED:
+            atexit.register(cleanup)
+        _UNPACKED[bundle.key] = (folder, {name: _identity(folder / name) for name in files})
+        return folder / "description.toml"
+
+
+def _forget(folder: Path) -> None:
+    """Drop the Simulators of `folder`'s description and remove the folder."""
+    for key in [k for k in _SIMULATORS if Path(k[0]).parent == folder]:
+        del _SIMULATORS[key]
+    shutil.rmtree(folder, ignore_errors=True)
+
+
+def cleanup() -> None:
+    """Drop this process's Simulators (each removes its extracted FMUs) and remove its
+    unpacked bundles. Registered with atexit by the first `unpack`; a sweep also runs it
+    on every worker at its end."""
+    _SIMULATORS.clear()
+    with _UNPACK_LOCK:
+        for folder, _ in list(_UNPACKED.values()):
+            shutil.rmtree(folder, ignore_errors=True)
+        _UNPACKED.clear()
 
 
 #: A RAM-backed folder for the archives each run extracts, where the machine has one.

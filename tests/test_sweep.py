@@ -32,7 +32,7 @@ pytest.importorskip("distributed")
 
 from study import aep, system  # noqa: E402
 from study.spec import StudyError, load_study, parse_study, scenarios  # noqa: E402
-from study.sweep import RUNS, local_cluster, read_rows, run_sweep  # noqa: E402
+from study.sweep import LOCK, RUNS, local_cluster, read_rows, run_sweep  # noqa: E402
 
 #: Columns that measure the machine, not the scenario.
 TIMING = {"wall_time", "sim_wall_time"}
@@ -250,7 +250,7 @@ def test_interrupted_sweep_resumes_with_the_missing_scenarios(study, reference, 
                   on_result=interrupt_after_three)
     kept = read_rows(tmp_path / RUNS)
     assert len(kept) == 3
-    assert sorted(p.name for p in tmp_path.iterdir()) == [RUNS], "a temporary file was left behind"
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([RUNS, LOCK]), "a temporary file was left behind"
 
     report = run_sweep(study, tmp_path, FMU_DIR, workers=2, progress=False)
     assert (report.skipped, report.ran) == (3, 5)

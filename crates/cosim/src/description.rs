@@ -134,6 +134,61 @@ pub const MAX_STEPS: u64 = 1_000_000_000;
 /// within about 24 bytes per value of that).
 pub const MAX_TABLE_BYTES: u64 = 4 << 30;
 
+/// The largest description file read: 16 MiB (a description is a few KiB; `/dev/zero` or a
+/// mistyped data file is not one).
+pub const MAX_DESCRIPTION_BYTES: u64 = 16 << 20;
+
+/// The text of a description (or study) file, read safely whatever the path names: only a
+/// regular file is read (a FIFO, a device or a folder is refused, and the file is opened
+/// without blocking, so a FIFO with no writer does not hang the caller), at most `limit`
+/// bytes (checked on the open file, then while reading), and it must be UTF-8 (the first
+/// bad byte is named with its 1-based line). `what` names the file in the messages, e.g.
+/// "description file". Shared by the `cosim` binary and the Python package.
+pub fn read_text_file(path: &Path, what: &str, limit: u64) -> Result<String, String> {
+    use std::io::Read;
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        // O_NONBLOCK: opening a FIFO for reading does not wait for a writer.
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let file = options
+        .open(path)
+        .map_err(|e| format!("cannot read the {what}: {e}"))?;
+    let meta = file
+        .metadata()
+        .map_err(|e| format!("cannot read the {what}: {e}"))?;
+    if !meta.is_file() {
+        return Err(format!("the {what} is not a regular file"));
+    }
+    if meta.len() > limit {
+        return Err(format!(
+            "the {what} has {} bytes, more than the limit of {limit}",
+            meta.len()
+        ));
+    }
+    let mut bytes = Vec::new();
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read the {what}: {e}"))?;
+    if bytes.len() as u64 > limit {
+        return Err(format!(
+            "the {what} has more than the limit of {limit} bytes"
+        ));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let bytes = e.as_bytes();
+        let line = 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
+        format!(
+            "line {line}: the {what} is not UTF-8 (byte 0x{:02x} at offset {at})",
+            bytes[at]
+        )
+    })
+}
+
 /// Why `start`, `stop`, `step` (finite, `stop > start`, `step > 0`) with `columns` recorded
 /// columns cannot run: more than [`MAX_STEPS`] steps, not a whole number of steps (to 10⁻⁶
 /// of the count, and at most 10⁻³ of one step), or a table over [`MAX_TABLE_BYTES`].
@@ -296,17 +351,19 @@ impl Plan {
         &self.fmus[r.fmu].model.variables[r.var]
     }
 
-    /// Read and validate a description file.
+    /// Read and validate a description file (read by [`read_text_file`]: a regular file of
+    /// at most [`MAX_DESCRIPTION_BYTES`], UTF-8).
     pub fn from_file(path: impl AsRef<Path>) -> Result<Plan, Vec<Problem>> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            vec![Problem {
-                file: path.to_owned(),
-                line: None,
-                entry: String::new(),
-                message: format!("cannot read the description file: {e}"),
-            }]
-        })?;
+        let text =
+            read_text_file(path, "description file", MAX_DESCRIPTION_BYTES).map_err(|message| {
+                vec![Problem {
+                    file: path.to_owned(),
+                    line: None,
+                    entry: String::new(),
+                    message,
+                }]
+            })?;
         Self::from_str(&text, path)
     }
 

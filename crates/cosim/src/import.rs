@@ -413,9 +413,7 @@ impl Library {
                 self.archive_path.display()
             ));
         }
-        let environment = Box::new(logger::Environment {
-            instance_name: instance_name.to_owned(),
-        });
+        let environment = Box::new(logger::Environment::new(instance_name));
         let callbacks = Box::new(CallbackFunctions {
             logger: Some(logger::logger_callback()),
             allocateMemory: Some(calloc),
@@ -437,9 +435,16 @@ impl Library {
             )
         };
         if component.is_null() {
-            return refuse(
-                "fmi2Instantiate failed (returned NULL; see the FMU's log above)".into(),
-            );
+            let (messages, _) = environment.take_messages();
+            let said: Vec<String> = messages.iter().map(|m| m.text.clone()).collect();
+            return refuse(if said.is_empty() {
+                "fmi2Instantiate failed (returned NULL; see the FMU's log above)".into()
+            } else {
+                format!(
+                    "fmi2Instantiate failed (returned NULL): {}",
+                    said.join(" | ")
+                )
+            });
         }
         Ok(Instance {
             component,
@@ -558,6 +563,12 @@ impl Instance {
     /// Record that a call returned fmi2Fatal: the FMI 2.0 standard allows no further call,
     /// so dropping the instance will not call fmi2FreeInstance (its memory is left to the
     /// process's end).
+    /// The FMU's log messages since the last call (at most
+    /// [`logger::KEPT_MESSAGES`], oldest first) and how many older ones were dropped.
+    pub fn take_messages(&self) -> (Vec<logger::Message>, u64) {
+        self.environment.take_messages()
+    }
+
     pub fn mark_fatal(&mut self) {
         self.fatal = true;
     }

@@ -143,6 +143,7 @@
 //! fmi2Error/fmi2Fatal → error); messages are cut at 4 KiB and control characters escaped. The `cosim` binary prints them on stderr (`COSIM_LOG`
 //! sets the level, default `info`).
 
+pub mod crash;
 pub mod description;
 pub mod import;
 /// The FMI 2.0 modelDescription reader (the crate `fmi2_schema`).

@@ -309,7 +309,13 @@ fn run(description: &std::path::Path, options: &RunOptions) -> i32 {
     let csv = match &e.output {
         _ if rows_to_stdout => None,
         Some(out) => match CsvRecorder::create(out) {
-            Ok(c) => Some(c),
+            Ok(mut c) => {
+                // A crash in an FMU keeps the rows in <output>.partial (exit status 4).
+                if let Err(err) = c.guard_crashes() {
+                    eprintln!("cosim: warning: {err}");
+                }
+                Some(c)
+            }
             Err(err) => {
                 eprintln!(
                     "cosim: error: {}",

@@ -205,16 +205,31 @@ impl Recorder for MemoryRecorder {
 /// (`.<name>.<pid>.part`, created with its folder by [`CsvRecorder::create`]), which
 /// [`CsvRecorder::commit`] renames into place. Until then an earlier file at the output is
 /// untouched; dropped without a commit, the temporary file is removed.
+///
+/// Rows are buffered whole and written to the temporary file at least every
+/// [`CsvRecorder::FLUSH_INTERVAL`] and every [`CsvRecorder::FLUSH_BYTES`], so the file
+/// always ends with a complete row, and a process killed part-way leaves at most a second
+/// of rows unwritten. [`CsvRecorder::guard_crashes`] keeps even those when an FMU crashes
+/// the process (see [`crate::crash`]).
 pub struct CsvRecorder {
     path: PathBuf,
     temp: PathBuf,
-    writer: Option<std::io::BufWriter<std::fs::File>>,
+    file: Option<std::fs::File>,
+    /// Whole rows not yet written to `file`.
+    buffer: Vec<u8>,
+    last_flush: Instant,
     rows: u64,
     last_time: Option<f64>,
     flush_each_row: bool,
+    guard: Option<&'static crate::crash::Guard>,
 }
 
 impl CsvRecorder {
+    /// Rows are written to the temporary file at least this often.
+    pub const FLUSH_INTERVAL: Duration = Duration::from_secs(1);
+    /// ... and whenever this many bytes of rows are buffered.
+    pub const FLUSH_BYTES: usize = 64 << 10;
+
     /// Create the temporary file next to `path` (and the folder, if needed).
     pub fn create(path: &Path) -> Result<CsvRecorder, Error> {
         let io_err = |error| Error::Io {
@@ -238,10 +253,13 @@ impl CsvRecorder {
                     return Ok(CsvRecorder {
                         path: path.to_owned(),
                         temp,
-                        writer: Some(std::io::BufWriter::new(file)),
+                        file: Some(file),
+                        buffer: Vec::with_capacity(2 * Self::FLUSH_BYTES),
+                        last_flush: Instant::now(),
                         rows: 0,
                         last_time: None,
                         flush_each_row: false,
+                        guard: None,
                     })
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && attempt < 100 => {
@@ -250,6 +268,33 @@ impl CsvRecorder {
                 Err(e) => return Err(io_err(e)),
             }
         }
+    }
+
+    /// Keep the rows if an FMU crashes the process (SIGSEGV, SIGBUS, SIGABRT, SIGILL,
+    /// SIGFPE) while this recorder is in use: the handler writes the buffered rows, renames
+    /// the temporary file to `<output>.partial`, says so on stderr and exits with status 4
+    /// (see [`crate::crash`]). For a process that runs one co-simulation at a time, such as
+    /// the `cosim` binary; the guard ends with the recorder.
+    pub fn guard_crashes(&mut self) -> Result<(), Error> {
+        #[cfg(unix)]
+        {
+            use std::os::fd::AsRawFd;
+            let Some(file) = &self.file else {
+                return Ok(());
+            };
+            let guard = crate::crash::begin(
+                file.as_raw_fd(),
+                self.buffer.as_ptr(),
+                &self.temp,
+                &self.path,
+            )
+            .map_err(|e| Error::Io {
+                path: self.path.clone(),
+                error: std::io::Error::other(e),
+            })?;
+            self.guard = Some(guard);
+        }
+        Ok(())
     }
 
     /// Flush every row to the temporary file at once (for a watchdog that may have to
@@ -278,22 +323,47 @@ impl CsvRecorder {
         self.last_time
     }
 
-    /// Flush, close and rename the temporary file into place.
-    pub fn commit(mut self) -> Result<PathBuf, Error> {
-        let io_err = |error| Error::Io {
+    fn io_err(&self, error: std::io::Error) -> Error {
+        Error::Io {
             path: self.path.clone(),
             error,
-        };
-        if let Some(w) = self.writer.take() {
-            // Flushed and closed here (a process killed later leaves a complete file).
-            if let Err(e) = w.into_inner() {
-                let _ = std::fs::remove_file(&self.temp);
-                return Err(io_err(e.into_error()));
-            }
         }
+    }
+
+    /// Write the buffered rows to the temporary file.
+    fn flush(&mut self) -> std::io::Result<()> {
+        let Some(file) = self.file.as_mut() else {
+            return Err(std::io::Error::other("already committed"));
+        };
+        file.write_all(&self.buffer)?;
+        if let Some(g) = self.guard {
+            g.len.store(0, Ordering::Release);
+        }
+        self.buffer.clear();
+        self.last_flush = Instant::now();
+        Ok(())
+    }
+
+    fn unguard(&mut self) {
+        if let Some(g) = self.guard.take() {
+            crate::crash::end(g);
+        }
+    }
+
+    /// Flush, close and rename the temporary file into place.
+    pub fn commit(mut self) -> Result<PathBuf, Error> {
+        let flushed = self.flush();
+        self.unguard();
+        if let Err(e) = flushed {
+            let _ = std::fs::remove_file(&self.temp);
+            self.file = None;
+            return Err(self.io_err(e));
+        }
+        // Closed here (a process killed later leaves a complete file).
+        drop(self.file.take());
         if let Err(e) = std::fs::rename(&self.temp, &self.path) {
             let _ = std::fs::remove_file(&self.temp);
-            return Err(io_err(e));
+            return Err(self.io_err(e));
         }
         Ok(self.path.clone())
     }
@@ -301,39 +371,41 @@ impl CsvRecorder {
 
 impl Recorder for CsvRecorder {
     fn begin(&mut self, columns: &[String], _rows: u64) -> Result<(), Error> {
-        let Some(w) = self.writer.as_mut() else {
-            return Err(Error::Io {
-                path: self.path.clone(),
-                error: std::io::Error::other("already committed"),
-            });
-        };
-        write_csv_header(w, columns).map_err(|error| Error::Io {
-            path: self.path.clone(),
-            error,
-        })
+        let r = write_csv_header(&mut self.buffer, columns).and_then(|()| self.flush());
+        r.map_err(|e| self.io_err(e))
     }
     fn row(&mut self, values: &[f64]) -> Result<(), Error> {
-        let flush = self.flush_each_row;
-        let Some(w) = self.writer.as_mut() else {
-            return Err(Error::Io {
-                path: self.path.clone(),
-                error: std::io::Error::other("already committed"),
-            });
-        };
-        let r = write_csv_row(w, values).and_then(|()| if flush { w.flush() } else { Ok(()) });
-        r.map_err(|error| Error::Io {
-            path: self.path.clone(),
-            error,
-        })?;
+        if self.file.is_none() {
+            return Err(self.io_err(std::io::Error::other("already committed")));
+        }
+        let before = self.buffer.as_ptr();
+        write_csv_row(&mut self.buffer, values).map_err(|e| self.io_err(e))?;
+        if let Some(g) = self.guard {
+            if self.buffer.as_ptr() != before {
+                // The buffer grew and moved: stop guarding rather than let the handler read
+                // the old one (rows are then flushed as usual, no longer on a crash).
+                self.unguard();
+                log::warn!(target: "cosim", "rows longer than the CSV buffer: the crash guard is off");
+            } else {
+                g.len.store(self.buffer.len(), Ordering::Release);
+            }
+        }
         self.rows += 1;
         self.last_time = values.first().copied();
+        if self.flush_each_row
+            || self.buffer.len() >= Self::FLUSH_BYTES
+            || self.last_flush.elapsed() >= Self::FLUSH_INTERVAL
+        {
+            self.flush().map_err(|e| self.io_err(e))?;
+        }
         Ok(())
     }
 }
 
 impl Drop for CsvRecorder {
     fn drop(&mut self) {
-        if self.writer.take().is_some() {
+        self.unguard();
+        if self.file.take().is_some() {
             let _ = std::fs::remove_file(&self.temp);
         }
     }
@@ -610,6 +682,25 @@ impl System {
         }
         self.plan = plan;
         Ok(())
+    }
+
+    /// The FMUs' log messages since the last call, FMU by FMU in declaration order, each
+    /// FMU's oldest first (at most [`crate::import::logger::KEPT_MESSAGES`] per FMU; a
+    /// line saying how many were dropped comes first where some were).
+    pub fn take_messages(&self) -> Vec<crate::import::logger::Message> {
+        let mut all = Vec::new();
+        for f in &self.fmus {
+            let (messages, dropped) = f.instance.take_messages();
+            if dropped > 0 {
+                all.push(crate::import::logger::Message {
+                    instance: f.name.clone(),
+                    level: log::Level::Info,
+                    text: format!("({dropped} earlier messages dropped)"),
+                });
+            }
+            all.extend(messages);
+        }
+        all
     }
 
     /// The loaded FMUs in declaration (= stepping) order.

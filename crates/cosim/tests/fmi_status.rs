@@ -2,7 +2,8 @@
 //! fmi2Discard and fmi2Fatal from fmi2DoStep at t = 0.5. The rows so far are kept, the
 //! FMUs are terminated as the FMI 2.0 standard allows, and no call reaches an FMU after
 //! fmi2Fatal (fmi2FreeInstance included). An FMU that crashes its process (abort, a
-//! segmentation fault) takes the master down unless it runs with `--isolate`, which saves
+//! segmentation fault) takes the master down (its crash guard keeps the rows in
+//! `<output>.partial`) unless it runs with `--isolate`, which saves
 //! the rows and removes the extracted FMUs. Linux only (the archive has binaries/linux64).
 #![cfg(all(target_os = "linux", target_arch = "x86_64"))]
 
@@ -194,12 +195,28 @@ fn a_crash_is_survived_with_isolate(status: i32, signal: &str) {
         return;
     };
     drop(system(dir.path(), &fmu));
-    // Run directly, the crash ends the master: no exit status, no CSV, the extracted
-    // FMUs left behind.
+    // Run directly, the crash ends the master (exit status 4, the extracted FMUs left
+    // behind), but its crash guard keeps the rows computed so far in out.csv.partial.
     let direct = dir.path().join("direct");
     let (code, stderr) = run_binary(dir.path(), &direct, &[]);
-    assert_eq!(code, None, "{stderr}");
+    assert_eq!(code, Some(4), "{stderr}");
     assert!(!dir.path().join("out.csv").exists());
+    let partial = dir.path().join("out.csv.partial");
+    assert!(
+        stderr.contains(signal) && stderr.contains(&format!("{}", partial.display())),
+        "{stderr}"
+    );
+    std::fs::rename(&partial, dir.path().join("out.csv")).unwrap();
+    let times = csv_times(dir.path());
+    assert_eq!(times.len(), 6, "{times:?}");
+    assert!(times[5].starts_with("0.5"), "{times:?}");
+    std::fs::remove_file(dir.path().join("out.csv")).unwrap();
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".part"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
     assert!(
         entries(&direct) > 0,
         "the crash removed the extracted FMUs?"

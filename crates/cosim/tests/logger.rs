@@ -10,7 +10,7 @@ use std::{
     sync::Mutex,
 };
 
-use cosim::import::logger::{logger_callback, max_message_bytes, Environment};
+use cosim::import::logger::{logger_callback, max_message_bytes, Environment, KEPT_MESSAGES};
 
 struct Capture {
     records: Mutex<Vec<(log::Level, String, String)>>,
@@ -45,9 +45,7 @@ fn the_logger_callback_survives_whatever_an_fmu_passes() {
     log::set_logger(&CAPTURE).unwrap();
     log::set_max_level(log::LevelFilter::Trace);
     let log = logger_callback();
-    let environment = Environment {
-        instance_name: "grid".into(),
-    };
+    let environment = Environment::new("grid");
     let env = &environment as *const Environment as *mut c_void;
     let name = c"fmu-side-name".as_ptr();
     let category = c"logEvents".as_ptr();
@@ -146,4 +144,24 @@ fn the_logger_callback_survives_whatever_an_fmu_passes() {
             "{m:?}"
         );
     }
+    // The environment kept the messages given with it (for programs without a `log`
+    // logger, such as the Python package), in order, at most KEPT_MESSAGES of them.
+    let (kept, dropped) = environment.take_messages();
+    let texts: Vec<&str> = kept.iter().map(|m| m.text.as_str()).collect();
+    assert_eq!(dropped, 0);
+    assert!(texts[0].ends_with("42 items of x, 0.50"), "{texts:?}");
+    let last = kept.last().unwrap();
+    assert_eq!(
+        (last.instance.as_str(), last.level, last.text.as_str()),
+        ("grid", log::Level::Error, "[logEvents] after the panic")
+    );
+    assert!(environment.take_messages().0.is_empty(), "taken once");
+    for i in 0..KEPT_MESSAGES + 10 {
+        let text = CString::new(format!("message {i}")).unwrap();
+        // SAFETY: as above.
+        unsafe { log(env, name, 1, category, s, text.as_ptr()) };
+    }
+    let (kept, dropped) = environment.take_messages();
+    assert_eq!((kept.len(), dropped), (KEPT_MESSAGES, 10));
+    assert_eq!(kept[0].text, "[logEvents] message 10");
 }

@@ -41,9 +41,58 @@ pub fn max_message_bytes() -> usize {
 /// Longest instance name or category read from the FMU's pointers.
 const MAX_NAME_BYTES: usize = 256;
 
-/// What `componentEnvironment` points to: the instance's name (the `log` target).
+/// How many of an instance's latest messages [`Environment`] keeps for
+/// [`crate::Instance::take_messages`]; older ones are dropped (and counted).
+pub const KEPT_MESSAGES: usize = 64;
+
+/// One message an FMU logged, as forwarded to the `log` crate.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Message {
+    /// The instance name (the `log` target).
+    pub instance: String,
+    pub level: log::Level,
+    /// `[category] (note) text`, control characters escaped.
+    pub text: String,
+}
+
+/// What `componentEnvironment` points to: the instance's name (the `log` target) and its
+/// latest [`KEPT_MESSAGES`] messages, so that a program without a `log` logger (the Python
+/// package) can still tell why a call failed.
 pub struct Environment {
     pub instance_name: String,
+    kept: std::sync::Mutex<Kept>,
+}
+
+#[derive(Default)]
+struct Kept {
+    messages: std::collections::VecDeque<Message>,
+    dropped: u64,
+}
+
+impl Environment {
+    pub fn new(instance_name: &str) -> Environment {
+        Environment {
+            instance_name: instance_name.to_owned(),
+            kept: std::sync::Mutex::new(Kept::default()),
+        }
+    }
+
+    fn keep(&self, message: Message) {
+        let mut kept = self.kept.lock().unwrap_or_else(|p| p.into_inner());
+        if kept.messages.len() == KEPT_MESSAGES {
+            kept.messages.pop_front();
+            kept.dropped += 1;
+        }
+        kept.messages.push_back(message);
+    }
+
+    /// The messages kept since the last call, oldest first, and how many older ones were
+    /// dropped meanwhile.
+    pub fn take_messages(&self) -> (Vec<Message>, u64) {
+        let mut kept = self.kept.lock().unwrap_or_else(|p| p.into_inner());
+        let dropped = std::mem::take(&mut kept.dropped);
+        (kept.messages.drain(..).collect(), dropped)
+    }
 }
 
 /// Read a NUL-terminated string of at most `limit` bytes (then `...`); `None` for NULL.
@@ -97,16 +146,14 @@ pub unsafe extern "C" fn cosim_fmi2_log_forward(
     truncated: c_int,
 ) {
     let forward = || {
-        let name = if environment.is_null() {
+        // SAFETY: the FMU passes back the componentEnvironment it was given, a live
+        // Environment owned by the Instance (or NULL).
+        let env = unsafe { (environment as *const Environment).as_ref() };
+        let name = match env {
+            Some(env) => env.instance_name.clone(),
             // SAFETY: the FMU's instanceName, NULL or a C string.
-            unsafe { bounded_c_str(instance_name, MAX_NAME_BYTES) }
-                .unwrap_or_else(|| "(unnamed FMU)".into())
-        } else {
-            // SAFETY: the FMU passes back the componentEnvironment it was given, a live
-            // Environment owned by the Instance.
-            unsafe { &*(environment as *const Environment) }
-                .instance_name
-                .clone()
+            None => unsafe { bounded_c_str(instance_name, MAX_NAME_BYTES) }
+                .unwrap_or_else(|| "(unnamed FMU)".into()),
         };
         // SAFETY: NULL or a C string (the FMU's category).
         let category = unsafe { bounded_c_str(category, MAX_NAME_BYTES) };
@@ -130,7 +177,15 @@ pub unsafe extern "C" fn cosim_fmi2_log_forward(
         if truncated != 0 {
             line.push_str(" [message cut]");
         }
-        log::log!(target: &escape_control(&name), level, "{line}");
+        let target = escape_control(&name);
+        log::log!(target: &target, level, "{line}");
+        if let Some(env) = env {
+            env.keep(Message {
+                instance: target.into_owned(),
+                level,
+                text: line,
+            });
+        }
     };
     // A panic (in a `log` implementation, say) must not unwind into the FMU's C code.
     let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(forward));

@@ -1,0 +1,273 @@
+"""Hardening, round three (issue 23): the sweep and the Python package never give wrong
+rows, lose rows, hang or leak.
+
+Each test is named after the case it covers and fails on the code before the fix:
+- the sweep's bundle cache is keyed on what shapes a run, private (mkdtemp, 0700) and
+  never taken from a folder planted by name;
+- rows carry a schema version, and a resume runs rows of another schema again;
+- one sweep per output folder; an earlier sweep's stale temporaries are removed;
+- the embedded cluster speaks TLS: a client without its credentials is refused;
+- study files: only regular files, size-capped, UTF-8 with a line number; the grid size
+  and the run length are refused up front; the CLI's options are checked;
+- extraction folders are removed at the end of a sweep.
+"""
+
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import textwrap
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+FMU_DIR = ROOT / "target" / "fmu"
+
+from study import cli, system, tasks  # noqa: E402
+from study.spec import MAX_SCENARIOS, StudyError, load_study, parse_study  # noqa: E402
+
+needs_fmus = pytest.mark.skipif(
+    not all((FMU_DIR / f"{m}.fmu").exists() for m in system.FMUS.values()),
+    reason="the FMUs are not built (cargo xtask bundle)")
+
+
+def toy_study(**changes):
+    """One law, one bin, one seed, 10 s: a sweep of one short run."""
+    data = {
+        "study": {"name": "toy3", "seed": 7},
+        "wind": {"v_in": 8.0, "v_out": 8.0, "bin_width": 1.0, "seeds_per_bin": 1, "turbulence_class": "B"},
+        "run": {"duration": 10.0, "transient": 2.0, "step": 0.01},
+        "law": [{"name": "ISC", "law": 1}],
+        "aep": {"reference": "ISC", "classes": {"I": 10.0}},
+    }
+    for table, values in changes.items():
+        data[table] = {**data[table], **values} if isinstance(values, dict) else values
+    return data
+
+
+def toml_text(data) -> str:
+    import tomli_w
+
+    return tomli_w.dumps(data)
+
+
+# --- 1 and 6: the bundle cache -----------------------------------------------------------
+def test_bundles_of_one_build_with_other_descriptions_are_unpacked_apart():
+    """Case 1: a study at another step (same FMUs) must not reuse the first description."""
+    a = tasks.Bundle("samebuild", {"X.fmu": b"fmu bytes"}, "# step 0.01\n")
+    b = tasks.Bundle("samebuild", {"X.fmu": b"fmu bytes"}, "# step 0.05\n")
+    try:
+        da, db = tasks.unpack(a), tasks.unpack(b)
+        assert da != db
+        assert da.read_text() == a.description and db.read_text() == b.description
+        assert tasks.unpack(a) == da  # reused while intact
+    finally:
+        tasks.cleanup()
+
+
+def test_a_folder_planted_under_the_old_predictable_name_is_not_used():
+    """Case 6: another user's `hsspfc-sweep-<digest>-<format>` folder is ignored; the
+    bundle goes to a private folder (mode 0700, unpredictable name)."""
+    bundle = tasks.Bundle("planted0digest", {"X.fmu": b"the real FMU"}, "# real\n")
+    planted = Path(tempfile.gettempdir()) / f"hsspfc-sweep-{bundle.digest}-{tasks.BUNDLE_FORMAT}"
+    planted.mkdir(exist_ok=True)
+    (planted / "description.toml").write_text("# planted\n")
+    try:
+        d = tasks.unpack(bundle)
+        assert d.parent != planted and d.read_text() == "# real\n"
+        assert (d.parent / "X.fmu").read_bytes() == b"the real FMU"
+        assert d.parent.stat().st_mode & 0o777 == 0o700
+    finally:
+        tasks.cleanup()
+        (planted / "description.toml").unlink()
+        planted.rmdir()
+
+
+def test_a_changed_unpacked_file_is_unpacked_again():
+    bundle = tasks.Bundle("changeddigest", {"X.fmu": b"original"}, "# d\n")
+    try:
+        d = tasks.unpack(bundle)
+        (d.parent / "X.fmu").write_bytes(b"tampered")
+        again = tasks.unpack(bundle)
+        assert (again.parent / "X.fmu").read_bytes() == b"original"
+        assert not d.parent.exists() or d.parent == again.parent
+    finally:
+        tasks.cleanup()
+    assert not again.parent.exists(), "cleanup leaves the unpacked folder"
+
+
+# --- 3, 4, 11: rows, the output folder, leftovers ----------------------------------------
+@needs_fmus
+def test_rows_carry_a_schema_and_older_rows_are_run_again(tmp_path, capfd):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from study.sweep import ROW_SCHEMA, RUNS, read_rows, run_sweep
+
+    study = parse_study(toy_study(), "<toy3>")
+    first = run_sweep(study, tmp_path, FMU_DIR, workers=1, progress=False)
+    assert first.ran == 1 and first.rows[0]["schema"] == ROW_SCHEMA
+    # The same row as a sweep before the schema column wrote it: it must not be resumed.
+    old = [{k: v for k, v in r.items() if k != "schema"} for r in read_rows(tmp_path / RUNS)]
+    pq.write_table(pa.Table.from_pylist(old), tmp_path / RUNS)
+    capfd.readouterr()
+    again = run_sweep(study, tmp_path, FMU_DIR, workers=1, progress=False)
+    assert (again.skipped, again.ran) == (0, 1)
+    assert "of another row schema" in capfd.readouterr().err
+    rows = read_rows(tmp_path / RUNS)
+    assert len(rows) == 1 and rows[0]["schema"] == ROW_SCHEMA
+
+
+def test_a_second_sweep_into_the_same_folder_is_refused(tmp_path):
+    """Case 4: while one sweep holds the output folder, another is refused by name."""
+    from study.sweep import SweepError, OutputLock, run_sweep
+
+    study = parse_study(toy_study(), "<toy3>")
+    with OutputLock(tmp_path):
+        with pytest.raises(SweepError, match="another sweep .pid %d. is writing to this folder" % os.getpid()):
+            run_sweep(study, tmp_path, FMU_DIR, workers=1, progress=False)
+    with OutputLock(tmp_path):  # released: a later sweep gets it
+        pass
+
+
+def test_stale_temporaries_of_a_killed_sweep_are_removed(tmp_path):
+    from study.sweep import OutputLock, RUNS
+
+    stale = tmp_path / f".{RUNS}.4242.tmp"
+    stale.write_bytes(b"half a parquet file")
+    with OutputLock(tmp_path):
+        assert not stale.exists()
+
+
+@needs_fmus
+def test_a_sweep_leaves_no_extraction_or_bundle_folder(tmp_path, monkeypatch):
+    """Case 11: the workers' Simulators (extracted FMUs) and unpacked bundles go at the end."""
+    from study.sweep import run_sweep
+
+    temp = tmp_path / "tmp"
+    temp.mkdir()
+    monkeypatch.setenv("TMPDIR", str(temp))  # the worker processes inherit it
+    study = parse_study(toy_study(wind={"seeds_per_bin": 2}), "<toy3>")
+    report = run_sweep(study, tmp_path / "out", FMU_DIR, workers=2, progress=False)
+    assert report.ran == 2, report.summary()
+    assert sorted(p.name for p in temp.iterdir()) == []
+
+
+# --- 6b: TLS ---------------------------------------------------------------------------------
+def test_the_embedded_cluster_refuses_a_client_without_credentials():
+    from dask.distributed import Client
+
+    from study.sweep import local_cluster
+
+    with local_cluster(1) as cluster:
+        address = cluster.scheduler_address
+        assert address.startswith("tls://127.0.0.1:"), address
+        with Client(cluster, timeout="20s") as client:  # the cluster's own credentials
+            assert client.submit(sum, [1, 2]).result() == 3
+        for plain in (address, "tcp://" + address.split("://", 1)[1]):
+            with pytest.raises((OSError, TypeError, ValueError)):
+                Client(plain, timeout="3s")
+
+
+# --- 10 and 12: study files and options ------------------------------------------------------
+def test_a_huge_grid_is_refused_before_it_is_built():
+    with pytest.raises(StudyError, match=f"more than a study may have .MAX_SCENARIOS = {MAX_SCENARIOS}"):
+        parse_study(toy_study(wind={"seeds_per_bin": 10 ** 9}), "study/big.toml")
+    with pytest.raises(StudyError, match="bins, more than a study may have"):
+        parse_study(toy_study(wind={"v_in": 3.0, "v_out": 25.0, "bin_width": 1.1e-5}), "study/big.toml")
+
+
+@pytest.mark.parametrize("quick, message", [
+    ({"duration": math.inf}, r"\[quick\] duration: must be positive, got inf"),
+    ({"duration": -1.0}, r"\[quick\] duration: must be positive"),
+    ({"v_hub": [math.nan]}, r"\[quick\] v_hub: must be a list of"),
+])
+def test_quick_durations_and_speeds_out_of_range_are_named(quick, message):
+    with pytest.raises(StudyError, match=message):
+        parse_study({**toy_study(), "quick": quick}, "study/q.toml", quick=True)
+
+
+def test_a_duration_every_scenario_would_fail_on_is_refused_up_front():
+    with pytest.raises(StudyError, match=r"\[run\] duration: .* more than the master runs .MAX_STEPS"):
+        parse_study(toy_study(run={"duration": 1e8, "transient": 1.0, "step": 0.01}), "study/long.toml")
+
+
+@needs_fmus
+def test_a_run_too_long_to_record_is_refused_before_the_cluster_starts(tmp_path):
+    from study.sweep import SweepError, run_sweep
+
+    study = parse_study(toy_study(run={"duration": 5e6, "transient": 1.0, "step": 0.01}), "study/long.toml")
+    with pytest.raises(SweepError, match="MAX_TABLE_BYTES"):
+        run_sweep(study, tmp_path, FMU_DIR, workers=1, progress=False)
+
+
+def test_a_study_file_that_is_not_utf8_is_named_with_its_line(tmp_path):
+    path = tmp_path / "latin1.toml"
+    path.write_bytes(toml_text(toy_study()).replace("toy3", "toy\xe9").encode("latin-1"))
+    line = 1 + path.read_bytes().split(b"\xe9")[0].count(b"\n")
+    with pytest.raises(StudyError, match=f"line {line}: the study file is not UTF-8 .byte 0xe9"):
+        load_study(path)
+
+
+def test_a_fifo_or_a_device_as_study_file_is_refused_without_blocking(tmp_path):
+    """Case 7/8 for study files: in a child, so that a hang fails the test, not the suite."""
+    fifo = tmp_path / "study.fifo"
+    os.mkfifo(fifo)
+    code = textwrap.dedent(f"""
+        import sys; sys.path.insert(0, {str(ROOT)!r})
+        from study.spec import StudyError, load_study
+        for path in ({str(fifo)!r}, "/dev/zero"):
+            try:
+                load_study(path)
+            except StudyError as e:
+                print(e)
+    """)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=30)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.splitlines() == [f"{fifo}: the study file is not a regular file",
+                                       "/dev/zero: the study file is not a regular file"]
+
+
+def test_an_oversized_study_file_is_refused(tmp_path):
+    path = tmp_path / "big.toml"
+    with open(path, "wb") as f:
+        f.truncate(17 * 1024 * 1024)
+    with pytest.raises(StudyError, match="more than 16777216"):
+        load_study(path)
+
+
+@pytest.mark.parametrize("option", [
+    ["--checkpoint-seconds", "nan"], ["--checkpoint-seconds", "inf"], ["--checkpoint-seconds", "-1"],
+    ["--workers", "-1"], ["--workers", "0"],
+])
+def test_sweep_options_out_of_range_are_refused_by_name(option, capsys):
+    with pytest.raises(SystemExit) as e:
+        cli.main(["sweep", *option])
+    assert e.value.code == 2
+    assert f"argument {option[0]}: must be" in capsys.readouterr().err
+
+
+def test_the_library_refuses_the_same_options(tmp_path):
+    from study.sweep import SweepError, run_sweep
+
+    study = parse_study(toy_study(), "<toy3>")
+    for kwargs in ({"checkpoint_seconds": math.nan}, {"checkpoint_seconds": -1.0}, {"workers": -1}):
+        with pytest.raises(SweepError):
+            run_sweep(study, tmp_path, FMU_DIR, progress=False, **kwargs)
+
+
+@needs_fmus
+def test_an_out_that_is_a_file_or_a_runs_file_that_is_a_folder_is_named(tmp_path, capsys):
+    study_file = tmp_path / "s.toml"
+    study_file.write_text(toml_text(toy_study()))
+    afile = tmp_path / "afile"
+    afile.write_text("")
+    assert cli.main(["sweep", "--study", str(study_file), "--out", str(afile), "--no-progress"]) == 2
+    assert f"study: error: {afile}: the output folder is a file" in capsys.readouterr().err
+    out = tmp_path / "out"
+    (out / "runs.parquet").mkdir(parents=True)
+    assert cli.main(["sweep", "--study", str(study_file), "--out", str(out), "--no-progress"]) == 2
+    assert f"study: error: {out / 'runs.parquet'}: is a folder, not a runs file" in capsys.readouterr().err
