@@ -35,7 +35,7 @@ import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -99,14 +99,22 @@ class Master:
     fmu_dir: Path
     first_values: Dict[Any, Dict[str, float]] = field(default_factory=dict)
 
-    def description(self, system: System, output: str) -> str:
-        fmus = [(name, self.fmu_dir / f"{model}.fmu", params) for name, model, params in system.fmus]
+    def description(self, system: System, output: str, folder: Optional[Path] = None) -> str:
+        """The description text; with `folder` (where the file goes) the FMU paths are
+        relative to it, so that results/runs/*.toml run from any clone."""
+        def fmu(model):
+            path = self.fmu_dir / f"{model}.fmu"
+            if folder is None:
+                return path
+            return Path(os.path.relpath(Path(path).resolve(), Path(folder).resolve())).as_posix()
+
+        fmus = [(name, fmu(model), params) for name, model, params in system.fmus]
         desc = coupling.description(fmus, system.connections, system.signals, system.stop, system.step, output)
         return coupling.description_text(desc, "study/paper.py")
 
     def run(self, system: System, desc: Path, out: Path) -> np.ndarray:
         """Write `desc` (recording into `out`, beside it), run it, return the record."""
-        desc.write_text(self.description(system, out.name))
+        desc.write_text(self.description(system, out.name, desc.parent))
         p = subprocess.run([str(self.cosim), "run", "--quiet", str(desc)], capture_output=True, text=True)
         if p.returncode != 0:
             raise SystemExit(f"{desc}: the co-simulation failed:\n{p.stderr}{p.stdout}")

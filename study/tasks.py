@@ -12,12 +12,13 @@ import atexit
 import hashlib
 import os
 import shutil
+import stat
 import tempfile
 import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, Mapping, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 from .metrics import row_metrics
 from .spec import Scenario
@@ -84,15 +85,51 @@ def unpack(bundle: Bundle) -> Path:
             return known[0] / "description.toml"
         if known is not None:  # changed under us: forget it and its Simulators
             _forget(known[0])
-        folder = Path(tempfile.mkdtemp(prefix="hsspfc-sweep-"))
+        if not _UNPACKED:
+            remove_stale_bundles()
+            atexit.register(cleanup)
+        folder = Path(tempfile.mkdtemp(prefix=BUNDLE_PREFIX))
         files = {**bundle.files, "description.toml": bundle.description.encode("utf-8")}
         for name, data in files.items():
             with open(folder / name, "xb") as f:
                 f.write(data)
-        if not _UNPACKED:
-            atexit.register(cleanup)
+        (folder / OWNER).write_text(f"{os.getpid()}\n")
         _UNPACKED[bundle.key] = (folder, {name: _identity(folder / name) for name in files})
         return folder / "description.toml"
+
+
+BUNDLE_PREFIX = "hsspfc-sweep-"
+#: The file naming the process that unpacked a bundle folder.
+OWNER = "owner.pid"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_stale_bundles(folder: Optional[Path] = None) -> List[Path]:
+    """Remove the bundle folders of this user's processes that died without cleaning up
+    (a SIGKILLed worker): those in the temporary folder whose owner.pid names no live
+    process. Returns the folders removed."""
+    removed = []
+    for d in Path(folder or tempfile.gettempdir()).glob(BUNDLE_PREFIX + "*"):
+        try:
+            st = os.lstat(d)
+            if not stat.S_ISDIR(st.st_mode) or st.st_uid != os.getuid():
+                continue
+            pid = int((d / OWNER).read_text())
+        except (OSError, ValueError):
+            continue
+        if pid != os.getpid() and not _alive(pid):
+            shutil.rmtree(d, ignore_errors=True)
+            removed.append(d)
+    return removed
 
 
 def _forget(folder: Path) -> None:

@@ -99,6 +99,20 @@ def test_a_changed_unpacked_file_is_unpacked_again():
     assert not again.parent.exists(), "cleanup leaves the unpacked folder"
 
 
+def test_bundle_folders_of_dead_workers_are_removed(tmp_path):
+    """Case 11: a SIGKILLed worker's unpacked bundle goes with the next unpack."""
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    stale = tmp_path / f"{tasks.BUNDLE_PREFIX}stale"
+    stale.mkdir(mode=0o700)
+    (stale / tasks.OWNER).write_text(f"{dead.pid}\n")
+    alive = tmp_path / f"{tasks.BUNDLE_PREFIX}alive"
+    alive.mkdir(mode=0o700)
+    (alive / tasks.OWNER).write_text(f"{os.getppid()}\n")
+    assert tasks.remove_stale_bundles(tmp_path) == [stale]
+    assert not stale.exists() and alive.exists()
+
+
 # --- 3, 4, 11: rows, the output folder, leftovers ----------------------------------------
 @needs_fmus
 def test_rows_carry_a_schema_and_older_rows_are_run_again(tmp_path, capfd):
@@ -271,3 +285,244 @@ def test_an_out_that_is_a_file_or_a_runs_file_that_is_a_folder_is_named(tmp_path
     (out / "runs.parquet").mkdir(parents=True)
     assert cli.main(["sweep", "--study", str(study_file), "--out", str(out), "--no-progress"]) == 2
     assert f"study: error: {out / 'runs.parquet'}: is a folder, not a runs file" in capsys.readouterr().err
+
+
+# --- the Python package: 2, 7-9, 13, 14 and the scripting API of issue 22 -------------------
+hsspfc_cosim = pytest.importorskip("hsspfc_cosim", reason="cargo xtask test installs crates/cosim_py")
+
+
+def gain_description(path="target/fmu/Gain.fmu", **experiment):
+    return {
+        "experiment": {"stop": 0.05, "step": 0.01, **experiment},
+        "fmu": [{"name": "g", "path": str(path)}],
+        "record": {"signals": ["g.y"]},
+    }
+
+
+def wind_description(stop=1.0, **parameters):
+    return {
+        "experiment": {"stop": stop, "step": 0.01},
+        "fmu": [{"name": "wind", "path": str(FMU_DIR / "TurbulentWind.fmu"), "parameters": parameters},
+                {"name": "g", "path": str(FMU_DIR / "Gain.fmu")}],
+        "connection": [{"from": "wind.v", "to": "g.u", "gain": 1.0}],
+        "record": {"signals": ["wind.v", "g.y"]},
+    }
+
+
+@needs_fmus
+def test_the_fmus_reason_is_in_the_exception_and_in_logging(caplog):
+    """Case 14 (and issue 22, 3): the FMU's own message, not only the status."""
+    import logging
+
+    with caplog.at_level(logging.INFO, logger="hsspfc_cosim"):
+        with pytest.raises(RuntimeError) as e:
+            hsspfc_cosim.run(wind_description(), {"wind.V_hub": -1.0})
+    text = str(e.value)
+    assert "fmi2Set* (parameter)" in text and "fmi2Error" in text
+    assert "wind: [logStatusError] fmi2SetReal: V_hub = -1 is below its minimum 0 m/s" in text
+    records = [r for r in caplog.records if r.name == "hsspfc_cosim.fmu.wind"]
+    assert records and records[0].levelno == logging.ERROR
+    assert "V_hub = -1 is below its minimum 0 m/s" in records[0].getMessage()
+
+
+@needs_fmus
+def test_numpy_scalars_and_0d_arrays_are_accepted_as_overrides():
+    """Case 13: np.int64, np.float32, np.bool_, 0-d arrays as their Python values."""
+    import numpy as np
+
+    plain = hsspfc_cosim.run(wind_description(), {"wind.V_hub": 8.0, "wind.seed": 3, "g.k": 0.5})
+    numpy = hsspfc_cosim.run(wind_description(), {"wind.V_hub": np.float32(8.0), "wind.seed": np.int64(3),
+                                                  "g.k": np.array(0.5)})
+    for k in plain.signals:
+        assert np.array_equal(plain.signals[k], numpy.signals[k]), k
+    with pytest.raises(TypeError, match="must be a scalar, not a numpy array of shape"):
+        hsspfc_cosim.run(wind_description(), {"g.k": np.array([0.5, 1.0])})
+    b = np.bool_(True)
+    grid = {"experiment": {"stop": 0.02, "step": 0.01},
+            "fmu": [{"name": "grid", "path": str(FMU_DIR / "OmibUpfc.fmu")}],
+            "record": {"signals": ["grid.delta"]}}
+    assert hsspfc_cosim.run(grid, {"grid.feedforward": b}).stats["steps"] == 2
+
+
+@needs_fmus
+def test_a_large_int_is_a_real_for_a_real_parameter_and_named_for_an_integer():
+    r = hsspfc_cosim.run(gain_description(FMU_DIR / "Gain.fmu"), {"g.k": 2 ** 31})
+    assert r.signals["g.y"][-1] == 2.0 ** 31  # u starts at 1
+    with pytest.raises(ValueError, match=r'override "wind.seed": 2147483648 does not fit the Integer parameter'):
+        hsspfc_cosim.run(wind_description(), {"wind.seed": 2 ** 31})
+
+
+@needs_fmus
+def test_a_surrogate_escaped_string_is_refused_by_name():
+    bad = b"caf\xe9".decode("utf-8", "surrogateescape")
+    with pytest.raises(ValueError, match='parameter "wind.wind_file": the string is not valid Unicode'):
+        hsspfc_cosim.run(wind_description(), {"wind.wind_file": bad})
+    with pytest.raises(ValueError, match="a parameter name: the string is not valid Unicode"):
+        hsspfc_cosim.run(wind_description(), {bad: 1.0})
+
+
+@needs_fmus
+def test_a_simulator_refuses_an_fmu_replaced_on_disk(tmp_path):
+    """Case 2: another FMU under the same name must not run with the old plan."""
+    import shutil
+
+    fmu = tmp_path / "X.fmu"
+    shutil.copy(FMU_DIR / "Gain.fmu", fmu)
+    desc = tmp_path / "d.toml"
+    desc.write_text(toml_text(gain_description("X.fmu")))
+    sim = hsspfc_cosim.Simulator(desc)
+    assert sim.run({"g.k": 3.0}).signals["g.y"][-1] == 3.0
+    shutil.copy(FMU_DIR / "FirstOrderLag.fmu", tmp_path / "other.fmu")
+    os.replace(tmp_path / "other.fmu", fmu)
+    with pytest.raises(RuntimeError, match="X.fmu: the FMU changed on disk since this Simulator read"):
+        sim.run({"g.k": 3.0})
+    # A new Simulator reads the new FMU's description (which has no gain k).
+    with pytest.raises(ValueError, match='FMU "g" has no variable "k"'):
+        hsspfc_cosim.Simulator(desc).run({"g.k": 3.0})
+
+
+def long_coupled_run():
+    """The coupled example for 60,000 s, recording one signal: many seconds of stepping."""
+    import tomllib
+
+    data = tomllib.loads((ROOT / "examples" / "wind_turbine_grid.toml").read_text())
+    data["experiment"]["stop"] = 60000.0
+    for f in data["fmu"]:
+        f["path"] = str((ROOT / "examples" / f["path"]).resolve())
+        if f["name"] == "wind":
+            f["parameters"]["T_record"] = 60000.0
+    data["record"] = {"signals": ["grid.delta"]}
+    return data
+
+
+@needs_fmus
+@pytest.mark.parametrize("reused", [False, True])
+def test_ctrl_c_stops_a_run_and_the_rows_so_far_come_back(reused, tmp_path):
+    """Case 9: SIGINT while the FMUs step stops the run within a macro step (checked
+    every 0.1 s), not when it ends; the exception carries the rows computed so far."""
+    import signal
+    import threading
+
+    import numpy as np
+
+    data = long_coupled_run()
+    steps = round(data["experiment"]["stop"] / data["experiment"]["step"])
+    timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT))
+    if reused:
+        desc = tmp_path / "long.toml"
+        desc.write_text(toml_text(data))
+        sim = hsspfc_cosim.Simulator(desc)
+        call = sim.run
+    else:
+        call = lambda: hsspfc_cosim.run(data)  # noqa: E731
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt) as e:
+            call()
+    finally:
+        timer.cancel()
+    rows = e.value.result.signals
+    n = len(rows["time"])
+    assert 0 < n < steps + 1, f"{n} rows of {steps + 1}: the run was not interrupted"
+    assert np.all(np.diff(rows["time"]) > 0) and np.isfinite(rows["grid.delta"]).all()
+    assert e.value.result.units["grid.delta"] == "rad"
+
+
+@needs_fmus
+def test_the_progress_callback_sees_the_run_and_can_stop_it():
+    seen = []
+    hsspfc_cosim.run(long_coupled_run(), stop=600.0, progress=seen.append)
+    assert seen[-1] == 1.0 and seen == sorted(seen) and all(0.0 <= f <= 1.0 for f in seen)
+
+    class Enough(Exception):
+        pass
+
+    def stop_early(fraction):
+        if fraction > 0:
+            raise Enough(fraction)
+
+    with pytest.raises(Enough) as e:
+        hsspfc_cosim.run(long_coupled_run(), progress=stop_early)
+    assert 1 < len(e.value.result.signals["time"]) < 6_000_001
+
+
+@needs_fmus
+def test_descriptions_from_a_path_a_toml_string_and_a_dict_agree(tmp_path):
+    import numpy as np
+
+    data = wind_description(stop=2.0, V_hub=9.0)
+    path = tmp_path / "d.toml"
+    path.write_text(toml_text(data))
+    by_path = hsspfc_cosim.run(path)
+    by_text = hsspfc_cosim.run(toml_text(data))
+    by_dict = hsspfc_cosim.run(data)
+    for r in (by_text, by_dict):
+        assert r.signals.keys() == by_path.signals.keys()
+        for k in r.signals:
+            assert np.array_equal(r.signals[k], by_path.signals[k]), k
+    # Relative paths of text and dicts are relative to `base`.
+    rel = gain_description("Gain.fmu")
+    assert hsspfc_cosim.run(rel, base=FMU_DIR).stats["steps"] == 5
+    with pytest.raises(ValueError, match="Gain.fmu"):
+        hsspfc_cosim.run(rel, base=tmp_path)
+    with pytest.raises(TypeError, match=r"description.fmu\[0\].path: a description value must be"):
+        hsspfc_cosim.run({**rel, "fmu": [{"name": "g", "path": object()}]})
+
+
+@needs_fmus
+def test_results_carry_units_and_descriptions_and_go_to_pandas():
+    r = hsspfc_cosim.run(wind_description())
+    assert r.units == {"time": "s", "wind.v": "m/s", "g.y": "1"}
+    assert r.descriptions["g.y"] == "Output k u" and r.descriptions["time"] == "simulated time"
+    pd = pytest.importorskip("pandas")
+    df = r.to_pandas()
+    assert list(df.columns) == ["wind.v", "g.y"] and df.index.name == "time"
+    assert len(df) == 101 and df.attrs["units"]["wind.v"] == "m/s"
+    assert isinstance(df, pd.DataFrame)
+
+
+@needs_fmus
+def test_the_package_docstring_examples_run():
+    import doctest
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        gain = Path(tmp) / "gain.toml"
+        gain.write_text(toml_text(gain_description(FMU_DIR / "Gain.fmu")))
+        failures, tried = doctest.testmod(hsspfc_cosim, extraglobs={"REPOSITORY": ROOT, "GAIN_TOML": gain},
+                                          optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert tried >= 5 and failures == 0
+
+
+def test_the_package_ships_its_types():
+    folder = Path(hsspfc_cosim.__file__).parent
+    assert (folder / "py.typed").exists() and (folder / "_hsspfc_cosim.pyi").exists()
+    assert "examples/omib.toml" not in (hsspfc_cosim.__doc__ or "")
+
+
+def test_a_fifo_or_a_device_as_description_is_refused_without_blocking(tmp_path):
+    """Cases 7 and 8 from Python: in a child, so that a hang fails the test, not the suite."""
+    fifo = tmp_path / "d.toml"
+    os.mkfifo(fifo)
+    code = textwrap.dedent(f"""
+        import hsspfc_cosim
+        for path in ({str(fifo)!r}, "/dev/zero"):
+            try:
+                hsspfc_cosim.run(path)
+            except ValueError as e:
+                print(str(e).splitlines()[-1].strip())
+    """)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=30)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.splitlines() == [f"{fifo}: the description file is not a regular file",
+                                       "/dev/zero: the description file is not a regular file"]
+
+
+def test_paper_descriptions_name_the_fmus_relative_to_their_folder(tmp_path):
+    """results/runs/*.toml hold paths relative to the repository, not absolute ones."""
+    from study import paper
+
+    master = paper.Master(Path("cosim"), ROOT / "target" / "fmu")
+    s = paper.System([("g", "Gain", {})], [], ["g.y"], 0.02, 0.01)
+    text = master.description(s, "g.csv", ROOT / "results" / "runs")
+    assert 'path = "../../target/fmu/Gain.fmu"' in text and str(ROOT) not in text

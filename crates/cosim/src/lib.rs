@@ -5,7 +5,7 @@
 //! chosen signals to CSV (and to an in-memory [`Table`]).
 //!
 //! ```no_run
-//! let mut system = cosim::System::from_file("examples/omib.toml").map_err(|problems| {
+//! let mut system = cosim::System::from_file("examples/wind_turbine_grid.toml").map_err(|problems| {
 //!     for p in &problems { eprintln!("{p}"); }
 //! }).unwrap();
 //! let summary = system.run(&mut |_fraction| {}).unwrap();
@@ -89,6 +89,11 @@
 //! interrupt flag checked before every macro step; the `cosim` binary sets it on SIGINT and
 //! SIGTERM (a second signal ends the process at once), so a signal ends the run the same
 //! way, and the run returns normally: the extracted FMUs' temporary folders are removed.
+//! In-process crashes keep the rows too: the binary guards its [`CsvRecorder`]
+//! ([`CsvRecorder::guard_crashes`], see [`crash`]), which writes the rows still buffered and
+//! renames its temporary file to `<output>.partial` on SIGSEGV, SIGBUS, SIGABRT, SIGILL or
+//! SIGFPE, and exits with status 4; rows reach the temporary file whole, at least every
+//! second, so even a SIGKILL costs at most a second of them.
 //! `cosim run` exits with 0 (done), 1 (refused or failed), 3 (`--timeout`: a macro step or
 //! the initialization took longer than the given wall time; the rows so far are saved, the
 //! extracted folders removed, and the hung FMU is not waited for), 4 (`--isolate`: the
@@ -99,6 +104,11 @@
 //! on stderr every 10 % and at least every 10 s once a run takes longer than half a second.
 //!
 //! ## Validation
+//!
+//! A description file is read only if it is a regular file (opened without blocking, so a
+//! FIFO is refused, not waited on), of at most [`description::MAX_DESCRIPTION_BYTES`]
+//! (16 MiB), and UTF-8 (the first bad byte is named with its line):
+//! [`description::read_text_file`].
 //!
 //! [`System::from_file`] (and [`Plan::from_file`], which loads nothing) check everything before
 //! anything runs and return *all* [`Problem`]s, each with the file, the entry

@@ -1,13 +1,30 @@
 """The project's Rust co-simulation master (crates/cosim) in-process.
 
-    import hsspfc_cosim
-    r = hsspfc_cosim.run("examples/omib.toml", {"grid.K_Pe": 2.0}, stop=5.0)
-    r.signals["time"], r.signals["grid.delta"]      # numpy float64 arrays
-    r.stats["wall_time"]                             # s
+A description is a path to a TOML file (crates/cosim's format, e.g. the
+repository's ``examples/wind_turbine_grid.toml``), TOML text, or a dict of the
+same tables:
 
-The values are bit-for-bit those of `target/release/cosim run` on the same
+>>> import hsspfc_cosim
+>>> gain = {
+...     "experiment": {"stop": 0.05, "step": 0.01},
+...     "fmu": [{"name": "g", "path": "target/fmu/Gain.fmu", "parameters": {"k": 3.0}}],
+...     "record": {"signals": ["g.y"]},
+... }
+>>> r = hsspfc_cosim.run(gain, base=REPOSITORY)
+>>> r.signals["time"]                       # numpy float64 arrays
+array([0.  , 0.01, 0.02, 0.03, 0.04, 0.05])
+>>> r.units["time"], r.descriptions["time"]
+('s', 'simulated time')
+>>> r.stats["steps"]
+5
+
+The values are bit-for-bit those of ``target/release/cosim run`` on the same
 description (its CSV writes every float in a form that parses back exactly).
-The interpreter is released while the FMUs are loaded and stepped.
+The interpreter is released while the FMUs are loaded and stepped; it is taken
+back every 0.1 s to run Python's signal handlers (Ctrl-C stops a run within a
+macro step) and to call the optional ``progress`` callback. The FMUs' log
+messages go to the ``logging`` module (loggers ``hsspfc_cosim.fmu.<instance>``),
+and a failed run's exception quotes their warnings and errors.
 
 Each run extracts the FMU archives into a new folder under the temporary
 directory (TMPDIR, else /tmp) and removes it at the end; on a disk mounted with
@@ -18,18 +35,23 @@ TMPDIR at a RAM-backed folder such as /dev/shm for many short runs.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
-from typing import Dict, Mapping, Optional, Union
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Dict, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
 from ._hsspfc_cosim import __version__
 from ._hsspfc_cosim import run as _run
+from ._hsspfc_cosim import run_text as _run_text
+from ._hsspfc_cosim import toml_of as _toml_of
 from ._hsspfc_cosim import Simulator as _Simulator
 
-__all__ = ["run", "Simulator", "Result", "__version__"]
+__all__ = ["run", "Simulator", "Result", "Description", "__version__"]
 
-ParameterValue = Union[float, int, bool, str]
+ParameterValue = Union[float, int, bool, str, np.generic, np.ndarray]
+Description = Union[str, "os.PathLike[str]", Mapping[str, Any]]
+Progress = Callable[[float], Any]
 
 
 @dataclass(frozen=True)
@@ -45,52 +67,115 @@ class Result:
     stats: "steps" (communication steps), "do_steps" (fmi2DoStep calls),
         "wall_time" [s] (initialization and stepping), "real_time_factor"
         [1] (simulated / wall time), "simulated_time" [s].
+    units, descriptions: column name -> the unit and the description the FMU
+        declares for it ("" where it declares none).
     """
 
     signals: Dict[str, np.ndarray]
     stats: Dict[str, float]
+    units: Dict[str, str] = field(default_factory=dict)
+    descriptions: Dict[str, str] = field(default_factory=dict)
+
+    def to_pandas(self):
+        """The signals as a pandas DataFrame indexed by time [s]; each column's unit
+        and description are in ``df.attrs["units"]`` and ``df.attrs["descriptions"]``.
+        Needs pandas (not a dependency of this package)."""
+        import pandas as pd
+
+        columns = {k: v for k, v in self.signals.items() if k != "time"}
+        df = pd.DataFrame(columns, index=pd.Index(self.signals["time"], name="time"))
+        df.attrs["units"] = dict(self.units)
+        df.attrs["descriptions"] = dict(self.descriptions)
+        return df
+
+
+def _result(signals, stats, meta) -> Result:
+    return Result(signals=signals, stats=stats, units={k: u for k, (u, _) in meta.items()},
+                  descriptions={k: d for k, (_, d) in meta.items()})
+
+
+def _with_rows(e: BaseException) -> BaseException:
+    """An exception from a run, with the rows computed so far as ``e.result``."""
+    signals = getattr(e, "signals", None)
+    if signals is not None:
+        e.result = _result(signals, {}, getattr(e, "meta", {}))
+    return e
+
+
+def _is_text(description: str) -> bool:
+    return "\n" in description or description.lstrip().startswith("[")
 
 
 def run(
-    description: Union[str, "os.PathLike[str]"],
+    description: Description,
     parameters: Optional[Mapping[str, ParameterValue]] = None,
     stop: Optional[float] = None,
+    *,
+    progress: Optional[Progress] = None,
+    base: Union[str, "os.PathLike[str]", None] = None,
 ) -> Result:
-    """Run a TOML description file (crates/cosim's format) in this process.
+    """Run a description in this process.
 
+    description: a path (str or os.PathLike) to a TOML description file; a str
+        holding TOML text (any str with a line break, or starting with "[");
+        or a dict of its tables (``{"experiment": {...}, "fmu": [{...}],
+        "connection": [...], "record": {...}}``). Relative paths in text or a
+        dict are relative to `base` (default: the working folder); in a file,
+        to the file's folder.
     parameters: "<fmu>.<parameter>" -> value, overriding (or adding to) the
-        description's [fmu.parameters]; an int is accepted for a Real.
+        description's [fmu.parameters]; an int is accepted for a Real (of any
+        size), numpy scalars and 0-d arrays as their Python values.
     stop: simulated stop time [s] instead of [experiment] stop; must be a
         whole number of steps after start.
+    progress: called with the fraction done (0 to 1) about every 0.1 s and at
+        the end; an exception it raises stops the run.
     The description's [experiment] output is not written.
+
     Raises ValueError listing every problem of the description or of the
-    overrides, RuntimeError if the co-simulation fails.
+    overrides, RuntimeError if the co-simulation fails (its text quotes the
+    FMUs' warnings and errors). A failed, interrupted (KeyboardInterrupt) or
+    stopped run's exception carries the rows computed so far as ``.result``.
     """
-    signals, stats = _run(os.fspath(description), dict(parameters) if parameters else None,
-                          None if stop is None else float(stop))
-    return Result(signals=signals, stats=stats)
+    params = dict(parameters) if parameters else None
+    stop = None if stop is None else float(stop)
+    try:
+        if isinstance(description, Mapping):
+            text = _toml_of(dict(description))
+            out = _run_text(text, os.fspath(base or os.getcwd()), params, stop, progress)
+        elif isinstance(description, str) and _is_text(description):
+            out = _run_text(description, os.fspath(base or os.getcwd()), params, stop, progress)
+        else:
+            out = _run(os.fspath(description), params, stop, progress)
+    except BaseException as e:
+        raise _with_rows(e)
+    return _result(*out)
 
 
 class Simulator:
-    """A description read once and its FMUs kept loaded between runs.
+    """A description file read once and its FMUs kept loaded between runs.
 
-        sim = hsspfc_cosim.Simulator("study.toml")
-        for v in (5.0, 7.0, 9.0):
-            r = sim.run({"wind.V_hub": v}, stop=600.0)
+    >>> import hsspfc_cosim
+    >>> sim = hsspfc_cosim.Simulator(GAIN_TOML)     # a Gain FMU's description file
+    >>> [float(sim.run({"g.k": k}).signals["g.y"][-1]) for k in (1.0, 2.0)]
+    [1.0, 2.0]
 
     Each run gives what `run(description, parameters, stop)` gives, bit for bit: the
     FMUs are reset (fmi2Reset restores their start values) and the run's parameters set
     again. Validation, extraction and loading happen once, not per run. A failed run
     drops the loaded FMUs; the next run loads them again. One thread at a time per
-    Simulator (a concurrent call raises RuntimeError); the description's FMU archives
-    must not change while it lives.
+    Simulator (a concurrent call raises RuntimeError). Before each run the FMU
+    archives are checked (file, size, modification time) to be those its plan was
+    read from: one replaced on disk raises RuntimeError (create a new Simulator).
     """
 
     def __init__(self, description: Union[str, "os.PathLike[str]"]):
         self._simulator = _Simulator(os.fspath(description))
 
     def run(self, parameters: Optional[Mapping[str, ParameterValue]] = None,
-            stop: Optional[float] = None) -> Result:
-        signals, stats = self._simulator.run(dict(parameters) if parameters else None,
-                                             None if stop is None else float(stop))
-        return Result(signals=signals, stats=stats)
+            stop: Optional[float] = None, *, progress: Optional[Progress] = None) -> Result:
+        try:
+            out = self._simulator.run(dict(parameters) if parameters else None,
+                                      None if stop is None else float(stop), progress)
+        except BaseException as e:
+            raise _with_rows(e)
+        return _result(*out)
