@@ -183,12 +183,14 @@ def package_zip() -> bytes:
 
 
 def upload_package(client) -> None:
-    path = Path(os.environ.get("TMPDIR", "/tmp")) / f"hsspfc_study_{os.getpid()}.zip"
-    path.write_bytes(package_zip())
-    try:
+    """Upload this package to the cluster's workers, from a private temporary folder (a
+    predictable path in a shared /tmp could be replaced by another user before upload)."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="hsspfc-upload-") as tmp:
+        path = Path(tmp) / "hsspfc_study.zip"
+        path.write_bytes(package_zip())
         client.upload_file(str(path), load=True)  # load: puts the zip on sys.path
-    finally:
-        path.unlink()
 
 
 def offered_laws(study: Study, build: system.Build):

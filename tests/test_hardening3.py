@@ -383,7 +383,7 @@ def test_a_simulator_refuses_an_fmu_replaced_on_disk(tmp_path):
 
 def long_coupled_run():
     """The coupled example for 60,000 s, recording one signal: many seconds of stepping."""
-    import tomllib
+    from study.spec import tomllib  # tomllib, or tomli before Python 3.11
 
     data = tomllib.loads((ROOT / "examples" / "wind_turbine_grid.toml").read_text())
     data["experiment"]["stop"] = 60000.0
