@@ -188,7 +188,7 @@ def upload_package(client) -> None:
     import tempfile
 
     with tempfile.TemporaryDirectory(prefix="hsspfc-upload-") as tmp:
-        path = Path(tmp) / "hsspfc_study.zip"
+        path = Path(tmp) / f"hsspfc_study_{os.getpid()}.zip"
         path.write_bytes(package_zip())
         client.upload_file(str(path), load=True)  # load: puts the zip on sys.path
 
