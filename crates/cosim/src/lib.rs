@@ -153,6 +153,7 @@ pub use description::{ConnectionSpec, Experiment, FmuSpec, Plan, Problem, Value,
 pub use import::ArchiveModel;
 pub use import::{FmuState, Instance, Library, Status};
 pub use model::{Causality, ModelDescription, VarType, Variability, Variable};
+pub use system::stepping::{StepError, Stepper};
 pub use system::{
     csv_field, explain_plan, write_csv_file, write_csv_header, write_csv_row, CsvRecorder, Error,
     Fmu, MemoryRecorder, Recorder, RunSummary, System, Table,

@@ -13,6 +13,8 @@ use std::{
     time::{Duration, Instant},
 };
 
+pub mod stepping;
+
 use crate::{
     description::{Plan, Problem, Value, VarRef},
     import::{Instance, Library, Status},

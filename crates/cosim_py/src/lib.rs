@@ -7,6 +7,8 @@
 //! The values are the `cosim` binary's: the same library computes them, and the binary's
 //! CSV writes each `f64` in a form that parses back to the same bits.
 
+mod stepping;
+
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -270,6 +272,7 @@ fn run<'py>(
 fn _hsspfc_cosim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_class::<Simulator>()?;
+    m.add_class::<stepping::Stepper>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

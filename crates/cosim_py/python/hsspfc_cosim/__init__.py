@@ -26,6 +26,7 @@ import numpy as np
 from ._hsspfc_cosim import __version__
 from ._hsspfc_cosim import run as _run
 from ._hsspfc_cosim import Simulator as _Simulator
+from ._hsspfc_cosim import Stepper as _Stepper
 
 __all__ = ["run", "Simulator", "Result", "__version__"]
 
@@ -84,10 +85,84 @@ class Simulator:
     drops the loaded FMUs; the next run loads them again. One thread at a time per
     Simulator (a concurrent call raises RuntimeError); the description's FMU archives
     must not change while it lives.
+
+    Stepping (for an external engine: a grid simulator, a HELICS federate, a loop of
+    your own) on the same description, with the semantics of `run`:
+
+        sim.initialize({"wind.V_hub": 9.0}, stop=60.0)   # parameters, stop as for run
+        while sim.time < 60.0:
+            sim.set("wt.v", 8.5)          # hold an input (connected or free) at a value
+            sim.step(0.01)                # one communication step
+            p = sim.get("wt.P_e")         # any variable, "<fmu>.<variable>"
+        sim.step_until(60.0)              # steps of the description's size
+        signals = sim.terminate()         # the [record] rows since initialize()
+
+    Stepping a whole experiment with the description's step records bit for bit what
+    `run` records. A value `set` is held until `release(name)` or `terminate()`: a
+    connected input stops taking its connection's value, a free one is set before each
+    of its FMU's steps; this equals a connection from a constant source declared before
+    that FMU (set before `initialize()`, it is also applied in initialization mode).
+    Errors name the variable and the FMU (ValueError for a name, an input or a value
+    the FMU does not have; RuntimeError for a call out of order or a failed FMU). The
+    stepping FMUs are loaded separately from those of `run`.
     """
 
     def __init__(self, description: Union[str, "os.PathLike[str]"]):
-        self._simulator = _Simulator(os.fspath(description))
+        self._description = os.fspath(description)
+        self._simulator = _Simulator(self._description)
+        self._stepper: Optional[_Stepper] = None
+
+    def _stepping(self) -> _Stepper:
+        if self._stepper is None:
+            self._stepper = _Stepper(self._description)
+        return self._stepper
+
+    def initialize(self, parameters: Optional[Mapping[str, ParameterValue]] = None,
+                   stop: Optional[float] = None) -> None:
+        """Start a stepped run: parameters and stop as for `run` (a run being stepped
+        is terminated first)."""
+        self._stepping().initialize(dict(parameters) if parameters else None,
+                                    None if stop is None else float(stop))
+
+    def set(self, name: str, value: ParameterValue) -> None:
+        """Hold the input "<fmu>.<variable>" at `value` from the next step on."""
+        self._stepping().set(name, value)
+
+    def release(self, name: str) -> None:
+        """A held connected input takes its connection's value again."""
+        self._stepping().release(name)
+
+    def get(self, name: str) -> ParameterValue:
+        """The current value of any variable "<fmu>.<variable>" (or "time")."""
+        return self._stepping().get(name)
+
+    def step(self, h: Optional[float] = None) -> None:
+        """One communication step of `h` seconds (default: the description's step)."""
+        s = self._stepping()
+        s.step(s.step_size if h is None else float(h))
+
+    def step_until(self, t: float) -> None:
+        """Steps of the description's size until time `t` (the last one shorter if `t`
+        is off that grid)."""
+        self._stepping().step_until(float(t))
+
+    @property
+    def time(self) -> Optional[float]:
+        """The current communication point [s] of the stepped run; None before initialize()."""
+        return self._stepping().time
+
+    @property
+    def step_size(self) -> float:
+        """The description's communication step [s]."""
+        return self._stepping().step_size
+
+    def signals(self) -> Dict[str, np.ndarray]:
+        """The [record] rows of the stepped run so far (a copy)."""
+        return self._stepping().signals()
+
+    def terminate(self) -> Dict[str, np.ndarray]:
+        """End the stepped run (fmi2Terminate); returns its recorded signals."""
+        return self._stepping().terminate()
 
     def run(self, parameters: Optional[Mapping[str, ParameterValue]] = None,
             stop: Optional[float] = None) -> Result:
