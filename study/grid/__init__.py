@@ -1,0 +1,3 @@
+"""Grid studies: the wind plant (the project's FMUs on the stepping API of hsspfc_cosim)
+coupled with ANDES multi-machine grids step by step (andes_grid, plant, coupled), storage
+at the wind bus (storage), and the report of `cargo xtask grid` (report)."""

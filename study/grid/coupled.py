@@ -1,0 +1,184 @@
+"""The wind plant and an ANDES grid, coupled step by step in one process.
+
+Exchange (Jacobi, communication step H): at each communication point t_k both sides
+read the other's values at t_k, then both advance to t_k + H. The grid sees the plant's
+injection of t_k for the whole step (zero-order hold); the plant sees the grid's
+frequency and voltage of t_k. This is what a HELICS federation of the two gives (a value
+published at t_k is read after the grant of t_k + H; study/federate.py): the federated
+run equals this one.
+
+Scenarios (``Scenario.plant``):
+- "machine": the case as it is, the synchronous machine kept;
+- "constant": the machine replaced by a constant injection of the plant's initial power;
+- "wind": the machine replaced by the wind plant (with ``support`` its frequency
+  support on, when the build has it; with ``storage`` a storage at the wind bus).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Dict, List, Optional
+
+import numpy as np
+
+from .andes_grid import S_BASE, Grid, GridError, case as get_case, droop_deviation
+from .plant import WindPlant, turbines_for
+from .storage import Storage
+
+PLANTS = ("machine", "constant", "wind")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    case: str = "kundur"
+    event: str = "load_step"
+    plant: str = "wind"
+    stop: float = 30.0
+    comm_step: float = 0.1     # s, the exchange step H
+    support: bool = False
+    v_hub: float = 10.0
+    i_ref: float = 0.0         # 0: constant wind; 0.16: IEC class A turbulence
+    seed: int = 1
+    t_event: float = 1.0
+    replace: Optional[tuple] = None   # buses; None: the case's default
+    n_turbines: Optional[int] = None  # None: as many as give the replaced machine's power
+    storage: Optional[Dict] = None    # Storage keyword arguments (p_mref defaults to P(0))
+    law: int = 2
+
+    def label(self) -> str:
+        s = self.plant + ("+support" if self.support else "") + ("+storage" if self.storage else "")
+        return f"{self.case}/{self.event}/{s}"
+
+
+@dataclass
+class Outcome:
+    scenario: Scenario
+    rows: Dict[str, np.ndarray]            # at the communication points
+    plant: Optional[Dict[str, np.ndarray]] = None   # the plant's own record (fine steps)
+    metrics: Dict[str, float] = field(default_factory=dict)
+
+
+def _machine_power(c, bus) -> float:
+    """The replaced machine's scheduled active power [pu] (the PV's p0 in the case)."""
+    import pandas as pd
+    import andes
+
+    pv = pd.read_excel(andes.get_case(c.file), sheet_name="PV")
+    rows = pv[pv["bus"].astype(int) == int(bus)]
+    if rows.empty:
+        gens = sorted(pv["bus"].astype(int))
+        raise GridError(f"case {c.name!r}: bus {bus} has no generator to replace "
+                        f"(the PV generators are at buses {', '.join(map(str, gens))})")
+    return float(rows["p0"].iloc[0])
+
+
+def run(s: Scenario, fmu_dir: Path, progress=None) -> Outcome:
+    if s.plant not in PLANTS:
+        raise GridError(f"unknown plant {s.plant!r} (the plants: {', '.join(PLANTS)})")
+    c = get_case(s.case)
+    buses = tuple(s.replace) if s.replace is not None else tuple(c.replace)
+    H = float(s.comm_step)
+    n_steps = int(round(s.stop / H))
+    if not (H > 0 and abs(n_steps * H - s.stop) < 1e-9 * s.stop):
+        raise GridError(f"stop = {s.stop} s is not a whole number of communication steps of {H} s")
+    plant = None
+    storage = None
+    if s.plant == "machine":
+        grid = Grid(c, replace=(), event=s.event, t_event=s.t_event)
+        grid.build([])
+    else:
+        if len(buses) != 1:
+            raise GridError("the wind plant replaces one machine here (give one bus)")
+        p_machine = _machine_power(c, buses[0])
+        n = s.n_turbines or turbines_for(fmu_dir, p_machine * S_BASE, s.v_hub, s.law)
+        plant = WindPlant(fmu_dir, n, v_hub=s.v_hub, i_ref=s.i_ref, seed=s.seed, stop=s.stop,
+                          law=s.law, f_n=c.f_n, support=s.support)
+        plant.initialize()
+        p0 = plant.p_pu()
+        if s.storage is not None:
+            kw = dict(s.storage)
+            kw.setdefault("p_mref", plant.p_plant())
+            storage = Storage(**kw)
+        grid = Grid(c, replace=buses, event=s.event, t_event=s.t_event)
+        grid.build([p0])
+    bus = grid.watch[0]
+    names = ["time", "f_coi", f"f_bus{bus}", f"v_bus{bus}", "p_plant", "q_plant", "p_storage",
+             "e_storage", "v_load_bus"]
+    rows: Dict[str, List[float]] = {k: [] for k in names}
+    p_const = plant.p_pu() if plant else math.nan
+
+    def record(t, m, p, q, ps, es):
+        for k, v in zip(names, (t, m["f_coi"], m[f"f_bus{bus}"], m[f"v_bus{bus}"], p, q, ps, es,
+                                m["v_load_bus"])):
+            rows[k].append(v)
+
+    sent = []
+    for k in range(n_steps + 1):
+        t = k * H
+        m = grid.measure()
+        if plant is None:
+            p_send, q, ps, es = math.nan, math.nan, 0.0, math.nan
+        else:
+            p_wind = plant.p_plant()
+            ps = storage.dispatch(p_wind, H) if storage else 0.0
+            es = storage.energy if storage else math.nan
+            p_send = p_const if s.plant == "constant" else (p_wind + ps) / S_BASE
+            q = m.get(f"q_plant{bus}", math.nan)
+        record(t, m, p_send, q, ps, es)
+        if k == n_steps:
+            break
+        t_next = (k + 1) * H
+        if plant is not None:
+            grid.set_plant([p_send])
+            sent.append(p_send)
+            plant.exchange(m[f"f_bus{bus}"], m[f"v_bus{bus}"])
+            plant.step_until(t_next)
+        grid.advance(t_next)
+        if progress:
+            progress(t_next / s.stop)
+    out = Outcome(s, {k: np.asarray(v) for k, v in rows.items()})
+    if plant is not None:
+        out.plant = plant.close()
+    out.metrics = metrics(out, grid, sent, H)
+    return out
+
+
+def metrics(o: Outcome, grid: Grid, sent: List[float], H: float) -> Dict[str, float]:
+    s, r = o.scenario, o.rows
+    t, f = r["time"], r["f_coi"]
+    f_n = grid.case.f_n
+    after = t >= s.t_event
+    m: Dict[str, float] = {}
+    m["nadir_hz"] = float(f[after].min()) if after.any() else float(f.min())
+    m["zenith_hz"] = float(f[after].max()) if after.any() else float(f.max())
+    # RoCoF: the steepest slope of the COI frequency over 0.5 s windows after the event.
+    w = max(1, int(round(0.5 / H)))
+    slopes = (f[w:] - f[:-w]) / (t[w:] - t[:-w]) if len(f) > w else np.array([0.0])
+    m["rocof_hz_s"] = float(slopes[after[w:]].min()) if (after[w:]).any() else float(slopes.min())
+    tail = t >= t[-1] - 5.0
+    m["settled_hz"] = float(f[tail].mean())
+    m["settled_dev_hz"] = m["settled_hz"] - f_n
+    m["f_std_hz"] = float(np.std(f[t >= min(t[-1] / 2, 10.0)]))
+    if s.event == "load_step":
+        m["droop_dev_hz"] = droop_deviation(grid, grid.case.load_step)
+    if o.plant is not None:
+        p = o.plant
+        m["p_plant_mean_mw"] = float(np.mean(r["p_plant"]) * S_BASE / 1e6)
+        m["p_plant_min_mw"] = float(np.min(r["p_plant"]) * S_BASE / 1e6)
+        m["p_plant_max_mw"] = float(np.max(r["p_plant"]) * S_BASE / 1e6)
+        m["q_plant_mean_mvar"] = float(np.nanmean(r["q_plant"]) * S_BASE / 1e6)
+        m["omega_r_min"] = float(p["wt.omega_r"].min())
+        m["beta_max_deg"] = float(np.degrees(p["pfc.beta"].max()))
+        # The energy across the interface [J]: the plant's own record, integrated over its
+        # fine steps (trapezoid), and what the grid received (the held value each step).
+        if s.plant == "wind" and not s.storage:
+            m["energy_plant_j"] = float(np.trapezoid(p["P_plant"], p["time"]))
+            m["energy_grid_j"] = float(np.sum(sent) * H * S_BASE)
+            m["energy_mismatch"] = m["energy_grid_j"] / m["energy_plant_j"] - 1.0
+        if s.storage:
+            ps, es = r["p_storage"], r["e_storage"]
+            m["storage_p_max_mw"] = float(np.max(np.abs(ps)) / 1e6)
+            m["storage_e_range_mwh"] = float((np.nanmax(es) - np.nanmin(es)) / 3.6e9)
+    return m

@@ -1,0 +1,154 @@
+"""The wind plant on the stepping API: TurbulentWind -> PowerFlowController <-> WindTurbine
+[-> GridConverter], one turbine simulated and the plant aggregated to N turbines.
+
+With the FMUs of the paper alone the plant's active power is N * WindTurbine.P_e (the
+turbine does not see the grid). When the build has the grid interface (a
+PowerFlowController with the input f_grid, a GridConverter FMU), it is wired in: the
+grid's frequency at the plant's bus reaches the controller (frequency support), the
+converter takes the terminal voltage and frequency and gives P_inj on the system base.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+from typing import Any, Dict, Mapping, Optional
+
+import numpy as np
+
+from .. import coupling
+
+S_BASE = 100e6  # VA
+#: s the plant runs at the nominal frequency before the coupling starts, so that the
+#: controller's filters and the rotor settle (at constant wind they do within about 10 s).
+WARMUP = 15.0
+
+
+class PlantError(ValueError):
+    """A plant the FMUs cannot build as asked."""
+
+
+class WindPlant:
+    """One turbine stepped with hsspfc_cosim and scaled to n_turbines.
+
+    v_hub, i_ref, seed: the wind (i_ref = 0: a constant v_hub). law: the controller's law.
+    support: frequency support on (needs a PowerFlowController with f_grid). stop: the
+    run's length [s]; step: the plant's communication step [s]. The plant runs `warmup`
+    seconds before the coupled run's t = 0 (its own clock is t + warmup).
+    """
+
+    def __init__(self, fmu_dir: Path, n_turbines: int, v_hub: float = 10.0, i_ref: float = 0.0,
+                 seed: int = 1, stop: float = 60.0, step: float = 0.01, law: int = 2,
+                 f_n: float = 60.0, support: bool = False, s_base: float = S_BASE,
+                 extra: Optional[Mapping[str, Any]] = None, warmup: float = WARMUP):
+        import hsspfc_cosim
+
+        if n_turbines < 1:
+            raise PlantError(f"n_turbines = {n_turbines}: the plant needs at least one turbine")
+        self.fmu_dir = Path(fmu_dir)
+        for m in coupling.MODELS.values():
+            if m != "OmibUpfc" and not (self.fmu_dir / f"{m}.fmu").exists():
+                raise PlantError(f"{self.fmu_dir / (m + '.fmu')} is missing: run cargo xtask bundle")
+        self.n = int(n_turbines)
+        self.s_base = s_base
+        self.f_n = f_n
+        pfc_vars = coupling.fmu_variables(self.fmu_dir / "PowerFlowController.fmu")
+        self.has_frequency_input = "f_grid" in pfc_vars
+        conv_path = self.fmu_dir / "GridConverter.fmu"
+        self.has_converter = conv_path.exists()
+        if support and not self.has_frequency_input:
+            raise PlantError("frequency support asked, but this build's PowerFlowController has no "
+                             "f_grid input (the grid-interface FMUs are not built)")
+        self.support = support
+        names = {"wind": "wind", "pfc": "pfc", "wt": "wt"}
+        params: Dict[str, Dict[str, Any]] = {
+            "wind": {"seed": int(seed), "V_hub": float(v_hub), "I_ref": float(i_ref),
+                     "T_record": max(600.0, float(stop) + warmup)},
+            "pfc": {"law": int(law)},
+            "wt": {"omega_r_start": coupling.optimal_speed(pfc_vars, min(v_hub, 11.0))},
+        }
+        if self.has_frequency_input:
+            params["pfc"].update({"f_n": float(f_n), "frequency_support": int(bool(support))})
+        fmus = [(i, str(self.fmu_dir / f"{coupling.MODELS[i]}.fmu"), params[i]) for i in names]
+        conns = coupling.connections(names)
+        signals = ["wind.v", "wt.omega_r", "wt.P_e", "wt.P_aero", "pfc.beta", "pfc.T_g"]
+        if self.has_converter:
+            fmus.append(("conv", str(conv_path), {"N_turbines": self.n, "S_base": float(s_base),
+                                                   "f_n": float(f_n)}))
+            conns.append(("wt.P_e", "conv.P_e"))
+            signals += ["conv.P_inj", "conv.Q_inj", "conv.P_plant"]
+        for k, v in (extra or {}).items():
+            inst, var = k.split(".", 1)
+            for name, _, p in fmus:
+                if name == inst:
+                    p[var] = v
+        self.warmup = float(warmup)
+        desc = coupling.description(fmus, conns, signals, stop=float(stop) + self.warmup, step=float(step))
+        self._dir = tempfile.TemporaryDirectory(prefix="plant_")
+        path = Path(self._dir.name) / "plant.toml"
+        path.write_text(coupling.description_text(desc, "study.grid.plant"))
+        self.description = path
+        self.sim = hsspfc_cosim.Simulator(path)
+        self.stop = float(stop)
+
+    def initialize(self) -> None:
+        """Initialize and run the warm-up at the nominal frequency and 1 pu voltage."""
+        self.sim.initialize()
+        self.exchange(self.f_n, 1.0)
+        self.sim.step_until(self.warmup)
+
+    @property
+    def time(self) -> float:
+        """The coupled run's time [s] (the plant's own clock minus the warm-up)."""
+        return self.sim.time - self.warmup
+
+    def p_plant(self) -> float:
+        """The plant's active power [W]."""
+        if self.has_converter:
+            return float(self.sim.get("conv.P_plant"))
+        return self.n * float(self.sim.get("wt.P_e"))
+
+    def p_pu(self) -> float:
+        """The plant's active power injected [pu on s_base, generator sign]."""
+        if self.has_converter:
+            return float(self.sim.get("conv.P_inj"))
+        return self.p_plant() / self.s_base
+
+    def exchange(self, f_hz: float, v_pu: float) -> None:
+        """The grid's frequency [Hz] and voltage [pu] at the plant's bus, held until the next
+        exchange."""
+        if self.has_frequency_input:
+            self.sim.set("pfc.f_grid", float(f_hz))
+        if self.has_converter:
+            self.sim.set("conv.V_t", float(v_pu))
+            self.sim.set("conv.f_grid", float(f_hz))
+
+    def step_until(self, t: float) -> None:
+        """Advance to the coupled run's time t."""
+        self.sim.step_until(t + self.warmup)
+
+    def signals(self) -> Dict[str, np.ndarray]:
+        """The plant's record from the coupled run's t = 0 (time shifted by the warm-up)."""
+        s = self.sim.signals()
+        keep = s["time"] >= self.warmup - 1e-9
+        s = {k: np.ascontiguousarray(v[keep]) for k, v in s.items()}
+        s["time"] = s["time"] - self.warmup
+        s["P_plant"] = (s["conv.P_plant"] if self.has_converter else self.n * s["wt.P_e"])
+        return s
+
+    def close(self) -> Dict[str, np.ndarray]:
+        s = self.signals()
+        self.sim.terminate()
+        return s
+
+
+def turbines_for(fmu_dir: Path, p_target: float, v_hub: float, law: int = 2) -> int:
+    """The number of turbines whose steady power at v_hub (the turbine's start at the optimum)
+    is p_target [W]."""
+    probe = WindPlant(fmu_dir, 1, v_hub=v_hub, i_ref=0.0, stop=1.0, law=law)
+    probe.initialize()
+    p1 = probe.p_plant()
+    probe.close()
+    if not p1 > 0:
+        raise PlantError(f"the turbine gives no power at {v_hub} m/s")
+    return max(1, int(round(p_target / p1)))
