@@ -74,11 +74,36 @@ def _machine_power(c, bus) -> float:
     return float(rows["p0"].iloc[0])
 
 
-def run(s: Scenario, fmu_dir: Path, progress=None) -> Outcome:
+def buses_of(s: Scenario) -> tuple:
+    c = get_case(s.case)
+    buses = tuple(s.replace) if s.replace is not None else tuple(c.replace)
+    if len(buses) != 1:
+        raise GridError("the wind plant replaces one machine here (give one bus)")
+    return buses
+
+
+def make_plant(s: Scenario, fmu_dir: Path) -> WindPlant:
+    """The scenario's wind plant, initialized and warmed up: as many turbines as give the
+    replaced machine's scheduled power at v_hub, unless n_turbines is given."""
+    c = get_case(s.case)
+    bus = buses_of(s)[0]
+    p_machine = _machine_power(c, bus)
+    n = s.n_turbines or turbines_for(fmu_dir, p_machine * S_BASE, s.v_hub, s.law)
+    plant = WindPlant(fmu_dir, n, v_hub=s.v_hub, i_ref=s.i_ref, seed=s.seed, stop=s.stop,
+                      law=s.law, f_n=c.f_n, support=s.support)
+    plant.initialize()
+    return plant
+
+
+def run(s: Scenario, fmu_dir: Path, progress=None, delayed: bool = False) -> Outcome:
+    """Run a scenario. delayed: each side gets the other's values one communication step
+    late (those of t_(k-1) for the step from t_k; before the first point, the plant's
+    initial power and the nominal frequency at 1 pu voltage), as a HELICS federation
+    exchanges them (study/federate.py)."""
     if s.plant not in PLANTS:
         raise GridError(f"unknown plant {s.plant!r} (the plants: {', '.join(PLANTS)})")
     c = get_case(s.case)
-    buses = tuple(s.replace) if s.replace is not None else tuple(c.replace)
+    buses = buses_of(s) if s.plant != "machine" else ()
     H = float(s.comm_step)
     n_steps = int(round(s.stop / H))
     if not (H > 0 and abs(n_steps * H - s.stop) < 1e-9 * s.stop):
@@ -89,13 +114,7 @@ def run(s: Scenario, fmu_dir: Path, progress=None) -> Outcome:
         grid = Grid(c, replace=(), event=s.event, t_event=s.t_event)
         grid.build([])
     else:
-        if len(buses) != 1:
-            raise GridError("the wind plant replaces one machine here (give one bus)")
-        p_machine = _machine_power(c, buses[0])
-        n = s.n_turbines or turbines_for(fmu_dir, p_machine * S_BASE, s.v_hub, s.law)
-        plant = WindPlant(fmu_dir, n, v_hub=s.v_hub, i_ref=s.i_ref, seed=s.seed, stop=s.stop,
-                          law=s.law, f_n=c.f_n, support=s.support)
-        plant.initialize()
+        plant = make_plant(s, fmu_dir)
         p0 = plant.p_pu()
         if s.storage is not None:
             kw = dict(s.storage)
@@ -115,6 +134,8 @@ def run(s: Scenario, fmu_dir: Path, progress=None) -> Outcome:
             rows[k].append(v)
 
     sent = []
+    prev_m = {f"f_bus{bus}": c.f_n, f"v_bus{bus}": 1.0}
+    prev_p = None
     for k in range(n_steps + 1):
         t = k * H
         m = grid.measure()
@@ -131,9 +152,14 @@ def run(s: Scenario, fmu_dir: Path, progress=None) -> Outcome:
             break
         t_next = (k + 1) * H
         if plant is not None:
-            grid.set_plant([p_send])
-            sent.append(p_send)
-            plant.exchange(m[f"f_bus{bus}"], m[f"v_bus{bus}"])
+            if delayed:
+                p_use = p_send if prev_p is None else prev_p
+                m_use, prev_p, prev_m = prev_m, p_send, m
+            else:
+                p_use, m_use = p_send, m
+            grid.set_plant([p_use])
+            sent.append(p_use)
+            plant.exchange(m_use[f"f_bus{bus}"], m_use[f"v_bus{bus}"])
             plant.step_until(t_next)
         grid.advance(t_next)
         if progress:
