@@ -39,8 +39,8 @@ def start_broker(port):
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
-def federate(role, port, *extra):
-    return subprocess.Popen([sys.executable, "-m", "study.federate", role, f"--port={port}", "--timeout=20",
+def federate(role, port, *extra, timeout=20):
+    return subprocess.Popen([sys.executable, "-m", "study.federate", role, f"--port={port}", f"--timeout={timeout}",
                              *extra], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
@@ -79,8 +79,8 @@ def test_the_federation_equals_the_in_process_coupling_with_one_step_of_delay(tm
 def test_a_killed_federate_ends_the_other_with_a_clear_error(tmp_path):
     port = free_port()
     broker = start_broker(port)
-    grid = federate("grid", port, "--stop=600")
-    plant = federate("plant", port, "--stop=600")
+    grid = federate("grid", port, "--stop=600", timeout=10)
+    plant = federate("plant", port, "--stop=600", timeout=10)
     try:
         # Both executing, then the plant dies.
         assert plant.stdout.readline().strip() == "federate plant: executing"
@@ -89,6 +89,7 @@ def test_a_killed_federate_ends_the_other_with_a_clear_error(tmp_path):
         out, err = grid.communicate(timeout=120)
     finally:
         stop(grid, plant, broker)
+    print(err)
     assert grid.returncode != 0
     assert "federate grid:" in err
     assert any(s in err for s in ("stopped", "ended", "did not complete", "left")), err

@@ -168,6 +168,11 @@ def run(s: Scenario, fmu_dir: Path, progress=None, delayed: bool = False) -> Out
     if plant is not None:
         out.plant = plant.close()
     out.metrics = metrics(out, grid, sent, H)
+    if plant is not None:
+        out.metrics["n_turbines"] = plant.n
+        load = sum(float(p) for i, p in zip(grid.ss.PQ.idx.v, grid.ss.PQ.p0.v)
+                   if not str(i).startswith(("WIND_", "LOAD_STEP")))
+        out.metrics["wind_share"] = out.metrics["p_plant_mean_mw"] / (load * S_BASE / 1e6)
     return out
 
 

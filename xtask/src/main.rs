@@ -4,6 +4,7 @@
 //!   `target/fmu/<Id>.fmu` (`--host-only`: linux64 from the host build only)
 //! - `test`:   install what the tests need, bundle, run the Rust and Python tests
 //! - `paper`:  install, bundle, run the paper's study, write `results/`
+//! - `grid`:   the grid studies (the wind plant in ANDES grids), write `results/grid/`
 //! - `fuzz`:   the libFuzzer targets of `fuzz/` (cargo-fuzz), `[seconds]` each
 
 #![forbid(unsafe_code)]
@@ -11,6 +12,7 @@
 mod bundle;
 mod doc_figures;
 mod env;
+mod grid;
 mod paper;
 mod platforms;
 mod svg;
@@ -30,11 +32,12 @@ pub fn root() -> PathBuf {
 pub type Result<T> = std::result::Result<T, String>;
 
 fn usage() -> &'static str {
-    "usage: cargo xtask <bundle | test | paper | bench | fuzz [seconds]>\n\
+    "usage: cargo xtask <bundle | test | paper | grid | bench | fuzz [seconds]>\n\
      \n  bundle   release-build the FMUs (linux64, win64, darwin64) and write target/fmu/<Id>.fmu\
      \n           --host-only: linux64 from the host build only (quick, for development)\
      \n  test     install test dependencies, bundle, run Rust and Python tests\
      \n  paper    install, bundle, run the paper's study and write results/\
+     \n  grid     the grid studies (ANDES, storage) into results/grid/ (--quick: short runs)\
      \n  bench    bundle, then the Rust master's benchmark and the SciPy run side by side\
      \n  fuzz     run each fuzz target of fuzz/ for [seconds] (default 20); fails on a crash"
 }
@@ -49,6 +52,7 @@ fn main() -> ExitCode {
         Some("test") => test(&args[1..]),
         Some("paper") => paper::paper(),
         Some("sweep") => sweep::sweep(&args[1..]),
+        Some("grid") => grid::grid(&args[1..]),
         Some("bench") => bench(),
         Some("fuzz") => match args.get(1).map(|s| s.parse::<u64>()) {
             None => fuzz(20),

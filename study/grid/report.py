@@ -1,0 +1,265 @@
+"""`cargo xtask grid`: the grid studies, written to results/grid/.
+
+    python -m study.grid.report results/grid [--quick]
+
+For each case (Kundur two-area, IEEE 39-bus) and event (load step, loss of a generator,
+three-phase fault with clearing, 600 s of turbulent wind) the grid runs with its
+synchronous machine kept, with a constant injection in its place and with the wind
+plant (and, when the build has the grid interface, with the plant's frequency support).
+Storage at the wind bus is sized under turbulent wind. summary.md has a table per case
+and the checks of the grid-coupling issue; every figure has its CSV beside it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+from typing import Dict, List
+
+import numpy as np
+
+from .andes_grid import CASES
+from .coupled import Outcome, Scenario, run
+from .plant import WindPlant
+
+ROOT = Path(__file__).resolve().parents[2]
+FMU_DIR = ROOT / "target" / "fmu"
+
+#: (case, event, stop [s]) of the full study; --quick shortens every run.
+RUNS = [
+    ("kundur", "load_step", 60.0), ("kundur", "gen_trip", 30.0), ("kundur", "fault", 20.0),
+    ("ieee39", "load_step", 60.0), ("ieee39", "fault", 20.0),
+]
+TURBULENCE = ("kundur", 600.0)
+
+
+def write_csv(path: Path, columns: Dict[str, np.ndarray]) -> None:
+    names = list(columns)
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(names)
+        for row in zip(*(np.asarray(columns[n]) for n in names)):
+            w.writerow([repr(float(x)) for x in row])
+
+
+def figure(path: Path, title: str, panels: List[tuple]) -> None:
+    """panels: (ylabel, [(label, t, y), ...]); the CSV beside it has every curve."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.6 * len(panels)), sharex=True, squeeze=False)
+    cols: Dict[str, np.ndarray] = {}
+    for ax, (ylabel, curves) in zip(axes[:, 0], panels):
+        for label, t, y in curves:
+            ax.plot(t, y, label=label, lw=1)
+            cols.setdefault("time", t)
+            if len(t) == len(cols["time"]):
+                cols[f"{ylabel} [{label}]"] = y
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    write_csv(path.with_suffix(".csv"), cols)
+
+
+def fmt(x, spec=".4f"):
+    return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, spec)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m study.grid.report")
+    ap.add_argument("out", type=Path, nargs="?", default=ROOT / "results" / "grid")
+    ap.add_argument("--quick", action="store_true", help="short runs (a minute), for a check of the pipeline")
+    ap.add_argument("--fmu-dir", type=Path, default=FMU_DIR)
+    args = ap.parse_args(argv)
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    probe = WindPlant(args.fmu_dir, 1, stop=1.0)
+    support_ok = probe.has_frequency_input
+    converter = probe.has_converter
+    scale = 0.2 if args.quick else 1.0
+    started = time.time()
+    results: Dict[str, List[Outcome]] = {}
+    lines = [
+        "# Grid studies: the wind plant in ANDES multi-machine grids",
+        "",
+        f"Written by `cargo xtask grid`{' --quick' if args.quick else ''} (`python -m study.grid.report`). "
+        "ANDES 2.0.0 time-domain simulation coupled step by step with the wind plant on "
+        "hsspfc_cosim's stepping API (communication step 0.1 s, plant step 0.01 s; Jacobi exchange, "
+        "study/grid/coupled.py). The plant is one CART turbine scaled to N turbines, "
+        "10 m/s constant wind unless stated, the adaptive HSSPFC law; its active power enters "
+        "the grid as a negative constant-power load at the replaced machine's bus, whose static "
+        "generator stays with P = 0 and holds the bus voltage (the plant's Q). Loads constant power.",
+        "",
+        f"Grid interface in this build: frequency input of the controller {'yes' if support_ok else 'no'}, "
+        f"GridConverter {'yes' if converter else 'no'}. "
+        + ("" if support_ok else "Without it the plant does not see the grid: its power is that of a "
+           "constant injection to within the wind's variation, and the frequency-support rows are absent."),
+        "",
+    ]
+
+    def go(s: Scenario) -> Outcome:
+        t0 = time.time()
+        o = run(s, args.fmu_dir)
+        print(f"  {s.label():45s} {time.time() - t0:6.1f} s", flush=True)
+        results.setdefault(f"{s.case}/{s.event}", []).append(o)
+        return o
+
+    for case_name, event, stop in RUNS:
+        stop = max(5.0, round(stop * scale))
+        base = Scenario(case=case_name, event=event, stop=stop)
+        print(f"{case_name} {event} ({stop:g} s)", flush=True)
+        for plant in ("machine", "constant", "wind"):
+            go(replace(base, plant=plant))
+        if support_ok:
+            go(replace(base, plant="wind", support=True))
+            if event == "load_step":
+                go(replace(base, plant="wind", support=True, comm_step=0.05))
+    case_name, stop = TURBULENCE
+    stop = round(stop * (0.1 if args.quick else 1.0))
+    turb = Scenario(case=case_name, event="turbulence", plant="wind", stop=stop, i_ref=0.16, v_hub=10.0)
+    print(f"{case_name} turbulence ({stop:g} s)", flush=True)
+    free = go(turb)
+    sized = go(replace(turb, storage={}))   # unlimited: what the feedforward asks for
+    p_need = sized.metrics["storage_p_max_mw"] * 1e6
+    e_need = sized.metrics["storage_e_range_mwh"] * 3.6e9
+    half = go(replace(turb, storage={"p_max": 0.5 * p_need, "e_max": max(e_need, 1.0) / 0.8 * 1.0,
+                                     "soc_min": 0.1, "soc_max": 0.9}))
+    if support_ok:
+        go(replace(turb, support=True))
+
+    # --- the tables --------------------------------------------------------------------
+    head = ("| plant | nadir [Hz] | RoCoF [Hz/s] | settled [Hz] | Δf settled [mHz] | droop formula [mHz] "
+            "| P plant [MW] (min–max) | Q plant [Mvar] | ω_r min [rad/s] | β max [deg] | energy grid/plant − 1 |")
+    sep = "|" + "---|" * 11
+    for key, outs in results.items():
+        c = CASES[outs[0].scenario.case]
+        lines += [f"## {key}", "", c.description + ".", ""]
+        if outs[0].scenario.event == "turbulence":
+            lines.append(f"600 s of IEC class A turbulence (I_ref = 0.16) at 10 m/s, seed 1." if not args.quick
+                         else "Turbulent wind (shortened run).")
+            lines.append("")
+        lines += [head, sep]
+        for o in outs:
+            m, s = o.metrics, o.scenario
+            label = s.plant + (" + support" if s.support else "") + (f" (H = {s.comm_step} s)" if s.comm_step != 0.1 else "")
+            if s.storage is not None:
+                label += " + storage" + (" (unlimited)" if not s.storage else " (limited)")
+            pr = (f"{fmt(m.get('p_plant_mean_mw'), '.1f')} ({fmt(m.get('p_plant_min_mw'), '.1f')}–"
+                  f"{fmt(m.get('p_plant_max_mw'), '.1f')})" if "p_plant_mean_mw" in m else "–")
+            lines.append(
+                f"| {label} | {fmt(m['nadir_hz'])} | {fmt(m['rocof_hz_s'], '.3f')} | {fmt(m['settled_hz'])} "
+                f"| {fmt(m['settled_dev_hz'] * 1e3, '.1f')} | {fmt(m.get('droop_dev_hz', math.nan) * 1e3, '.1f')} "
+                f"| {pr} | {fmt(m.get('q_plant_mean_mvar'), '.1f')} | {fmt(m.get('omega_r_min'), '.3f')} "
+                f"| {fmt(m.get('beta_max_deg'), '.2f')} | {fmt(m.get('energy_mismatch'), '.2e')} |")
+        lines.append("")
+        wind_outs = [o for o in outs if o.plant is not None]
+        if wind_outs:
+            m0 = wind_outs[0].metrics
+            lines.append(f"Wind plant: {m0['n_turbines']} turbines, {m0['p_plant_mean_mw']:.0f} MW mean, "
+                         f"{m0['wind_share'] * 100:.1f} % of the system's load.")
+        # Figures
+        slug = key.replace("/", "_")
+        figure(out / f"{slug}_frequency.png", f"{key}: COI frequency and plant-bus voltage", [
+            ("f_COI [Hz]", [(_lab(o), o.rows["time"], o.rows["f_coi"]) for o in outs]),
+            ("V plant bus [pu]", [(_lab(o), o.rows["time"], o.rows[_vkey(o)]) for o in outs]),
+        ])
+        if wind_outs:
+            figure(out / f"{slug}_plant.png", f"{key}: the wind plant", [
+                ("P plant [MW]", [(_lab(o), o.rows["time"], o.rows["p_plant"] * 100) for o in wind_outs]),
+                ("Q plant [Mvar]", [(_lab(o), o.rows["time"], o.rows["q_plant"] * 100) for o in wind_outs]),
+                ("omega_r [rad/s]", [(_lab(o), o.plant["time"], o.plant["wt.omega_r"]) for o in wind_outs]),
+                ("beta [deg]", [(_lab(o), o.plant["time"], np.degrees(o.plant["pfc.beta"])) for o in wind_outs]),
+            ])
+            lines.append(f"Figures: `{slug}_frequency.png`, `{slug}_plant.png` (CSV beside each).")
+        lines.append("")
+
+    # Storage
+    st = [free, sized, half]
+    lines += ["## Storage at the wind bus (the feedforward of Eq. (16), P_storage = P_mref − P_wind)", "",
+              "P_mref = the plant's power at the start (its steady power at the mean wind); efficiency 0.95 "
+              "each way. The unlimited storage shows what the law asks for; the limited one has half that "
+              "power and the energy range of the unlimited one within SoC 0.1–0.9.", "",
+              "| storage | P max [MW] | energy range [MWh] | COI f std [mHz] | max abs(f − 60) [mHz] | SoC range |",
+              "|---|---|---|---|---|---|"]
+    for o, label in zip(st, ("none", "unlimited", "limited: half the power")):
+        m = o.metrics
+        dev = np.max(np.abs(o.rows["f_coi"] - 60.0)) * 1e3
+        e = o.rows["e_storage"]
+        soc = "–"
+        if o.scenario.storage:
+            emax = o.scenario.storage.get("e_max")
+            if emax:
+                soc = f"{np.nanmin(e) / emax:.2f}–{np.nanmax(e) / emax:.2f}"
+        lines.append(f"| {label} | {fmt(m.get('storage_p_max_mw'), '.1f')} | {fmt(m.get('storage_e_range_mwh'), '.3f')} "
+                     f"| {m['f_std_hz'] * 1e3:.2f} | {dev:.1f} | {soc} |")
+    lines.append("")
+    figure(out / "storage.png", "Storage at the wind bus under turbulent wind", [
+        ("f_COI [Hz]", [(l, o.rows["time"], o.rows["f_coi"]) for o, l in zip(st, ("none", "unlimited", "limited"))]),
+        ("P storage [MW]", [(l, o.rows["time"], o.rows["p_storage"] / 1e6) for o, l in zip(st[1:], ("unlimited", "limited"))]),
+        ("E storage [MWh]", [(l, o.rows["time"], o.rows["e_storage"] / 3.6e9) for o, l in zip(st[1:], ("unlimited", "limited"))]),
+    ])
+    lines += ["Figure: `storage.png` (CSV beside it).", ""]
+
+    # Checks of the issue
+    ls = {o.scenario.plant + ("+s" if o.scenario.support else "") + (f"@{o.scenario.comm_step}"): o.metrics
+          for o in results["kundur/load_step"]}
+    mach, wind = ls["machine@0.1"], ls["wind@0.1"]
+    checks = [
+        ("Kundur load step: the wind case's nadir is lower than the four-machine case's",
+         wind["nadir_hz"] < mach["nadir_hz"], f"{wind['nadir_hz']:.4f} < {mach['nadir_hz']:.4f} Hz"),
+        ("settled frequency deviation matches the governor droop formula within 20 mHz (wind case)",
+         abs(wind["settled_dev_hz"] - wind["droop_dev_hz"]) < 0.020,
+         f"{wind['settled_dev_hz'] * 1e3:.1f} vs {wind['droop_dev_hz'] * 1e3:.1f} mHz"),
+        ("the same for the four machines",
+         abs(mach["settled_dev_hz"] - mach["droop_dev_hz"]) < 0.020,
+         f"{mach['settled_dev_hz'] * 1e3:.1f} vs {mach['droop_dev_hz'] * 1e3:.1f} mHz"),
+        ("energy across the interface agrees on both sides within 0.5 %",
+         abs(wind["energy_mismatch"]) < 0.005, f"{wind['energy_mismatch']:.2e}"),
+    ]
+    if "wind+s@0.1" in ls:
+        sup, sup2 = ls["wind+s@0.1"], ls["wind+s@0.05"]
+        checks.append(("with frequency support the nadir improves", sup["nadir_hz"] > wind["nadir_hz"],
+                       f"{sup['nadir_hz']:.4f} vs {wind['nadir_hz']:.4f} Hz (+{(sup['nadir_hz'] - wind['nadir_hz']) * 1e3:.1f} mHz)"))
+        checks.append(("halving the communication step changes the nadir by less than 5 mHz",
+                       abs(sup2["nadir_hz"] - sup["nadir_hz"]) < 0.005,
+                       f"{abs(sup2['nadir_hz'] - sup['nadir_hz']) * 1e3:.2f} mHz"))
+    else:
+        checks.append(("frequency support (nadir improvement, communication step halved)", None,
+                       "not in this build (the controller has no f_grid input)"))
+    lines += ["## Checks", "", "| check | result | figures |", "|---|---|---|"]
+    for what, ok, detail in checks:
+        lines.append(f"| {what} | {'pass' if ok else ('n/a' if ok is None else 'FAIL')} | {detail} |")
+    lines += ["", f"Wall time of the study: {time.time() - started:.0f} s."]
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    print(f"wrote {out / 'summary.md'}")
+    return 0 if all(ok is not False for _, ok, _ in checks) else 1
+
+
+def _lab(o: Outcome) -> str:
+    s = o.scenario
+    lab = s.plant + (" + support" if s.support else "")
+    if s.comm_step != 0.1:
+        lab += f" H={s.comm_step}"
+    if s.storage is not None:
+        lab += " + storage" + ("" if s.storage else " (unlimited)")
+    return lab
+
+
+def _vkey(o: Outcome) -> str:
+    return next(k for k in o.rows if k.startswith("v_bus"))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
