@@ -17,6 +17,8 @@
 mod identity;
 mod watch;
 
+mod stepping;
+
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
@@ -678,6 +680,7 @@ fn _hsspfc_cosim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run_text, m)?)?;
     m.add_function(wrap_pyfunction!(toml_of, m)?)?;
     m.add_class::<Simulator>()?;
+    m.add_class::<stepping::Stepper>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
