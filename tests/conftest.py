@@ -23,6 +23,29 @@ FMU_DIR = ROOT / "target" / "fmu"
 MODELS = sorted(p.stem for p in (ROOT / "modelDescription").glob("*.xml"))
 
 
+#: The functions of fmi3Functions.h (FMI 3.0): every FMU library exports them
+#: beside the 34 of FMI 2.0, for its <Id>-fmi3.fmu twin.
+_FMI3_TYPES = ["Float32", "Float64", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32",
+               "Int64", "UInt64", "Boolean", "String", "Binary", "Clock"]
+FMI3_FUNCTIONS = {"fmi3" + n for n in [
+    "GetVersion", "SetDebugLogging", "InstantiateModelExchange", "InstantiateCoSimulation",
+    "InstantiateScheduledExecution", "FreeInstance", "EnterInitializationMode",
+    "ExitInitializationMode", "EnterEventMode", "Terminate", "Reset",
+    *(f"{op}{t}" for op in ("Get", "Set") for t in _FMI3_TYPES),
+    "GetNumberOfVariableDependencies", "GetVariableDependencies",
+    "GetFMUState", "SetFMUState", "FreeFMUState", "SerializedFMUStateSize", "SerializeFMUState",
+    "DeserializeFMUState", "GetDirectionalDerivative", "GetAdjointDerivative",
+    "EnterConfigurationMode", "ExitConfigurationMode",
+    *(f"{op}{w}{k}" for op in ("Get", "Set") for w in ("Interval", "Shift") for k in ("Decimal", "Fraction")),
+    "EvaluateDiscreteStates", "UpdateDiscreteStates",
+    "EnterContinuousTimeMode", "CompletedIntegratorStep", "SetTime", "SetContinuousStates",
+    "GetContinuousStateDerivatives", "GetEventIndicators", "GetContinuousStates",
+    "GetNominalsOfContinuousStates", "GetNumberOfEventIndicators", "GetNumberOfContinuousStates",
+    "EnterStepMode", "GetOutputDerivatives", "DoStep", "ActivateModelPartition",
+]}
+assert len(FMI3_FUNCTIONS) == 75
+
+
 def fmu_path(model_identifier: str) -> Path:
     path = FMU_DIR / f"{model_identifier}.fmu"
     if not path.exists():

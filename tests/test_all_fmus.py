@@ -15,7 +15,7 @@ from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
-from conftest import FMU_DIR, Instance, fmu_path, MODELS
+from conftest import FMI3_FUNCTIONS, FMU_DIR, Instance, fmu_path, MODELS
 
 FMUS = MODELS
 FMI2_CS_FUNCTIONS = 34
@@ -47,7 +47,10 @@ def test_archive_layout_documentation_and_exports(model, tmp_path):
         capture_output=True, text=True, check=True,
     ).stdout
     symbols = sorted(line.split()[-1] for line in out.splitlines() if line.strip())
-    assert len(symbols) == FMI2_CS_FUNCTIONS and all(s.startswith("fmi2") for s in symbols), symbols
+    fmi2 = [s for s in symbols if s.startswith("fmi2")]
+    assert len(fmi2) == FMI2_CS_FUNCTIONS, fmi2
+    # The same library serves the FMI 3.0 twin: its 75 functions and nothing else.
+    assert set(symbols) - set(fmi2) == FMI3_FUNCTIONS, symbols
 
 
 def reference(model):

@@ -1,5 +1,6 @@
 """The binaries of every bundled FMU, read structurally with LIEF (ELF, PE, Mach-O):
-one per FMI 2.0 platform, each exporting the 34 FMI 2.0 functions, linux64 needing
+one per FMI 2.0 platform, each exporting the 34 FMI 2.0 functions and the 75 of
+FMI 3.0 (the <Id>-fmi3.fmu twins carry the same libraries), linux64 needing
 no glibc newer than 2.17, win64 importing only system DLLs, darwin64 a universal
 Mach-O with x86_64 and arm64 slices and no build-machine paths in its load commands.
 
@@ -12,7 +13,7 @@ import zipfile
 import lief
 import pytest
 
-from conftest import MODELS, fmu_path
+from conftest import FMI3_FUNCTIONS, MODELS, fmu_path
 
 # The FMI 2.0 functions of a Co-Simulation FMU (fmi2Functions.h: common and CS).
 FMI2_FUNCTIONS = {
@@ -28,6 +29,7 @@ FMI2_FUNCTIONS = {
     "fmi2GetBooleanStatus", "fmi2GetStringStatus",
 }
 assert len(FMI2_FUNCTIONS) == 34
+FMI_FUNCTIONS = FMI2_FUNCTIONS | FMI3_FUNCTIONS
 
 # zig's Mach-O linker ignores rustc's exported-symbols list; with fat LTO only these
 # stay global besides the FMI functions: the two symbols every Mach-O image defines
@@ -72,10 +74,10 @@ def test_every_fmu_carries_exactly_the_three_platforms(fmu):
     )
 
 
-def test_linux64_exports_the_34_functions_and_needs_glibc_2_17(fmu):
+def test_linux64_exports_the_fmi2_and_fmi3_functions_and_needs_glibc_2_17(fmu):
     elf = lief.ELF.parse(list(binary(fmu, "linux64", "so")))
     exported = {s.name for s in elf.exported_symbols}
-    assert exported == FMI2_FUNCTIONS, f"extra {exported - FMI2_FUNCTIONS}, missing {FMI2_FUNCTIONS - exported}"
+    assert exported == FMI_FUNCTIONS, f"extra {exported - FMI_FUNCTIONS}, missing {FMI_FUNCTIONS - exported}"
     versions = set()
     for s in elf.imported_symbols:
         v = s.symbol_version
@@ -90,11 +92,11 @@ def test_linux64_exports_the_34_functions_and_needs_glibc_2_17(fmu):
                       "librt.so.1", "libgcc_s.so.1"}, needed
 
 
-def test_win64_exports_the_34_functions_and_imports_only_system_dlls(fmu):
+def test_win64_exports_the_fmi2_and_fmi3_functions_and_imports_only_system_dlls(fmu):
     pe = lief.PE.parse(list(binary(fmu, "win64", "dll")))
     assert pe.header.machine == lief.PE.Header.MACHINE_TYPES.AMD64
     exported = {e.name for e in pe.get_export().entries}
-    assert exported == FMI2_FUNCTIONS, f"extra {exported - FMI2_FUNCTIONS}, missing {FMI2_FUNCTIONS - exported}"
+    assert exported == FMI_FUNCTIONS, f"extra {exported - FMI_FUNCTIONS}, missing {FMI_FUNCTIONS - exported}"
     imported = {i.name.lower() for i in pe.imports}
     foreign = {d for d in imported if d not in WINDOWS_SYSTEM_DLLS and not d.startswith("api-ms-win-")}
     assert not foreign, f"imports DLLs a Windows machine does not have: {foreign}"
@@ -108,9 +110,9 @@ def test_darwin64_is_universal_with_the_functions_and_no_build_paths(fmu):
     assert set(slices) == {lief.MachO.Header.CPU_TYPE.X86_64, lief.MachO.Header.CPU_TYPE.ARM64}
     for cpu, b in slices.items():
         exported = {s.name for s in b.exported_symbols}
-        fmi = {n[1:] for n in exported if n.startswith("_fmi2")}
-        assert fmi == FMI2_FUNCTIONS, f"{cpu}: missing {FMI2_FUNCTIONS - fmi}"
-        rest = {n for n in exported if not n.startswith("_fmi2")}
+        fmi = {n[1:] for n in exported if n.startswith(("_fmi2", "_fmi3"))}
+        assert fmi == FMI_FUNCTIONS, f"{cpu}: missing {FMI_FUNCTIONS - fmi}"
+        rest = {n for n in exported if not n.startswith(("_fmi2", "_fmi3"))}
         unexpected = {n for n in rest if n not in MACHO_RUNTIME_SYMBOLS and not MACHO_RUNTIME_PATTERN.match(n)}
         assert not unexpected, f"{cpu}: exports {sorted(unexpected)[:10]} ({len(unexpected)} in all)"
         for c in b.commands:
@@ -133,5 +135,5 @@ def test_the_three_platforms_export_the_same_functions(fmu):
     fat = lief.MachO.parse(list(binary(fmu, "darwin64", "dylib")))
     elf = {s.name for s in elf_binary.exported_symbols}
     pe = {e.name for e in pe_binary.get_export().entries}
-    macho = {s.name[1:] for b in fat for s in b.exported_symbols if s.name.startswith("_fmi2")}
-    assert elf == pe == macho == FMI2_FUNCTIONS
+    macho = {s.name[1:] for b in fat for s in b.exported_symbols if s.name.startswith(("_fmi2", "_fmi3"))}
+    assert elf == pe == macho == FMI_FUNCTIONS

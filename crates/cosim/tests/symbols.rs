@@ -1,4 +1,5 @@
-//! The shared library inside the FMU exports exactly the 34 FMI 2.0 CS functions.
+//! The shared library inside the FMU exports exactly the 34 FMI 2.0 CS functions
+//! and the 75 of FMI 3.0 (the same library serves the `-fmi3.fmu` twin).
 
 mod common;
 
@@ -7,7 +8,7 @@ use std::{collections::BTreeSet, io::Read};
 use object::{Object, ObjectSymbol};
 
 #[test]
-fn d_exports_exactly_the_fmi2_cs_functions() {
+fn d_exports_exactly_the_fmi2_cs_and_fmi3_functions() {
     let fmu = common::omib_fmu();
     let mut archive = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
     let mut so = Vec::new();
@@ -25,9 +26,10 @@ fn d_exports_exactly_the_fmi2_cs_functions() {
         .collect();
     let expected: BTreeSet<String> = fmu_export::FMI2_CS_FUNCTIONS
         .iter()
+        .chain(fmu_export::FMI3_FUNCTIONS.iter())
         .map(|s| s.to_string())
         .collect();
-    assert_eq!(expected.len(), 34);
+    assert_eq!(expected.len(), 34 + 75);
     let extra: Vec<_> = exported.difference(&expected).collect();
     let missing: Vec<_> = expected.difference(&exported).collect();
     assert!(

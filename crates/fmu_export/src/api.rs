@@ -23,7 +23,7 @@ const MAX_ARRAY: usize = 1 << 24;
 
 /// What the body of an entry point returns: `Err` for a refused call, so
 /// that each check is one `?`.
-type Outcome = Result<Status, Status>;
+pub(crate) type Outcome = Result<Status, Status>;
 
 fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
     p.downcast_ref::<&str>()
@@ -33,7 +33,7 @@ fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
 }
 
 /// Runs `f` on the instance behind `c`, catching panics.
-unsafe fn call<M: Model>(
+pub(crate) unsafe fn call<M: Model>(
     c: fmi2Component,
     func: &str,
     f: impl FnOnce(&mut Instance<M>) -> Outcome,
@@ -56,7 +56,7 @@ unsafe fn call<M: Model>(
 }
 
 /// The `n` elements at `p`; a null pointer is refused unless `n` is 0.
-unsafe fn slice<'a, T>(
+pub(crate) unsafe fn slice<'a, T>(
     inst: &Instance<impl Model>,
     func: &str,
     what: &str,
@@ -75,7 +75,7 @@ unsafe fn slice<'a, T>(
     Ok(unsafe { std::slice::from_raw_parts(p, n) })
 }
 
-unsafe fn slice_mut<'a, T>(
+pub(crate) unsafe fn slice_mut<'a, T>(
     inst: &Instance<impl Model>,
     func: &str,
     what: &str,
@@ -95,7 +95,7 @@ unsafe fn slice_mut<'a, T>(
 }
 
 /// The pointer behind `p`, refused if null.
-unsafe fn non_null<'a, T>(
+pub(crate) unsafe fn non_null<'a, T>(
     inst: &Instance<impl Model>,
     func: &str,
     what: &str,
@@ -107,7 +107,7 @@ unsafe fn non_null<'a, T>(
     }
 }
 
-unsafe fn str_arg<'a>(p: fmi2String) -> Option<&'a str> {
+pub(crate) unsafe fn str_arg<'a>(p: fmi2String) -> Option<&'a str> {
     if p.is_null() {
         None
     } else {
@@ -525,7 +525,12 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate<M: Model>(
 
 /// Capability flags in the XML say these are not provided; they still check
 /// the state and answer with an error and a reason.
-fn unsupported<M: Model>(inst: &Instance<M>, func: &str, allowed: u8, why: &str) -> Outcome {
+pub(crate) fn unsupported<M: Model>(
+    inst: &Instance<M>,
+    func: &str,
+    allowed: u8,
+    why: &str,
+) -> Outcome {
     inst.check(func, allowed)?;
     Err(inst.error(func, why))
 }

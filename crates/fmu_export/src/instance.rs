@@ -140,6 +140,16 @@ fn check_restored_time(time: f64, env: &Environment) -> Result<(), String> {
     Ok(())
 }
 
+/// The value reference the FMI 3.0 modelDescription gives the independent
+/// variable `time`: one past the largest of the table.
+pub fn independent_value_reference<V: VarTable>() -> u32 {
+    V::variables()
+        .iter()
+        .map(|v| v.vr.saturating_add(1))
+        .max()
+        .unwrap_or(0)
+}
+
 /// Why a parameter of `vars` lies outside the `min` and `max` of its XML, for
 /// the first that does.
 fn parameter_out_of_range<V: VarTable>(vars: &V) -> Option<String> {
@@ -156,8 +166,49 @@ fn parameter_out_of_range<V: VarTable>(vars: &V) -> Option<String> {
         })
 }
 
+/// Which standard's functions drive an instance: the names its messages give.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Api {
+    Fmi2,
+    Fmi3,
+}
+
+impl Api {
+    /// The name under which this standard calls `fmi2_name`'s operation (the
+    /// state machine's methods are written with the FMI 2.0 names).
+    pub fn name(self, fmi2_name: &str) -> std::borrow::Cow<'_, str> {
+        if self == Api::Fmi2 {
+            return fmi2_name.into();
+        }
+        let renamed = match fmi2_name {
+            "fmi2Instantiate" => "fmi3InstantiateCoSimulation",
+            "fmi2SetupExperiment" => "fmi3EnterInitializationMode",
+            "fmi2GetReal" => "fmi3GetFloat64",
+            "fmi2SetReal" => "fmi3SetFloat64",
+            "fmi2GetInteger" => "fmi3GetInt32",
+            "fmi2SetInteger" => "fmi3SetInt32",
+            "fmi2GetFMUstate" => "fmi3GetFMUState",
+            "fmi2SetFMUstate" => "fmi3SetFMUState",
+            "fmi2FreeFMUstate" => "fmi3FreeFMUState",
+            "fmi2SerializedFMUstateSize" => "fmi3SerializedFMUStateSize",
+            "fmi2SerializeFMUstate" => "fmi3SerializeFMUState",
+            "fmi2DeSerializeFMUstate" => "fmi3DeserializeFMUState",
+            other => match other.strip_prefix("fmi2") {
+                Some(rest) => return format!("fmi3{rest}").into(),
+                None => other,
+            },
+        };
+        renamed.into()
+    }
+}
+
 pub struct Instance<M: Model> {
     core: Core<M>,
+    api: Api,
+    /// The value reference of FMI 3.0's independent variable `time` (one past
+    /// the largest of the table, as the generated FMI 3.0 modelDescription
+    /// numbers it); none for FMI 2.0, which has no such variable.
+    independent_vr: Option<u32>,
     pub(crate) logger: Logger,
     /// fmi2GetString results, valid until the next call.
     strings: Vec<CString>,
@@ -198,6 +249,11 @@ fn settable(info: &VarInfo, st: MachineState) -> bool {
 
 impl<M: Model> Instance<M> {
     pub fn new(env: Environment, logger: Logger) -> Self {
+        Self::with_api(env, logger, Api::Fmi2)
+    }
+
+    /// An instance driven through `api`'s functions.
+    pub fn with_api(env: Environment, logger: Logger, api: Api) -> Self {
         let model = M::new(M::Vars::default(), &env);
         Self {
             core: Core {
@@ -207,6 +263,8 @@ impl<M: Model> Instance<M> {
                 outputs_stale: true,
                 env,
             },
+            api,
+            independent_vr: (api == Api::Fmi3).then(independent_value_reference::<M::Vars>),
             logger,
             strings: Vec::new(),
         }
@@ -221,12 +279,15 @@ impl<M: Model> Instance<M> {
     pub fn model(&self) -> &M {
         &self.core.model
     }
+    pub fn api(&self) -> Api {
+        self.api
+    }
 
     pub fn error(&self, func: &str, message: &str) -> Status {
         self.logger.log(
             Status::Error,
             "logStatusError",
-            &format!("{func}: {message}"),
+            &format!("{}: {message}", self.api.name(func)),
         );
         Status::Error
     }
@@ -254,7 +315,7 @@ impl<M: Model> Instance<M> {
         self.logger.log_always(
             Status::Fatal,
             "logStatusError",
-            &format!("{func}: internal error: {what}"),
+            &format!("{}: internal error: {what}", self.api.name(func)),
         );
     }
 
@@ -387,6 +448,35 @@ impl<M: Model> Instance<M> {
         Ok(rep.status)
     }
 
+    /// A get or set of a type this FMU has no variable of (FMI 3.0's Float32,
+    /// Int8, ..., Binary, Clock): refused for every reference with what it is;
+    /// no reference is no error, in a state where the call is allowed.
+    pub fn refuse_absent_type(
+        &self,
+        func: &str,
+        allowed: u8,
+        vrs: &[u32],
+        type_name: &str,
+    ) -> Status {
+        if let Err(s) = self.check(func, allowed) {
+            return s;
+        }
+        let Some(vr) = vrs.first() else {
+            return Status::Ok;
+        };
+        let what = match <M::Vars as VarTable>::info(*vr) {
+            Some(i) => format!("value reference {vr} is {} of type {:?}", i.name, i.ty),
+            None if Some(*vr) == self.independent_vr => {
+                format!("value reference {vr} is time, of type Float64")
+            }
+            None => format!("unknown value reference {vr}"),
+        };
+        self.error(
+            func,
+            &format!("{what}, not {type_name}: this FMU has no {type_name} variables"),
+        )
+    }
+
     fn lookup(&self, func: &str, vr: u32, ty: VarType) -> Result<&'static VarInfo, Status> {
         match <M::Vars as VarTable>::info(vr) {
             None => Err(self.error(func, &format!("unknown value reference {vr}"))),
@@ -418,6 +508,9 @@ impl<M: Model> Instance<M> {
         };
         // Every reference first, so that a refused call leaves `out` as it was.
         for vr in vrs {
+            if ty == VarType::Real && Some(*vr) == self.independent_vr {
+                continue;
+            }
             if let Err(s) = self.lookup(func, *vr, ty) {
                 return s;
             }
@@ -482,7 +575,14 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
-        self.get("fmi2GetReal", VarType::Real, vrs, out, |v, r| v.get_real(r))
+        let (time, independent) = (self.core.time, self.independent_vr);
+        self.get("fmi2GetReal", VarType::Real, vrs, out, move |v, r| {
+            if Some(r) == independent {
+                Some(time)
+            } else {
+                v.get_real(r)
+            }
+        })
     }
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
         self.get("fmi2GetInteger", VarType::Integer, vrs, out, |v, r| {

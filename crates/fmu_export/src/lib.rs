@@ -15,6 +15,7 @@
 //! threads.
 
 pub mod api;
+pub mod api3;
 pub mod ffi;
 pub mod file_param;
 pub mod instance;
@@ -26,7 +27,9 @@ pub mod state;
 pub mod testing;
 
 pub use file_param::{excerpt, read_text_file, shown_path, FileError};
-pub use instance::{Instance, MachineState};
+/// The FMI 3.0 C types and function table (for `export_fmi2!`'s FMI 3.0 half).
+pub use fmi3_abi;
+pub use instance::{Api, Instance, MachineState};
 pub use logger::Logger;
 pub use model::{
     resolve_resource_file, Causality, Environment, Model, Report, VarInfo, VarTable, VarType,
@@ -62,11 +65,14 @@ impl Report for SilentReport {
     }
 }
 
-/// Exports the FMI 2.0 Co-Simulation C API for the model type `$model`:
-/// the only `#[no_mangle]` symbols of an FMU's shared library. Each of the 34
-/// functions is generated from its row of [`fmi2_abi::fmi2_functions!`] and
-/// calls the generic function of the same name in [`api`], which is checked
-/// at compile time to have the row's type.
+/// Exports the FMI 2.0 and the FMI 3.0 Co-Simulation C API for the model
+/// type `$model`: the only `#[no_mangle]` symbols of an FMU's shared library,
+/// so that one binary serves the FMI 2.0 archive and the FMI 3.0 one. Each of
+/// the 34 FMI 2.0 functions is generated from its row of
+/// [`fmi2_abi::fmi2_functions!`] and calls the generic function of the same
+/// name in [`api`]; each of the 75 FMI 3.0 functions from its row of
+/// [`fmi3_abi::fmi3_functions!`], calling [`api3`]. Each is checked at
+/// compile time to have its row's type.
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {
@@ -76,6 +82,29 @@ macro_rules! export_fmi2 {
             type M = $model;
             $crate::ffi::fmi2_functions!($crate::__export_fmi2_functions!());
         }
+        mod fmi3_exports {
+            #![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
+            use super::*;
+            type M = $model;
+            $crate::fmi3_abi::fmi3_functions!($crate::__export_fmi3_functions!());
+        }
+    };
+}
+
+/// The FMI 3.0 half of [`export_fmi2!`]: one exported function per row of the table.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __export_fmi3_functions {
+    (() $($name:ident / $snake:ident: fn($($arg:ident: $ty:ty),*) $(-> $ret:ty)?;)*) => {
+        $(
+            const _: $crate::fmi3_abi::types::$name = $crate::api3::$name::<M>;
+
+            #[unsafe(no_mangle)]
+            #[allow(unused_unsafe)]
+            pub unsafe extern "C" fn $name($($arg: $ty),*) $(-> $ret)? {
+                unsafe { $crate::api3::$name::<M>($($arg),*) }
+            }
+        )*
     };
 }
 
@@ -98,3 +127,6 @@ macro_rules! __export_fmi2_functions {
 
 /// The 34 functions an FMI 2.0 Co-Simulation FMU exports (and nothing else).
 pub const FMI2_CS_FUNCTIONS: [&str; 34] = fmi2_abi::FUNCTION_NAMES;
+
+/// The 75 functions of FMI 3.0 the same library exports beside them.
+pub const FMI3_FUNCTIONS: [&str; 75] = fmi3_abi::FUNCTION_NAMES;

@@ -4,8 +4,19 @@ use crate::ffi::*;
 use crate::Status;
 use std::ffi::CString;
 
+/// The master's logging function: FMI 2.0's callback struct (with a printf
+/// format) or FMI 3.0's message callback and instance environment.
+#[derive(Clone, Copy)]
+enum Sink {
+    Fmi2(fmi2CallbackFunctions),
+    Fmi3 {
+        callback: fmi3_abi::fmi3LogMessageCallback,
+        environment: fmi3_abi::fmi3InstanceEnvironment,
+    },
+}
+
 pub struct Logger {
-    callbacks: Option<fmi2CallbackFunctions>,
+    sink: Option<Sink>,
     instance_name: CString,
     categories: &'static [&'static str],
     enabled: Vec<bool>,
@@ -27,12 +38,29 @@ impl Logger {
             .map(|c| logging_on || *c == "logStatusError")
             .collect();
         Self {
-            callbacks,
+            sink: callbacks.map(Sink::Fmi2),
             instance_name: CString::new(instance_name.replace('\0', " ")).unwrap_or_default(),
             categories,
             enabled,
             calls_index: categories.iter().position(|c| *c == "logCalls"),
         }
+    }
+
+    /// The logger of an FMI 3.0 instance: `fmi3LogMessageCallback` with the
+    /// master's instance environment (no callback: nothing is logged).
+    pub fn new_fmi3(
+        callback: Option<fmi3_abi::fmi3LogMessageCallback>,
+        environment: fmi3_abi::fmi3InstanceEnvironment,
+        instance_name: &str,
+        categories: &'static [&'static str],
+        logging_on: bool,
+    ) -> Self {
+        let mut logger = Self::new(None, instance_name, categories, logging_on);
+        logger.sink = callback.map(|callback| Sink::Fmi3 {
+            callback,
+            environment,
+        });
+        logger
     }
 
     pub fn enabled(&self, category: &str) -> bool {
@@ -82,20 +110,35 @@ impl Logger {
 
     /// Used before the instance exists (fmi2Instantiate failures) and for panics.
     pub fn log_always(&self, status: Status, category: &str, message: &str) {
-        let Some(cb) = self.callbacks else { return };
-        let Some(logger) = cb.logger else { return };
+        let Some(sink) = self.sink else { return };
         let cat = CString::new(category).unwrap_or_default();
         let msg = CString::new(message.replace('\0', " ")).unwrap_or_default();
-        // The message goes through "%s" so that a '%' in it is not read as a format.
-        unsafe {
-            logger(
-                cb.componentEnvironment,
-                self.instance_name.as_ptr(),
-                status as fmi2Status,
-                cat.as_ptr(),
-                c"%s".as_ptr(),
-                msg.as_ptr(),
-            );
+        match sink {
+            Sink::Fmi2(cb) => {
+                let Some(logger) = cb.logger else { return };
+                // The message goes through "%s" so that a '%' in it is not read as a format.
+                unsafe {
+                    logger(
+                        cb.componentEnvironment,
+                        self.instance_name.as_ptr(),
+                        status as fmi2Status,
+                        cat.as_ptr(),
+                        c"%s".as_ptr(),
+                        msg.as_ptr(),
+                    );
+                }
+            }
+            Sink::Fmi3 {
+                callback,
+                environment,
+            } => unsafe {
+                callback(
+                    environment,
+                    status as fmi3_abi::fmi3Status,
+                    cat.as_ptr(),
+                    msg.as_ptr(),
+                );
+            },
         }
     }
 }
