@@ -28,6 +28,13 @@ impl FmuCrate {
             .join("target/fmu")
             .join(format!("{}.fmu", self.model_identifier))
     }
+    /// The FMI 3.0 twin of [`FmuCrate::fmu`]: the same library and resources
+    /// with the FMI 3.0 modelDescription generated from the same XML.
+    pub fn fmu3(&self) -> PathBuf {
+        root()
+            .join("target/fmu")
+            .join(format!("{}-fmi3.fmu", self.model_identifier))
+    }
 }
 
 /// FMU crates: `fmus/*` with `[package.metadata.fmu] model-identifier` and a modelDescription XML.
@@ -119,26 +126,70 @@ fn binaries(c: &FmuCrate, platforms: Platforms) -> Result<Vec<Entry>> {
         .collect()
 }
 
-/// The documentation's section on the binaries this archive carries.
-fn platforms_section(entries: &[Entry]) -> String {
+/// The binaries of one FMU's FMI 3.0 archive, under the platform tuples.
+fn binaries_fmi3(c: &FmuCrate, platforms: Platforms) -> Result<Vec<Entry>> {
+    let wanted: &[Platform] = match platforms {
+        Platforms::All => &platforms::ALL,
+        Platforms::HostOnly => &[Platform::Linux64],
+    };
+    let mut out = Vec::new();
+    for p in wanted {
+        for (tuple, file) in p.fmi3_binaries(c, platforms) {
+            out.push(Entry {
+                name: format!("binaries/{tuple}/{}.{}", c.model_identifier, p.extension()),
+                data: read(&file)?,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The documentation's section on the binaries this archive carries, each
+/// with its line from `how_built(folder)`.
+fn platforms_section(entries: &[Entry], how_built: impl Fn(&str) -> &'static str) -> String {
     let mut h = String::from(
         "<h2 id=\"platforms\">Platforms</h2>\n<table class=\"vars\">\n<tr><th>binary</th><th>size</th><th>built and tested</th></tr>\n",
     );
-    for p in platforms::ALL {
-        let prefix = format!("binaries/{}/", p.folder());
-        if let Some(e) = entries.iter().find(|e| e.name.starts_with(&prefix)) {
-            h.push_str(&format!(
-                "<tr><td><code>{}</code></td><td>{} kB</td><td>{}</td></tr>\n",
-                html_escape(&e.name),
-                e.data.len() / 1024,
-                html_escape(p.how_built())
-            ));
-        }
+    for e in entries {
+        let Some(folder) = e
+            .name
+            .strip_prefix("binaries/")
+            .and_then(|r| r.split('/').next())
+        else {
+            continue;
+        };
+        h.push_str(&format!(
+            "<tr><td><code>{}</code></td><td>{} kB</td><td>{}</td></tr>\n",
+            html_escape(&e.name),
+            e.data.len() / 1024,
+            html_escape(how_built(folder))
+        ));
     }
     h.push_str("</table>\n");
     h
 }
 
+fn fmi2_how_built(folder: &str) -> &'static str {
+    platforms::ALL
+        .iter()
+        .find(|p| p.folder() == folder)
+        .map_or("", |p| p.how_built())
+}
+
+/// The documentation with the platform section of `entries` before `</body>`.
+fn with_platforms(
+    doc: &str,
+    entries: &[Entry],
+    how_built: impl Fn(&str) -> &'static str,
+) -> String {
+    let section = platforms_section(entries, how_built);
+    match doc.rfind("</body>") {
+        Some(i) => format!("{}{section}{}", &doc[..i], &doc[i..]),
+        None => format!("{doc}{section}"),
+    }
+}
+
+#[derive(Clone)]
 struct Entry {
     name: String,
     data: Vec<u8>,
@@ -187,18 +238,22 @@ fn bundle_one(c: &FmuCrate, platforms: Platforms) -> Result<()> {
     step(&format!("bundling {}", c.fmu().display()));
     let xml_text = std::fs::read_to_string(c.xml()).map_err(|e| e.to_string())?;
     let md = fmu_build::parse(&xml_text).map_err(|e| format!("{}: {e}", c.xml().display()))?;
+    let fmi3_xml = fmu_build::fmi3::model_description(&xml_text)
+        .map_err(|e| format!("{}: FMI 3.0 modelDescription: {e}", c.xml().display()))?;
     let mut entries = vec![Entry {
         name: "modelDescription.xml".into(),
         data: xml_text.clone().into_bytes(),
     }];
     entries.extend(binaries(c, platforms)?);
-    entries.extend(resources(c)?);
+    // What both archives carry beside their modelDescription and binaries.
+    let mut shared = resources(c)?;
     // A first archive without documentation runs the reference experiment.
-    write_zip(&c.fmu(), &entries)?;
+    let first: Vec<Entry> = entries.iter().chain(&shared).cloned().collect();
+    write_zip(&c.fmu(), &first)?;
     let reference = reference_run(c, &md)?;
     let (start, stop, step_size) = default_experiment(&xml_text);
     let ref_dir = "extra/org.fmi-standard.fmi-ls-ref";
-    entries.push(Entry {
+    shared.push(Entry {
         name: format!("{ref_dir}/fmi-ls-manifest.xml"),
         data: format!(
             "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiLayeredStandardManifest\n  xmlns:fmi-ls=\"http://fmi-standard.org/fmi-ls-manifest\"\n  fmi-ls:fmi-ls-name=\"org.fmi-standard.fmi-ls-ref\"\n  fmi-ls:fmi-ls-version=\"1.0.0-alpha.1\"\n  fmi-ls:fmi-ls-description=\"Reference results of {id}: {id}_ref.csv from the default experiment with start values, settings in {id}_ref.opt\"/>\n",
@@ -206,11 +261,11 @@ fn bundle_one(c: &FmuCrate, platforms: Platforms) -> Result<()> {
         )
         .into_bytes(),
     });
-    entries.push(Entry {
+    shared.push(Entry {
         name: format!("{ref_dir}/{}_ref.csv", c.model_identifier),
         data: reference.csv.clone().into_bytes(),
     });
-    entries.push(Entry {
+    shared.push(Entry {
         name: format!("{ref_dir}/{}_ref.opt", c.model_identifier),
         data: format!(
             "StartTime,    {start}\nStopTime,     {stop}\nStepSize,     {step_size}\nRelTol,       1e-6\nOutputInterval, {step_size}\n"
@@ -218,19 +273,33 @@ fn bundle_one(c: &FmuCrate, platforms: Platforms) -> Result<()> {
         .into_bytes(),
     });
     let doc = documentation(c, &md, &reference)?;
-    let doc = match doc.rfind("</body>") {
-        Some(i) => format!("{}{}{}", &doc[..i], platforms_section(&entries), &doc[i..]),
-        None => doc + &platforms_section(&entries),
-    };
+    entries.extend(shared.iter().cloned());
     entries.push(Entry {
         name: "documentation/index.html".into(),
-        data: doc.into_bytes(),
+        data: with_platforms(&doc, &entries, fmi2_how_built).into_bytes(),
     });
     write_zip(&c.fmu(), &entries)?;
     println!(
         "xtask: wrote {} ({} files)",
         c.fmu().display(),
         entries.len()
+    );
+
+    let mut entries3 = vec![Entry {
+        name: "modelDescription.xml".into(),
+        data: fmi3_xml.into_bytes(),
+    }];
+    entries3.extend(binaries_fmi3(c, platforms)?);
+    entries3.extend(shared);
+    entries3.push(Entry {
+        name: "documentation/index.html".into(),
+        data: with_platforms(&doc, &entries3, Platform::fmi3_how_built).into_bytes(),
+    });
+    write_zip(&c.fmu3(), &entries3)?;
+    println!(
+        "xtask: wrote {} ({} files)",
+        c.fmu3().display(),
+        entries3.len()
     );
     Ok(())
 }

@@ -109,6 +109,42 @@ impl Platform {
         )
     }
 
+    /// The binaries of this platform in an FMI 3.0 archive: `(platform tuple,
+    /// built file)` (FMI 3.0, section 2.5.1: one folder per architecture, so
+    /// darwin's two thin dylibs rather than the universal one).
+    pub fn fmi3_binaries(self, c: &FmuCrate, platforms: Platforms) -> Vec<(&'static str, PathBuf)> {
+        match self {
+            Platform::Linux64 => vec![("x86_64-linux", self.built_file(c, platforms))],
+            Platform::Win64 => vec![("x86_64-windows", self.built_file(c, platforms))],
+            Platform::Darwin64 => [
+                ("x86_64-darwin", DARWIN_TARGETS[0]),
+                ("aarch64-darwin", DARWIN_TARGETS[1]),
+            ]
+            .into_iter()
+            .map(|(tuple, target)| {
+                let file =
+                    root().join(format!("target/{target}/release/lib{}.dylib", c.crate_name));
+                (tuple, file)
+            })
+            .collect(),
+        }
+    }
+
+    /// One line for the FMI 3.0 documentation's platform table, per tuple.
+    pub fn fmi3_how_built(tuple: &str) -> &'static str {
+        match tuple {
+            "x86_64-linux" => Platform::Linux64.how_built(),
+            "x86_64-windows" => Platform::Win64.how_built(),
+            "x86_64-darwin" => {
+                "x86_64 Mach-O for macOS 10.12+, linked by zig; checked structurally, not run"
+            }
+            "aarch64-darwin" => {
+                "arm64 Mach-O for macOS 11+, linked by zig; checked structurally, not run"
+            }
+            _ => "",
+        }
+    }
+
     /// One line for the documentation's platform table.
     pub fn how_built(self) -> &'static str {
         match self {

@@ -21,6 +21,8 @@
 
 #![forbid(unsafe_code)]
 
+pub mod fmi3;
+
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
 use std::path::Path;
