@@ -168,11 +168,12 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation<M: Model>(
         let expected = <M::Vars as VarTable>::GUID;
         match unsafe { str_arg(instantiationToken) } {
             Some(g) if g == expected => {}
-            g => {
+            Some(g) => {
                 return fail(&format!(
-                    "instantiationToken {g:?} does not match this FMU's {expected}"
+                    "instantiationToken \"{g}\" does not match this FMU's {expected}"
                 ))
             }
+            None => return fail("instantiationToken is null or not UTF-8"),
         }
         if nRequiredIntermediateVariables != 0 {
             return fail(

@@ -303,10 +303,16 @@ impl<M: Model> Instance<M> {
         if self.core.state as u8 & allowed != 0 {
             Ok(())
         } else {
-            Err(self.error(
-                func,
-                &format!("not allowed in state {}", self.core.state.name()),
-            ))
+            Err(self.error(func, &format!("not allowed in state {}", self.state_name())))
+        }
+    }
+
+    /// The machine state under the name its standard gives it (FMI 3.0 calls
+    /// FMI 2.0's StepComplete "Step Mode").
+    pub fn state_name(&self) -> &'static str {
+        match (self.api, self.core.state) {
+            (Api::Fmi3, MachineState::StepComplete) => "StepMode",
+            (_, s) => s.name(),
         }
     }
 
@@ -556,7 +562,7 @@ impl<M: Model> Instance<M> {
                         info.name,
                         info.causality,
                         info.variability,
-                        self.core.state.name()
+                        self.state_name()
                     ),
                 );
             }
