@@ -166,6 +166,48 @@ pub fn step_count_problem(start: f64, stop: f64, step: f64, columns: usize) -> O
     None
 }
 
+/// Why `tolerance` cannot be passed to `fmi2SetupExperiment`: it must be positive and
+/// finite (FMUs refuse 0, a negative value, NaN and infinity there).
+pub fn tolerance_problem(tolerance: f64) -> Option<String> {
+    (!(tolerance.is_finite() && tolerance > 0.0))
+        .then(|| format!("tolerance = {tolerance} must be a positive finite number"))
+}
+
+/// Why `value` may not be set on `var`: a Real, Integer or Enumeration outside the XML's
+/// `min` and `max` (from the variable or its declared type), or NaN while either bound is
+/// given, as an FMU refuses it in `fmi2SetReal`/`fmi2SetInteger`.
+pub fn bound_problem(var: &Variable, value: &Value) -> Option<String> {
+    let x = match value {
+        Value::Real(x) => *x,
+        Value::Integer(i) => f64::from(*i),
+        Value::Boolean(_) | Value::String(_) => return None,
+    };
+    let unit = match var.unit.as_deref() {
+        None | Some("") | Some("1") => String::new(),
+        Some(u) => format!(" {u}"),
+    };
+    let name = &var.name;
+    let shown = match value {
+        Value::Integer(i) => i.to_string(),
+        _ => x.to_string(),
+    };
+    let why = match (var.min, var.max) {
+        (Some(lo), _) if x < lo => format!("is below its minimum {lo}{unit}"),
+        (_, Some(hi)) if x > hi => format!("is above its maximum {hi}{unit}"),
+        (Some(lo), Some(hi)) if x.is_nan() => {
+            format!("is not a number; it must be in [{lo}, {hi}]{unit}")
+        }
+        (Some(lo), None) if x.is_nan() => {
+            format!("is not a number; it must be at least {lo}{unit}")
+        }
+        (None, Some(hi)) if x.is_nan() => format!("is not a number; it must be at most {hi}{unit}"),
+        _ => return None,
+    };
+    Some(format!(
+        "parameter \"{name}\" = {shown} {why} (the FMU's modelDescription.xml)"
+    ))
+}
+
 /// `path` with its folder resolved (symlinks, `..`) as far as it exists, for comparing paths
 /// that may not exist yet.
 fn resolved(path: &Path) -> PathBuf {
@@ -554,6 +596,9 @@ impl Validator<'_> {
                 self.report(espan.clone(), entry, message);
             }
         }
+        if let Some(message) = e.tolerance.and_then(tolerance_problem) {
+            self.report(espan.clone(), entry, message);
+        }
         Experiment {
             start: e.start,
             stop: e.stop,
@@ -896,7 +941,10 @@ impl Validator<'_> {
                 _ => None,
             };
             match converted {
-                Some(c) => out.push((idx, c)),
+                Some(c) => match bound_problem(var, &c) {
+                    Some(message) => self.report(val.span(), entry, message),
+                    None => out.push((idx, c)),
+                },
                 None => self.report(
                     val.span(),
                     entry,

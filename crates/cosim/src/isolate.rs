@@ -16,22 +16,17 @@ use std::{
     process::{Command, ExitStatus, Stdio},
 };
 
-use cosim::Plan;
-
 /// Exit status when the child died from a signal or could not be run.
 pub const CHILD_DIED: i32 = 4;
 
-pub fn supervise(description: &Path, child_args: &[String], quiet: bool) -> i32 {
-    // The same validation as `run`, before anything starts.
-    let plan = match Plan::from_file(description) {
-        Ok(plan) => plan,
-        Err(problems) => {
-            super::print_problems(&problems);
-            return 1;
-        }
-    };
-    let output = plan.experiment.output.clone();
-    drop(plan);
+/// Run `description` (validated by the caller, with the changes of `child_args`) in a
+/// child process, writing its rows to `output`.
+pub fn supervise(
+    description: &Path,
+    child_args: &[String],
+    output: Option<std::path::PathBuf>,
+    quiet: bool,
+) -> i32 {
     match supervise_child(description, child_args, output.as_deref(), quiet) {
         Ok(code) => code,
         Err(message) => {

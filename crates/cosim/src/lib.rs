@@ -110,8 +110,19 @@
 //! connection; unknown variable (with close names suggested); `to` not an input; `from` not an
 //! output; type mismatch; unit mismatch when no `gain` is given (declared units must be equal;
 //! a side without a unit is accepted); an input connected twice; a parameter that does not
-//! exist, is not `causality="parameter"`, or whose TOML value has the wrong type; a record
-//! signal that does not exist; unknown keys in the file.
+//! exist, is not `causality="parameter"`, or whose TOML value has the wrong type; a
+//! parameter outside the XML's `min`/`max` ([`description::bound_problem`]); a `tolerance`
+//! that is not positive and finite; a record signal that does not exist; unknown keys in
+//! the file. `cosim check` runs every one of these, as `cosim run` does before loading.
+//!
+//! ## SSP archives and single FMUs
+//!
+//! [`source::load`] reads an `.ssp` archive or a single `.fmu` as the equivalent TOML
+//! description, validated alike (see [`source`]). The `cosim` binary takes any of the three,
+//! with `--set`, `--start`, `--stop`, `--step`, `--output` and `--interval`; `cosim format`
+//! prints the description format (`doc/description.md`).
+//!
+//! ## Stepping and algebraic loops
 //!
 #![doc = include_str!("explain.md")]
 //!
@@ -145,6 +156,7 @@
 
 pub mod description;
 pub mod import;
+pub mod source;
 /// The FMI 2.0 modelDescription reader (the crate `fmi2_schema`).
 pub use fmi2_schema as model;
 pub mod system;

@@ -1,27 +1,77 @@
 //! `cosim`: run, check or inspect FMI 2.0 Co-Simulation setups (see the library docs).
 
-use std::{io::Write, path::PathBuf, process::ExitCode};
+use std::{
+    io::Write,
+    path::{Path, PathBuf},
+    process::ExitCode,
+};
 
-use clap::{Parser, Subcommand};
-use cosim::{ArchiveModel, CsvRecorder, ModelDescription, Plan, Recorder, System};
+use clap::{Args, Parser, Subcommand};
+use cosim::{
+    source::{ExperimentOverride, Kind, Source},
+    ArchiveModel, CsvRecorder, ModelDescription, Plan, Problem, Recorder, System, Value, VarType,
+};
+
+/// The description format, printed by `cosim format`.
+const FORMAT: &str = include_str!("../doc/description.md");
 
 #[derive(Parser)]
 #[command(
     name = "cosim",
     version,
     about = "Fixed-step FMI 2.0 Co-Simulation master",
-    after_help = "Log level: COSIM_LOG=error|warn|info|debug|trace (default info)."
+    long_about = "Fixed-step FMI 2.0 Co-Simulation master.\n\n\
+        A description is a TOML file (the FMUs, their parameters, the connections, the \
+        experiment and the recorded signals), an SSP archive (.ssp: SystemStructure.ssd and \
+        the FMUs under resources/) or a single FMU (.fmu, run from its default experiment).",
+    after_help = "The description format: `cosim format` prints it (also \
+        crates/cosim/doc/description.md in the sources).\n\
+        Examples:\n  \
+        cosim run examples/wind_turbine_grid.toml --stop 60 --output run.csv\n  \
+        cosim run results/coupled.ssp --set pfc.law=1 --interval 10 --output isc.csv\n  \
+        cosim run target/fmu/Gain.fmu --stop 1\n  \
+        cosim info target/fmu/WindTurbine.fmu\n\
+        Log level: COSIM_LOG=error|warn|info|debug|trace (default info)."
 )]
 struct Cli {
     #[command(subcommand)]
     command: Command,
 }
 
+/// What `run` and `check` read, and the changes given on the command line.
+#[derive(Args, Clone)]
+struct Setup {
+    /// A description: a TOML file, an SSP archive (.ssp) or an FMU (.fmu).
+    description: PathBuf,
+    /// Set a parameter, `<instance>.<parameter>=<value>` (repeatable); replaces the
+    /// description's value. The instance of a single FMU is its file name without `.fmu`.
+    #[arg(long = "set", value_name = "INST.VAR=VALUE")]
+    set: Vec<String>,
+    /// Start time [s] (replaces the description's).
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    start: Option<f64>,
+    /// Stop time [s].
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    stop: Option<f64>,
+    /// Communication step [s].
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    step: Option<f64>,
+    /// The CSV to write (relative to the current folder); replaces the description's
+    /// `output`. Without either, a TOML run writes nothing and says so, and a run of an
+    /// .ssp or .fmu writes <name>_out.csv in the current folder (as fmpy does).
+    #[arg(long, short, value_name = "FILE")]
+    output: Option<PathBuf>,
+}
+
 #[derive(Subcommand)]
 enum Command {
-    /// Validate a description file, load its FMUs and run it.
+    /// Validate a description, load its FMUs and run it.
     Run {
-        description: PathBuf,
+        #[command(flatten)]
+        setup: Setup,
+        /// Record every n-th macro step only (the first and the last row always).
+        #[arg(long, value_name = "N", default_value_t = 1)]
+        interval: u64,
         /// No progress line and no summary.
         #[arg(long)]
         quiet: bool,
@@ -48,15 +98,24 @@ enum Command {
         #[arg(long, hide = true)]
         rows_to_stdout: bool,
     },
-    /// Validate a description file only (nothing is loaded or run).
+    /// Validate a description with every check `run` makes before loading (nothing is
+    /// loaded or run).
     Check {
-        description: PathBuf,
+        #[command(flatten)]
+        setup: Setup,
         /// Print how the FMUs would be stepped and where loops are broken.
         #[arg(long)]
         explain: bool,
     },
     /// List an FMU's variables.
-    Info { fmu: PathBuf },
+    Info {
+        fmu: PathBuf,
+        /// Print the descriptions in full (default: shortened to one line).
+        #[arg(long)]
+        full: bool,
+    },
+    /// Print the description file format (TOML), and how .ssp and .fmu files are read.
+    Format,
 }
 
 struct StderrLogger {
@@ -112,22 +171,161 @@ fn print_problems(problems: &[cosim::Problem]) {
     }
 }
 
+/// `--set` text as a value of the parameter's type (looked up in the plan); a name the plan
+/// does not have is passed on as a String, for [`Plan::with_overrides`] to name the problem.
+fn set_value(plan: &Plan, name: &str, text: &str) -> Result<Value, String> {
+    let var = name.split_once('.').and_then(|(f, v)| {
+        plan.fmus
+            .iter()
+            .find(|s| s.name == f)
+            .and_then(|s| s.model.variable(v))
+    });
+    let Some(var) = var else {
+        return Ok(Value::String(text.to_owned()));
+    };
+    let t = text.trim();
+    match var.var_type {
+        VarType::Real => t
+            .parse::<f64>()
+            .map(Value::Real)
+            .map_err(|_| format!("{name} is a Real: \"{text}\" is not a number")),
+        VarType::Integer | VarType::Enumeration => match t.parse::<i64>() {
+            Ok(i) => i32::try_from(i)
+                .map(Value::Integer)
+                .map_err(|_| format!("{name} is an Integer: {i} does not fit 32 bits")),
+            Err(_) => Err(format!(
+                "{name} is an Integer: \"{text}\" is not an integer"
+            )),
+        },
+        VarType::Boolean => match t {
+            "true" | "1" => Ok(Value::Boolean(true)),
+            "false" | "0" => Ok(Value::Boolean(false)),
+            _ => Err(format!(
+                "{name} is a Boolean: \"{text}\" is not true, false, 1 or 0"
+            )),
+        },
+        VarType::String => Ok(Value::String(text.to_owned())),
+    }
+}
+
+/// The description with the command line's changes, validated: every check `run` makes
+/// before it loads anything.
+fn load(setup: &Setup) -> Result<Source, Vec<Problem>> {
+    let overrides = ExperimentOverride {
+        start: setup.start,
+        stop: setup.stop,
+        step: setup.step,
+    };
+    let mut source = cosim::source::load(&setup.description, overrides)?;
+    let file = source.plan.file.clone();
+    let problem = |entry: String, message: String| Problem {
+        file: file.clone(),
+        line: None,
+        entry,
+        message,
+    };
+    let mut problems = Vec::new();
+    let mut sets = Vec::new();
+    for s in &setup.set {
+        let entry = format!("--set {s}");
+        let Some((name, text)) = s.split_once('=') else {
+            problems.push(problem(
+                entry,
+                "must be written <instance>.<parameter>=<value>".into(),
+            ));
+            continue;
+        };
+        match set_value(&source.plan, name.trim(), text) {
+            Ok(v) => sets.push((name.trim().to_owned(), v)),
+            Err(m) => problems.push(problem(entry, m)),
+        }
+    }
+    for (name, value) in &sets {
+        let (f, v) = name.split_once('.').unwrap_or_default();
+        let var = source
+            .plan
+            .fmus
+            .iter()
+            .find(|s| s.name == f)
+            .and_then(|s| s.model.variable(v));
+        if let Some(m) = var.and_then(|var| cosim::description::bound_problem(var, value)) {
+            problems.push(problem(format!("--set {name}"), m));
+        }
+    }
+    if !sets.is_empty() {
+        match source.plan.clone().with_overrides(&sets, None) {
+            Ok(plan) => source.plan = plan,
+            Err(more) => problems.extend(more),
+        }
+    }
+    let output = match (&setup.output, source.kind) {
+        (Some(o), _) => Some(std::path::absolute(o).unwrap_or_else(|_| o.clone())),
+        (None, Kind::Toml) => None,
+        (None, Kind::Ssp | Kind::Fmu) if source.plan.experiment.output.is_none() => {
+            let stem = setup
+                .description
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "cosim".into());
+            Some(std::path::absolute(format!("{stem}_out.csv")).unwrap_or_default())
+        }
+        (None, _) => None,
+    };
+    if let Some(out) = output {
+        let fmus: Vec<&Path> = source.plan.fmus.iter().map(|f| f.path.as_path()).collect();
+        if let Some(m) = cosim::description::output_problem(&out, &setup.description, &fmus) {
+            problems.push(problem("--output".into(), m));
+        }
+        source.plan.experiment.output = Some(out);
+    }
+    if problems.is_empty() {
+        Ok(source)
+    } else {
+        Err(problems)
+    }
+}
+
+/// The arguments that give the child of `--isolate` the same description and changes.
+fn setup_args(setup: &Setup) -> Vec<String> {
+    let mut args = Vec::new();
+    for s in &setup.set {
+        args.extend(["--set".to_owned(), s.clone()]);
+    }
+    for (flag, v) in [
+        ("--start", setup.start),
+        ("--stop", setup.stop),
+        ("--step", setup.step),
+    ] {
+        if let Some(v) = v {
+            // `{:?}` writes the shortest text that parses back to the same f64.
+            args.extend([flag.to_owned(), format!("{v:?}")]);
+        }
+    }
+    args
+}
+
 fn main() -> ExitCode {
     init_logger();
     let cli = Cli::parse();
     match cli.command {
-        Command::Check {
-            description,
-            explain,
-        } => match Plan::from_file(&description) {
-            Ok(plan) => {
+        Command::Format => {
+            let _ = std::io::stdout().lock().write_all(FORMAT.as_bytes());
+            ExitCode::SUCCESS
+        }
+        Command::Check { setup, explain } => match load(&setup) {
+            Ok(source) => {
+                let plan = &source.plan;
                 if explain {
                     println!("{}", cosim::EXPLANATION);
-                    println!("{}", cosim::explain_plan(&plan));
+                    println!("{}", cosim::explain_plan(plan));
                 }
+                let output = match &plan.experiment.output {
+                    Some(o) => format!(", output {}", o.display()),
+                    None => ", no output file".into(),
+                };
                 println!(
-                    "{}: OK ({} FMUs, {} connections, {} recorded signals)",
-                    description.display(),
+                    "{}: OK ({} FMUs, {} connections, {} recorded signals{output})",
+                    setup.description.display(),
                     plan.fmus.len(),
                     plan.connections.len(),
                     plan.record.len()
@@ -140,7 +338,8 @@ fn main() -> ExitCode {
             }
         },
         Command::Run {
-            description,
+            setup,
+            interval,
             quiet,
             explain,
             timing,
@@ -154,8 +353,19 @@ fn main() -> ExitCode {
                     return ExitCode::FAILURE;
                 }
             }
+            if interval == 0 {
+                eprintln!("cosim: --interval 0: must be at least 1 (every step)");
+                return ExitCode::FAILURE;
+            }
+            let source = match load(&setup) {
+                Ok(s) => s,
+                Err(p) => {
+                    print_problems(&p);
+                    return ExitCode::FAILURE;
+                }
+            };
             if isolate {
-                let mut child_args = Vec::new();
+                let mut child_args = setup_args(&setup);
                 for (on, flag) in [
                     (quiet, "--quiet"),
                     (explain, "--explain"),
@@ -168,7 +378,10 @@ fn main() -> ExitCode {
                 if let Some(t) = timeout {
                     child_args.extend(["--timeout".to_owned(), t.to_string()]);
                 }
-                let code = isolate::supervise(&description, &child_args, quiet);
+                child_args.extend(["--interval".to_owned(), interval.to_string()]);
+                let output = source.plan.experiment.output.clone();
+                drop(source);
+                let code = isolate::supervise(&setup.description, &child_args, output, quiet);
                 return ExitCode::from(u8::try_from(code).unwrap_or(1));
             }
             let options = RunOptions {
@@ -177,13 +390,14 @@ fn main() -> ExitCode {
                 timing,
                 timeout,
                 rows_to_stdout,
+                interval,
             };
-            let code = run(&description, &options);
+            let code = run(source, &options);
             exit_without_library_destructors(code)
         }
-        Command::Info { fmu } => match ModelDescription::from_fmu(&fmu) {
+        Command::Info { fmu, full } => match ModelDescription::from_fmu(&fmu) {
             Ok((md, _)) => {
-                print_info(&md);
+                print_info(&md, full);
                 ExitCode::SUCCESS
             }
             Err(msg) => {
@@ -199,34 +413,68 @@ fn main() -> ExitCode {
 
 /// Longest name column in `info`; longer names overflow it (a name may be 64 KiB or more).
 const INFO_NAME_COLUMN: usize = 40;
+/// Longest description `info` prints without `--full` (characters).
+const INFO_DESCRIPTION: usize = 72;
 
-fn print_info(md: &ModelDescription) {
+/// `text` in at most `limit` characters (cut at a word, with "...").
+fn short(text: &str, limit: usize) -> String {
+    let first = text;
+    if first.chars().count() <= limit {
+        return first.to_owned();
+    }
+    let cut: String = first.chars().take(limit.saturating_sub(3)).collect();
+    let cut = match cut.rfind(' ') {
+        Some(i) if i > limit / 2 => &cut[..i],
+        _ => cut.as_str(),
+    };
+    format!("{}...", cut.trim_end_matches([',', ';', ':', ' ']))
+}
+
+/// A number as `info` shows it: the shortest text that reads back as the same value.
+fn num(x: f64) -> String {
+    format!("{x}")
+}
+
+fn print_info(md: &ModelDescription, full: bool) {
     use cosim::model::escape_control as esc;
     use std::fmt::Write as _;
+    let describe = |d: &str| -> String {
+        if full {
+            esc(d).into_owned()
+        } else {
+            esc(&short(d, INFO_DESCRIPTION)).into_owned()
+        }
+    };
     let mut s = String::new();
-    let _ = writeln!(s, "model      {}", esc(&md.model_name));
-    let _ = writeln!(s, "fmiVersion {}", esc(&md.fmi_version));
-    let _ = writeln!(s, "guid       {}", esc(&md.guid));
+    let _ = writeln!(s, "model         {}", esc(&md.model_name));
     if let Some(d) = &md.description {
-        let _ = writeln!(s, "about      {}", esc(d));
+        let _ = writeln!(s, "description   {}", describe(d));
     }
+    let _ = writeln!(s, "FMI version   {}", esc(&md.fmi_version));
+    let _ = writeln!(s, "GUID          {}", esc(&md.guid));
+    let yes_no = |b: bool| if b { "yes" } else { "no" };
     let _ = match &md.cs_model_identifier {
         Some(id) => writeln!(
             s,
-            "CoSimulation modelIdentifier={} variableStep={} getSetState={} serializeState={}",
+            "co-simulation modelIdentifier {}; variable step {}; get/set state {}; serialize state {}",
             esc(id),
-            md.can_handle_variable_step,
-            md.can_get_and_set_fmu_state,
-            md.can_serialize_fmu_state
+            yes_no(md.can_handle_variable_step),
+            yes_no(md.can_get_and_set_fmu_state),
+            yes_no(md.can_serialize_fmu_state)
         ),
-        None => writeln!(s, "no CoSimulation interface"),
+        None => writeln!(s, "co-simulation no (not a Co-Simulation FMU)"),
     };
-    if md.default_stop.is_some() || md.default_step.is_some() {
-        let _ = writeln!(
-            s,
-            "DefaultExperiment start={:?} stop={:?} step={:?} tolerance={:?}",
-            md.default_start, md.default_stop, md.default_step, md.default_tolerance
-        );
+    let experiment: Vec<String> = [
+        ("start", md.default_start, " s"),
+        ("stop", md.default_stop, " s"),
+        ("step", md.default_step, " s"),
+        ("tolerance", md.default_tolerance, ""),
+    ]
+    .iter()
+    .filter_map(|(k, v, u)| v.map(|v| format!("{k} {}{u}", num(v))))
+    .collect();
+    if !experiment.is_empty() {
+        let _ = writeln!(s, "default run   {}", experiment.join(", "));
     }
     let w = md
         .variables
@@ -235,15 +483,16 @@ fn print_info(md: &ModelDescription) {
         .max()
         .unwrap_or(4)
         .clamp(4, INFO_NAME_COLUMN);
+    let opt = |x: Option<f64>| x.map(num).unwrap_or_default();
     let _ = writeln!(
         s,
-        "\n{:<w$}  {:>5}  {:<19}  {:<11}  {:<11}  {:<10}  {:<12}  description",
-        "name", "vr", "causality", "variability", "type", "unit", "start"
+        "\n{:<w$}  {:>5}  {:<19}  {:<11}  {:<11}  {:<10}  {:<12}  {:<10}  {:<10}  description",
+        "name", "vr", "causality", "variability", "type", "unit", "start", "min", "max"
     );
     for v in &md.variables {
         let _ = writeln!(
             s,
-            "{:<w$}  {:>5}  {:<19}  {:<11}  {:<11}  {:<10}  {:<12}  {}",
+            "{:<w$}  {:>5}  {:<19}  {:<11}  {:<11}  {:<10}  {:<12}  {:<10}  {:<10}  {}",
             esc(&v.name),
             v.value_reference,
             v.causality.to_string(),
@@ -251,15 +500,26 @@ fn print_info(md: &ModelDescription) {
             v.var_type.to_string(),
             esc(v.unit.as_deref().unwrap_or("")),
             esc(v.start.as_deref().unwrap_or("")),
-            esc(v.description.as_deref().unwrap_or(""))
+            opt(v.min),
+            opt(v.max),
+            describe(v.description.as_deref().unwrap_or(""))
+        );
+    }
+    let shortened = md
+        .description
+        .iter()
+        .chain(md.variables.iter().filter_map(|v| v.description.as_ref()))
+        .any(|d| short(d, INFO_DESCRIPTION) != *d);
+    if !full && shortened {
+        let _ = writeln!(
+            s,
+            "\n(descriptions shortened: `cosim info --full` prints them whole)"
         );
     }
     // Ignore a closed pipe (`cosim info x.fmu | head`).
     let _ = std::io::stdout().lock().write_all(s.as_bytes());
 }
 
-/// Status of `cosim run`: 0 done, 1 refused or failed (the rows so far are saved), 3 timed out
-/// (see `--timeout`), 130 interrupted by SIGINT or SIGTERM (the rows so far are saved).
 /// The flags of `cosim run`.
 struct RunOptions {
     quiet: bool,
@@ -267,15 +527,19 @@ struct RunOptions {
     timing: bool,
     timeout: Option<f64>,
     rows_to_stdout: bool,
+    interval: u64,
 }
 
-fn run(description: &std::path::Path, options: &RunOptions) -> i32 {
+/// Status of `cosim run`: 0 done, 1 refused or failed (the rows so far are saved), 3 timed out
+/// (see `--timeout`), 130 interrupted by SIGINT or SIGTERM (the rows so far are saved).
+fn run(source: Source, options: &RunOptions) -> i32 {
     let RunOptions {
         quiet,
         explain,
         timing,
         timeout,
         rows_to_stdout,
+        interval,
     } = *options;
     use std::sync::{atomic::AtomicBool, Arc};
     // The one piece of global state: a flag set by the handler and read before every step.
@@ -288,7 +552,8 @@ fn run(description: &std::path::Path, options: &RunOptions) -> i32 {
             eprintln!("cosim: cannot handle signal {signal}: {e}");
         }
     }
-    let mut system = match System::from_file(description) {
+    // The FMUs of an SSP archive stay extracted in `source` until the run is over.
+    let mut system = match System::from_plan(source.plan.clone()) {
         Ok(s) => s,
         Err(p) => {
             print_problems(&p);
@@ -326,6 +591,9 @@ fn run(description: &std::path::Path, options: &RunOptions) -> i32 {
         stdout: rows_to_stdout.then(std::io::stdout),
         rows: 0,
         last_time: None,
+        interval,
+        seen: 0,
+        total: 0,
         watch: Arc::clone(&watch),
     };
     if let Some(seconds) = timeout {
@@ -389,8 +657,13 @@ fn run(description: &std::path::Path, options: &RunOptions) -> i32 {
     let code = match result {
         Ok(s) => {
             if !quiet {
-                if let Some(o) = &written {
-                    eprintln!("cosim: wrote {} ({rows} rows)", o.display());
+                match &written {
+                    Some(o) => eprintln!("cosim: wrote {} ({rows} rows)", o.display()),
+                    None if !rows_to_stdout => eprintln!(
+                        "cosim: no output file is given, so the {rows} rows computed were not \
+                         saved: add --output FILE (or `output = \"FILE\"` in [experiment])"
+                    ),
+                    None => {}
                 }
                 eprintln!(
                     "cosim: wall time {:.3} s, {} doSteps, {:.0} doSteps/s, real-time factor {:.1}",
@@ -426,7 +699,8 @@ fn run(description: &std::path::Path, options: &RunOptions) -> i32 {
                     o.display()
                 ),
                 _ if e.output.is_none() => eprintln!(
-                    "cosim: the run stopped after {rows} rows (no output file is given)"
+                    "cosim: the run stopped after {rows} rows (no output file is given: \
+                     nothing was saved)"
                 ),
                 _ => eprintln!(
                     "cosim: the run stopped before any row was recorded; no output written"
@@ -482,10 +756,19 @@ struct Rows {
     rows: u64,
     last_time: Option<f64>,
     watch: std::sync::Arc<watchdog::Watch>,
+    /// `--interval`: every n-th row is kept (and the last).
+    interval: u64,
+    /// Rows received so far, and in all (from `begin`).
+    seen: u64,
+    total: u64,
 }
 
 impl Recorder for Rows {
     fn begin(&mut self, columns: &[String], rows: u64) -> Result<(), cosim::Error> {
+        self.total = rows;
+        // Rows 0, n, 2n, ... and the last.
+        let rows = rows.div_ceil(self.interval)
+            + u64::from(!rows.saturating_sub(1).is_multiple_of(self.interval));
         if let Some(out) = &mut self.stdout {
             let mut out = out.lock();
             cosim::write_csv_header(&mut out, columns)
@@ -504,6 +787,13 @@ impl Recorder for Rows {
             return Err(cosim::Error::Interrupted {
                 time: values.first().copied().unwrap_or(f64::NAN),
             });
+        }
+        let index = self.seen;
+        self.seen += 1;
+        if !index.is_multiple_of(self.interval) && self.seen != self.total {
+            self.watch
+                .beat(self.rows, values.first().copied().unwrap_or(f64::NAN));
+            return Ok(());
         }
         if let Some(c) = &mut self.csv {
             c.row(values)?;
