@@ -144,19 +144,50 @@ struct Entry {
     data: Vec<u8>,
 }
 
+/// Writes the archive to a temporary file beside `path` and renames it into place: a
+/// reader of `path` (a sweep, a test) sees the old archive or the new one, never a part.
 fn write_zip(path: &Path, entries: &[Entry]) -> Result<()> {
-    let f = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut z = zip::ZipWriter::new(f);
-    let opts = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated)
-        .unix_permissions(0o644);
-    for e in entries {
-        z.start_file(e.name.as_str(), opts)
-            .map_err(|e| e.to_string())?;
-        z.write_all(&e.data).map_err(|e| e.to_string())?;
+    write_atomically(path, |f| {
+        let mut z = zip::ZipWriter::new(f);
+        let opts = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated)
+            .unix_permissions(0o644);
+        for e in entries {
+            z.start_file(e.name.as_str(), opts)
+                .map_err(|e| e.to_string())?;
+            z.write_all(&e.data).map_err(|e| e.to_string())?;
+        }
+        z.finish().map_err(|e| e.to_string())?;
+        Ok(())
+    })
+}
+
+/// Runs `write` on a temporary file in `path`'s folder (`.<name>.<pid>.part`), flushes it
+/// to disk and renames it to `path`; on failure the temporary file is removed and `path`
+/// is left as it was.
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut std::fs::File) -> Result<()>,
+) -> Result<()> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let temp = dir.join(format!(".{name}.{}.part", std::process::id()));
+    let result = std::fs::File::create(&temp)
+        .map_err(|e| format!("{}: {e}", temp.display()))
+        .and_then(|mut f| {
+            write(&mut f)?;
+            f.sync_all().map_err(|e| format!("{}: {e}", temp.display()))
+        })
+        .and_then(|()| {
+            std::fs::rename(&temp, path).map_err(|e| format!("{}: {e}", path.display()))
+        });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&temp);
     }
-    z.finish().map_err(|e| e.to_string())?;
-    Ok(())
+    result
 }
 
 fn read(p: &Path) -> Result<Vec<u8>> {
@@ -193,9 +224,15 @@ fn bundle_one(c: &FmuCrate, platforms: Platforms) -> Result<()> {
     }];
     entries.extend(binaries(c, platforms)?);
     entries.extend(resources(c)?);
-    // A first archive without documentation runs the reference experiment.
-    write_zip(&c.fmu(), &entries)?;
-    let reference = reference_run(c, &md)?;
+    // A first archive without documentation, beside the reference experiment (not at
+    // target/fmu, where readers would see it), runs the reference experiment.
+    let ref_work = root()
+        .join("target/fmu/reference")
+        .join(&c.model_identifier);
+    std::fs::create_dir_all(&ref_work).map_err(|e| e.to_string())?;
+    let first = ref_work.join(format!("{}.fmu", c.model_identifier));
+    write_zip(&first, &entries)?;
+    let reference = reference_run(c, &md, &first)?;
     let (start, stop, step_size) = default_experiment(&xml_text);
     let ref_dir = "extra/org.fmi-standard.fmi-ls-ref";
     entries.push(Entry {
@@ -254,7 +291,7 @@ fn default_experiment(xml: &str) -> (f64, f64, f64) {
 
 /// Runs the FMU alone with its start values over its DefaultExperiment, recording every
 /// Real output, through the project's co-simulation master.
-fn reference_run(c: &FmuCrate, md: &fmu_build::ModelDescription) -> Result<Table> {
+fn reference_run(c: &FmuCrate, md: &fmu_build::ModelDescription, fmu: &Path) -> Result<Table> {
     let xml = std::fs::read_to_string(c.xml()).map_err(|e| e.to_string())?;
     let (start, stop, step_size) = default_experiment(&xml);
     let dir = root()
@@ -270,7 +307,7 @@ fn reference_run(c: &FmuCrate, md: &fmu_build::ModelDescription) -> Result<Table
     let desc = format!(
         "# Reference experiment of {id}, written by cargo xtask bundle\n[experiment]\nstart = {start:?}\nstop = {stop:?}\nstep = {step_size:?}\noutput = \"{id}_ref.csv\"\n\n[[fmu]]\nname = \"m\"\npath = {fmu:?}\n\n[record]\nsignals = [{sig}]\n",
         id = c.model_identifier,
-        fmu = c.fmu().display().to_string(),
+        fmu = fmu.display().to_string(),
         sig = outputs.join(", ")
     );
     let desc_path = dir.join("reference.toml");
@@ -370,4 +407,38 @@ fn documentation(
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::write_atomically;
+
+    #[test]
+    fn an_archive_is_replaced_whole_or_not_at_all() {
+        let dir = std::env::temp_dir().join(format!("xtask-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("Model.fmu");
+        std::fs::write(&path, b"old archive").unwrap();
+        // A failure half-way (a build error, a full disk) leaves the old file as it was.
+        let r = write_atomically(&path, |f| {
+            use std::io::Write;
+            f.write_all(b"half of a new").unwrap();
+            // While the new file is written, the path still holds the old one.
+            assert_eq!(std::fs::read(&path).unwrap(), b"old archive");
+            Err("no space left".into())
+        });
+        assert_eq!(r, Err("no space left".to_string()));
+        assert_eq!(std::fs::read(&path).unwrap(), b"old archive");
+        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().flatten().collect();
+        assert_eq!(left.len(), 1, "a temporary file was left behind");
+        // A success replaces it in one rename.
+        write_atomically(&path, |f| {
+            use std::io::Write;
+            f.write_all(b"new archive").map_err(|e| e.to_string())
+        })
+        .unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"new archive");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

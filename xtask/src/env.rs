@@ -8,8 +8,11 @@ pub fn cargo() -> String {
     std::env::var("CARGO").unwrap_or_else(|_| "cargo".into())
 }
 
+/// Prints the start of a step, with the wall time since the first step of this task.
 pub fn step(what: &str) {
-    println!("\n==> {what}");
+    static STARTED: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+    let t = STARTED.get_or_init(std::time::Instant::now).elapsed();
+    println!("\n==> [{:>4.0} s] {what}", t.as_secs_f64());
 }
 
 pub fn run(cmd: &mut Command) -> Result<()> {

@@ -3,7 +3,8 @@
 //! - `bundle`: release-build every FMU crate for linux64, win64 and darwin64 and write
 //!   `target/fmu/<Id>.fmu` (`--host-only`: linux64 from the host build only)
 //! - `test`:   install what the tests need, bundle, run the Rust and Python tests
-//! - `paper`:  install, bundle, run the paper's study, write `results/`
+//! - `paper`:  install, bundle (host only; `--all-platforms`: all three), run the paper's
+//!   study, write `results/`
 //! - `fuzz`:   the libFuzzer targets of `fuzz/` (cargo-fuzz), `[seconds]` each
 
 #![forbid(unsafe_code)]
@@ -34,7 +35,8 @@ fn usage() -> &'static str {
      \n  bundle   release-build the FMUs (linux64, win64, darwin64) and write target/fmu/<Id>.fmu\
      \n           --host-only: linux64 from the host build only (quick, for development)\
      \n  test     install test dependencies, bundle, run Rust and Python tests\
-     \n  paper    install, bundle, run the paper's study and write results/\
+     \n  paper    install, bundle for this host, run the paper's study and write results/\
+     \n           --all-platforms: bundle linux64, win64 and darwin64 first, as bundle does\
      \n  bench    bundle, then the Rust master's benchmark and the SciPy run side by side\
      \n  fuzz     run each fuzz target of fuzz/ for [seconds] (default 20); fails on a crash"
 }
@@ -47,7 +49,7 @@ fn main() -> ExitCode {
             bundle::bundle_all(p).map(|_| ())
         }),
         Some("test") => test(&args[1..]),
-        Some("paper") => paper::paper(),
+        Some("paper") => paper::paper(&args[1..]),
         Some("sweep") => sweep::sweep(&args[1..]),
         Some("bench") => bench(),
         Some("fuzz") => match args.get(1).map(|s| s.parse::<u64>()) {

@@ -7,11 +7,23 @@ use std::process::Command;
 
 /// Bundles, then runs `examples/paper_study.py`, which drives the Rust master through
 /// every co-simulation of the study and writes `results/`.
-pub fn paper() -> Result<()> {
+/// The study needs the host's FMUs only: `args` `--all-platforms` (or `--all`) bundles
+/// linux64, win64 and darwin64 as `cargo xtask bundle` does.
+pub fn paper(args: &[String]) -> Result<()> {
     let started = std::time::Instant::now();
+    let platforms = match args {
+        [] => crate::platforms::Platforms::HostOnly,
+        [a] if a == "--all-platforms" || a == "--all" => crate::platforms::Platforms::All,
+        _ => {
+            return Err(format!(
+                "paper: unknown arguments {args:?} (only --all-platforms)"
+            ))
+        }
+    };
+    step("system packages and the Python environment (.venv)");
     env::ensure_system_packages()?;
     let py = env::ensure_venv()?;
-    bundle::bundle_all(crate::platforms::Platforms::All)?;
+    bundle::bundle_all(platforms)?;
     let build_done = started.elapsed();
     let results = root().join("results");
     step("the paper's study (examples/paper_study.py driving target/release/cosim)");
