@@ -5,11 +5,14 @@
 //! - `test`:   install what the tests need, bundle, run the Rust and Python tests
 //! - `paper`:  install, bundle (host only; `--all-platforms`: all three), run the paper's
 //!   study, write `results/`
+//! - `dist`:   bundle, then `dist/`: the FMUs, the SSP, the master's wheel, the
+//!   `hsspfc-fmus` wheel, checksums, licenses, README (`--host-only` as for bundle)
 //! - `fuzz`:   the libFuzzer targets of `fuzz/` (cargo-fuzz), `[seconds]` each
 
 #![forbid(unsafe_code)]
 
 mod bundle;
+mod dist;
 mod doc_figures;
 mod env;
 mod paper;
@@ -31,12 +34,14 @@ pub fn root() -> PathBuf {
 pub type Result<T> = std::result::Result<T, String>;
 
 fn usage() -> &'static str {
-    "usage: cargo xtask <bundle | test | paper | bench | fuzz [seconds]>\n\
+    "usage: cargo xtask <bundle | test | paper | dist | bench | fuzz [seconds]>\n\
      \n  bundle   release-build the FMUs (linux64, win64, darwin64) and write target/fmu/<Id>.fmu\
      \n           --host-only: linux64 from the host build only (quick, for development)\
      \n  test     install test dependencies, bundle, run Rust and Python tests\
      \n  paper    install, bundle for this host, run the paper's study and write results/\
      \n           --all-platforms: bundle linux64, win64 and darwin64 first, as bundle does\
+     \n  dist     bundle, then dist/: the FMUs, the SSP, the wheels (master, hsspfc-fmus),\
+     \n           SHA256SUMS, licenses, README; --host-only as for bundle\
      \n  bench    bundle, then the Rust master's benchmark and the SciPy run side by side\
      \n  fuzz     run each fuzz target of fuzz/ for [seconds] (default 20); fails on a crash"
 }
@@ -50,6 +55,7 @@ fn main() -> ExitCode {
         }),
         Some("test") => test(&args[1..]),
         Some("paper") => paper::paper(&args[1..]),
+        Some("dist") => dist::dist(&args[1..]),
         Some("sweep") => sweep::sweep(&args[1..]),
         Some("bench") => bench(),
         Some("fuzz") => match args.get(1).map(|s| s.parse::<u64>()) {
