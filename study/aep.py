@@ -118,58 +118,84 @@ def _write_csv(path: Path, header: Sequence[str], rows: Iterable[Sequence[Any]])
 
 
 def _save(fig, path: Path) -> None:
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.savefig(tmp, dpi=120, bbox_inches="tight")
-    tmp.replace(path)
+    """PDF and PNG in the study's one style (study.figstyle); no title: aep.md has the captions."""
+    from . import figstyle
+
+    for ax in fig.axes:
+        if ax.get_legend() is None and ax.get_legend_handles_labels()[0]:
+            ax.legend()
+    figstyle.save(fig, path)
+
+
+#: The captions of the sweep's figures, in aep.md.
+CAPTIONS = {
+    "power_curve.png": "Power curve. Top: mean electrical power per wind bin, mean over the seeds, bars from the "
+                       "lowest to the highest seed. Bottom: each law's mean power relative to ISC's in the same "
+                       "bin, the difference the laws make (the top panel's curves overlap within a line width).",
+    "gain_vs_wind.png": "Gain of the reference law in mean electrical power over each other law, per wind bin: "
+                        "mean of the paired per-seed ratios, bars the 95 % Student t interval over the seeds.",
+    "storage_distribution.png": "Storage energy range the UPFC needs per scenario: the distribution over every "
+                                "wind bin and seed, per law.",
+}
 
 
 def figure_power_curve(r: Rows, out: Path) -> str:
-    import matplotlib.pyplot as plt
+    from . import figstyle
 
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, (ax, ax2) = figstyle.figure(2, 4.2, ratios=[1.3, 1])
     table = []
-    for law in r.laws:
+    base = "ISC" if "ISC" in r.laws else r.study.reference
+    base_mean = r.power_curve(base)["mean"]
+    # Marker and dash per law: laws that nearly coincide stay told apart.
+    styles = [("o", "-"), ("s", "--"), ("^", ":"), ("v", "-."), ("D", "-")]
+    for i, law in enumerate(r.laws):
         c = r.power_curve(law)
-        ax.errorbar(r.v_hub, c["mean"] / 1e3, yerr=[(c["mean"] - c["min"]) / 1e3, (c["max"] - c["mean"]) / 1e3],
-                    marker="o", ms=3, capsize=2, label=law)
+        marker, dash = styles[i % len(styles)]
+        line = ax.errorbar(r.v_hub, c["mean"] / 1e3,
+                           yerr=[(c["mean"] - c["min"]) / 1e3, (c["max"] - c["mean"]) / 1e3],
+                           marker=marker, ms=2.5, ls=dash, capsize=1.5, elinewidth=0.5, label=law)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel = np.where(base_mean > 0, c["mean"] / base_mean - 1.0, np.nan) * 100
+        ax2.plot(r.v_hub, rel, marker=marker, ms=2.5, ls=dash, mfc="none" if i % 2 else None,
+                 color=line[0].get_color())
         table += [(law, v, m, lo, hi) for v, m, lo, hi in zip(r.v_hub, c["mean"], c["min"], c["max"])]
-    ax.set(xlabel="hub-height mean wind V_hub [m/s]", ylabel="mean electrical power [kW]",
-           title="Power curve: mean over seeds, bars from min to max")
-    ax.grid(alpha=0.3)
-    ax.legend()
+    ax.set(ylabel=r"mean $P_e$ [kW]")
+    ax2.axhline(0, color="k", lw=0.4)
+    # Symmetric-log: the few per cent near cut-in and the tenths of a per cent above it both show.
+    import matplotlib.ticker as mticker
+
+    ax2.set_yscale("symlog", linthresh=1.0)
+    ax2.yaxis.set_major_formatter(mticker.FormatStrFormatter("%g"))
+    ax2.set(xlabel=r"hub-height mean wind $V_{hub}$ [m/s]", ylabel=f"mean $P_e$ vs {base} [%]")
+    ax.legend(loc="lower right")
     _save(fig, out / "power_curve.png")
-    plt.close(fig)
     _write_csv(out / "power_curve.csv", ["law", "v_hub_m_s", "p_e_mean_w", "p_e_min_w", "p_e_max_w"], table)
     return "power_curve.png"
 
 
 def figure_gain(r: Rows, out: Path) -> str:
-    import matplotlib.pyplot as plt
+    from . import figstyle
 
     ref = r.study.reference
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, (ax,) = figstyle.figure(1, 2.6)
     table = []
     for base in [x for x in r.laws if x != ref]:
         g = [r.bin_gain(ref, base, v) for v in r.v_hub]
         mean = np.array([m for m, _ in g]) * 100
         half = np.nan_to_num(np.array([h for _, h in g]) * 100)
-        ax.errorbar(r.v_hub, mean, yerr=half, marker="o", ms=3, capsize=2, label=f"over {base}")
+        ax.errorbar(r.v_hub, mean, yerr=half, marker="o", ms=2, capsize=1.5, elinewidth=0.5, label=f"over {base}")
         table += [(base, v, m / 100, h / 100) for v, (m, h) in zip(r.v_hub, g)]
-    ax.axhline(0, color="k", lw=0.8)
-    ax.set(xlabel="hub-height mean wind V_hub [m/s]", ylabel=f"gain of {ref} in mean P_e [%]",
-           title=f"{ref} gain per wind bin, 95 % CI over seeds")
-    ax.grid(alpha=0.3)
-    ax.legend()
+    ax.axhline(0, color="k", lw=0.4)
+    ax.set(xlabel=r"hub-height mean wind $V_{hub}$ [m/s]", ylabel=f"gain of {ref} in mean $P_e$ [%]")
     _save(fig, out / "gain_vs_wind.png")
-    plt.close(fig)
     _write_csv(out / "gain_vs_wind.csv", ["baseline", "v_hub_m_s", "gain", "ci95_half_width"], table)
     return "gain_vs_wind.png"
 
 
 def figure_storage(r: Rows, out: Path) -> str:
-    import matplotlib.pyplot as plt
+    from . import figstyle
 
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, (ax,) = figstyle.figure(1, 2.4)
     table = []
     for law in r.laws:
         x = np.sort([float(row["storage_energy_range_kwh"]) for k, row in r.by.items() if k[0] == law])
@@ -177,12 +203,8 @@ def figure_storage(r: Rows, out: Path) -> str:
         if len(x):
             ax.step(x, np.arange(1, len(x) + 1) / len(x), where="post", label=law)
         table += [(law, float(v)) for v in x]
-    ax.set(xlabel="UPFC storage energy range per scenario [kWh]", ylabel="fraction of scenarios",
-           title="Storage the UPFC needs: distribution over every bin and seed")
-    ax.grid(alpha=0.3)
-    ax.legend()
+    ax.set(xlabel="UPFC storage energy range per scenario [kWh]", ylabel="fraction of scenarios")
     _save(fig, out / "storage_distribution.png")
-    plt.close(fig)
     _write_csv(out / "storage_distribution.csv", ["law", "storage_energy_range_kwh"], table)
     return "storage_distribution.png"
 
@@ -272,8 +294,10 @@ def markdown(r: Rows, figures: Sequence[str], note: str = "") -> str:
                                               for c in limit_cols) + " |")
     wall = np.array([float(x["wall_time"]) for x in r.by.values()])
     lines += ["", f"Task wall time: mean {wall.mean():.3f} s, max {wall.max():.3f} s per scenario.", "",
-              "## Figures (the CSV of the same name holds the numbers)", ""]
-    lines += [f"![{f}]({f})" for f in figures]
+              "## Figures (PDF and PNG; the CSV of the same name holds the numbers)", ""]
+    for f in figures:
+        pdf = f.replace(".png", ".pdf")
+        lines += [f"![{f}]({f})", "", f"{CAPTIONS.get(f, '')} ([PDF]({pdf}))", ""]
     return "\n".join(lines) + "\n"
 
 

@@ -400,49 +400,68 @@ def write_csv(path, columns):
     np.savetxt(path, arr, delimiter=",", header=",".join(names), comments="", fmt="%.10g")
 
 
-def _finish(fig, ax, path, **legend):
-    ax.legend(**legend)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    import matplotlib.pyplot as plt
-    plt.close(fig)
+def _save(fig, axes, path, **legend):
+    """Legends, the shared time axis's label on the last panel, then PDF + PNG (study.figstyle)."""
+    from study import figstyle
+    for ax in axes:
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(**legend)
+    return figstyle.save(fig, path)
 
 
 def fig4_wind(d, outdir, consts):
-    import matplotlib.pyplot as plt
+    from study import figstyle
     t, v = d["time"], d["wind.v"]
     write_csv(outdir / "fig4_wind.csv", {"time": t, "v": v, "v_hat": d["hss_pfc.v_hat"]})
-    fig, ax = plt.subplots(figsize=(9, 3.5))
-    ax.plot(t, v, lw=0.6, label="v (TurbulentWind, IEC NTM class A, 7 m/s)")
-    ax.plot(t, d["hss_pfc.v_hat"], lw=0.8, label="v_hat (controller's estimate)")
-    ax.set(xlabel="time [s]", ylabel="wind speed [m/s]", title="Fig. 4: turbulent wind, IEC NTM type A, 7 m/s")
-    _finish(fig, ax, outdir / "fig4_wind.png")
+    fig, (ax,) = figstyle.figure(1, 2.0)
+    ax.plot(t, v, color=figstyle.COLORS["wind"], lw=0.5, label=r"$v$")
+    ax.plot(t, d["hss_pfc.v_hat"], color=figstyle.COLORS["ref"], lw=0.9, label=r"$\hat{v}$ (estimate)")
+    ax.set(xlabel=r"$t$ [s]", ylabel=r"wind speed [m/s]", xlim=(t[0], t[-1]))
+    _save(fig, [ax], outdir / "fig4_wind.png", ncol=2, loc="upper right")
 
 
 def fig5_rotor_speeds(d, outdir, consts):
-    import matplotlib.pyplot as plt
+    """Rotor speeds, and the tracking error below: ISC and HSSPFC differ by less than a line width
+    in the speeds themselves."""
+    from study import figstyle
     t = d["time"]
     cols = {"time": t, "omega_opt": consts.omega_opt(d["wind.v"]), "omega_est": d["hss_pfc.omega_ref"],
             "omega_PFC": d["hss_wt.omega_r"], "omega_base": d["isc_wt.omega_r"]}
     write_csv(outdir / "fig5_rotor_speeds.csv", cols)
-    fig, ax = plt.subplots(figsize=(9, 4))
-    for k, c in (("omega_opt", "g"), ("omega_est", "k"), ("omega_PFC", "b"), ("omega_base", "r")):
-        ax.plot(t, cols[k], c, lw=0.7, label=k)
-    ax.set(xlabel="time [s]", ylabel="rotor speed [rad/s]", title="Fig. 5: rotor speeds")
-    _finish(fig, ax, outdir / "fig5_rotor_speeds.png")
+    c = figstyle.COLORS
+    fig, (ax, ax2) = figstyle.figure(2, 3.9, ratios=[1.4, 1])
+    ax.plot(t, cols["omega_opt"], color=c["opt"], lw=0.5, label=r"$\omega_{opt}$")
+    ax.plot(t, cols["omega_est"], color=c["ref"], lw=0.6, ls="--", label=r"$\omega_{ref}$ (HSSPFC)")
+    ax.plot(t, cols["omega_PFC"], color=c["hss"], label=r"$\omega_r$ HSSPFC")
+    ax.plot(t, cols["omega_base"], color=c["isc"], label=r"$\omega_r$ ISC")
+    ax.set(ylabel=r"$\omega$ [rad/s]", xlim=(t[0], t[-1]))
+    ax2.plot(t, cols["omega_PFC"] - cols["omega_opt"], color=c["hss"], lw=0.6, label="HSSPFC")
+    ax2.plot(t, cols["omega_base"] - cols["omega_opt"], color=c["isc"], lw=0.6, label="ISC")
+    ax2.axhline(0, color="k", lw=0.4)
+    ax2.set(xlabel=r"$t$ [s]", ylabel=r"$\omega_r - \omega_{opt}$ [rad/s]")
+    _save(fig, [ax, ax2], outdir / "fig5_rotor_speeds.png", ncol=2, loc="upper right")
 
 
 def fig6_power(d, outdir, consts):
-    import matplotlib.pyplot as plt
+    """Electrical power, and below the cumulative energy HSSPFC gains over ISC: the difference
+    the study is about, too small to see in the power traces."""
+    from study import figstyle
     t = d["time"]
     cols = {"time": t, "P_e_PFC": d["hss_wt.P_e"], "P_e_base": d["isc_wt.P_e"]}
     write_csv(outdir / "fig6_power.csv", cols)
-    fig, ax = plt.subplots(figsize=(9, 4))
-    ax.plot(t, cols["P_e_PFC"] / 1e3, "b", lw=0.7, label="HSSPFC")
-    ax.plot(t, cols["P_e_base"] / 1e3, "r", lw=0.7, label="ISC baseline")
-    ax.set(xlabel="time [s]", ylabel="electrical power [kW]", title="Fig. 6: generated electrical power")
-    _finish(fig, ax, outdir / "fig6_power.png")
+    c = figstyle.COLORS
+    fig, (ax, ax2) = figstyle.figure(2, 3.9, ratios=[1.4, 1])
+    ax.plot(t, cols["P_e_PFC"] / 1e3, color=c["hss"], lw=0.6, label="HSSPFC")
+    ax.plot(t, cols["P_e_base"] / 1e3, color=c["isc"], lw=0.6, label="ISC")
+    ax.set(ylabel=r"$P_e$ [kW]", xlim=(t[0], t[-1]))
+    # Trapezoidal integral of the difference from t = 0 [kWh].
+    diff = cols["P_e_PFC"] - cols["P_e_base"]
+    energy = np.concatenate([[0.0], np.cumsum(0.5 * (diff[1:] + diff[:-1]) * np.diff(t))]) / 3.6e6
+    ax2.plot(t, energy, color="k", lw=0.8)
+    ax2.axhline(0, color="k", lw=0.4)
+    ax2.axvline(TRANSIENT, color="0.5", lw=0.5, ls=":")
+    ax2.set(xlabel=r"$t$ [s]", ylabel=r"$\int (P_e^{HSSPFC} - P_e^{ISC})\,dt$ [kWh]")
+    _save(fig, [ax], outdir / "fig6_power.png", ncol=2, loc="upper right")
 
 
 def _angles(d):
@@ -453,37 +472,40 @@ def _angles(d):
 
 def fig7_phase_plane(d, outdir, consts):
     """Figs. 7-10: the OMIB with UPFC, delta_1 = feedback only, delta_2 = feedback + feedforward."""
-    import matplotlib.pyplot as plt
+    from study import figstyle
     ds = float(d[f"{OMIBS[0]}.delta_s"][0])
     cols = _angles(d)
     write_csv(outdir / "fig7_phase_plane.csv", cols)
-    fig, ax = plt.subplots(figsize=(6, 5))
-    ax.plot(cols["delta_1"], cols["ddelta_1"], "b", lw=0.7, label="delta_1 (feedback)")
-    ax.plot(cols["delta_2"], cols["ddelta_2"], "r", lw=0.7, label="delta_2 (feedback + feedforward)")
-    ax.plot([ds], [0], "k+", ms=12, label="delta_s")
-    ax.set(xlabel="delta [rad]", ylabel="d delta/dt [rad/s]", title="Fig. 7: phase plane of the OMIB with UPFC")
-    _finish(fig, ax, outdir / "fig7_phase_plane.png")
+    c = figstyle.COLORS
+    fig, (ax,) = figstyle.figure(1, 2.8, sharex=False)
+    ax.plot(cols["delta_1"], cols["ddelta_1"], color=c["fb"], lw=0.6, label=r"$\delta_1$ (feedback)")
+    ax.plot(cols["delta_2"], cols["ddelta_2"], color=c["ff"], lw=0.6, label=r"$\delta_2$ (feedback + feedforward)")
+    ax.plot([ds], [0], "k+", ms=8, label=r"$\delta_s$")
+    ax.set(xlabel=r"$\delta$ [rad]", ylabel=r"$\dot{\delta}$ [rad/s]")
+    _save(fig, [ax], outdir / "fig7_phase_plane.png", loc="best")
 
 
 def fig8_machine_angles(d, outdir, consts):
-    import matplotlib.pyplot as plt
+    from study import figstyle
     ds = float(d[f"{OMIBS[0]}.delta_s"][0])
     cols = _angles(d)
     t = cols["time"]
     write_csv(outdir / "fig8_machine_angles.csv", {k: cols[k] for k in ("time", "delta_1", "delta_2")})
-    fig, ax = plt.subplots(figsize=(9, 4))
+    c = figstyle.COLORS
+    fig, (ax,) = figstyle.figure(1, 2.2)
     m = t <= 20
-    ax.plot(t[m], cols["delta_1"][m], "b", lw=0.8, label="delta_1 (feedback)")
-    ax.plot(t[m], cols["delta_2"][m], "r", lw=0.8, label="delta_2 (feedback + feedforward)")
-    ax.axhline(ds, color="k", lw=0.5, ls="--", label="delta_s")
-    ax.set(xlabel="time [s]", ylabel="delta [rad]", title="Fig. 8: machine angles (first 20 s)")
-    _finish(fig, ax, outdir / "fig8_machine_angles.png")
+    ax.plot(t[m], cols["delta_1"][m], color=c["fb"], label=r"$\delta_1$ (feedback)")
+    ax.plot(t[m], cols["delta_2"][m], color=c["ff"], ls="--", label=r"$\delta_2$ (feedback + feedforward)")
+    ax.axhline(ds, color="k", lw=0.5, ls=":", label=r"$\delta_s$")
+    ax.set(xlabel=r"$t$ [s]", ylabel=r"$\delta$ [rad]", xlim=(0, 20))
+    _save(fig, [ax], outdir / "fig8_machine_angles.png", loc="upper right")
 
 
 def fig9_power_flows(d, outdir, consts):
     """Sign convention: P_upfc > 0 when the storage delivers, so the power into the bus is
-    P_e = P_gen + P_upfc, and once the swing has settled P_gen = P_m: bus power = P_wind + P_upfc."""
-    import matplotlib.pyplot as plt
+    P_e = P_gen + P_upfc, and once the swing has settled P_gen = P_m: bus power = P_wind + P_upfc.
+    Two panels: the sources (wind and the two UPFCs), then the bus powers they add up to."""
+    from study import figstyle
     o1, o2 = OMIBS
     t = d["time"]
     cols = {"time": t, "P_wind": d[f"{o1}.P_m"], "P_upfc_1": d[f"{o1}.P_upfc"], "P_upfc_2": d[f"{o2}.P_upfc"],
@@ -491,27 +513,64 @@ def fig9_power_flows(d, outdir, consts):
             "P_wind_plus_P_upfc_1": d[f"{o1}.P_m"] + d[f"{o1}.P_upfc"],
             "P_wind_plus_P_upfc_2": d[f"{o2}.P_m"] + d[f"{o2}.P_upfc"]}
     write_csv(outdir / "fig9_power_flows.csv", cols)
-    fig, ax = plt.subplots(figsize=(9, 4.5))
-    ax.plot(t, cols["P_wind"], "g", lw=0.6, label="P_wind = P_m (turbine, pu)")
-    ax.plot(t, cols["P_upfc_1"], "b", lw=0.6, label="P_UPFC,1 (feedback; + = storage delivers)")
-    ax.plot(t, cols["P_upfc_2"], "r", lw=0.6, label="P_UPFC,2 (feedback + feedforward)")
-    ax.plot(t, cols["P_bus_1"], "c", lw=0.6, label="P_bus,1 = P_wind + P_UPFC,1 (settled)")
-    ax.plot(t, cols["P_bus_2"], "m", lw=0.6, label="P_bus,2 = P_wind + P_UPFC,2 = P_mref")
-    ax.set(xlabel="time [s]", ylabel="power [pu]", title="Fig. 9: power flows of the OMIB with UPFC")
-    _finish(fig, ax, outdir / "fig9_power_flows.png", fontsize=8, ncol=2)
+    c = figstyle.COLORS
+    fig, (ax, ax2) = figstyle.figure(2, 4.2)
+    ax.plot(t, cols["P_wind"], color=c["wind"], lw=0.6, label=r"$P_{wind} = P_m$")
+    ax.plot(t, cols["P_upfc_1"], color=c["fb"], lw=0.6, label=r"$P_{UPFC,1}$ (feedback)")
+    ax.plot(t, cols["P_upfc_2"], color=c["ff"], lw=0.6, label=r"$P_{UPFC,2}$ (+ feedforward)")
+    ax.axhline(0, color="k", lw=0.4)
+    ax.set(ylabel="power [pu]", xlim=(t[0], t[-1]))
+    ax2.plot(t, cols["P_bus_1"], color=c["fb"], lw=0.6, label=r"$P_{bus,1}$")
+    ax2.plot(t, cols["P_bus_2"], color=c["ff"], lw=0.9, label=r"$P_{bus,2}$")
+    ax2.set(xlabel=r"$t$ [s]", ylabel="bus power [pu]")
+    _save(fig, [ax, ax2], outdir / "fig9_power_flows.png", ncol=3, loc="upper right")
 
 
 def fig10_upfc_energy(d, outdir, consts):
-    import matplotlib.pyplot as plt
+    from study import figstyle
     o1, o2 = OMIBS
     t = d["time"]
     cols = {"time": t, "E_upfc_1": d[f"{o1}.E_upfc"], "E_upfc_2": d[f"{o2}.E_upfc"]}
     write_csv(outdir / "fig10_upfc_energy.csv", cols)
-    fig, ax = plt.subplots(figsize=(9, 4))
-    ax.plot(t, cols["E_upfc_1"], "b", lw=0.8, label="UPFC 1 (feedback)")
-    ax.plot(t, cols["E_upfc_2"], "r", lw=0.8, label="UPFC 2 (feedback + feedforward)")
-    ax.set(xlabel="time [s]", ylabel="energy delivered [pu.s]", title="Fig. 10: UPFC storage energy")
-    _finish(fig, ax, outdir / "fig10_upfc_energy.png")
+    c = figstyle.COLORS
+    fig, (ax,) = figstyle.figure(1, 2.2)
+    ax.plot(t, cols["E_upfc_1"], color=c["fb"], label="UPFC 1 (feedback)")
+    ax.plot(t, cols["E_upfc_2"], color=c["ff"], label="UPFC 2 (feedback + feedforward)")
+    ax.set(xlabel=r"$t$ [s]", ylabel=r"$E_{UPFC}$ [pu s]", xlim=(t[0], t[-1]))
+    _save(fig, [ax], outdir / "fig10_upfc_energy.png", loc="best")
+
+
+#: The captions of the figures (summary.md lists them; the figures carry no titles).
+CAPTIONS = {
+    "fig4_wind": "Fig. 4. Hub-height wind speed $v$ of TurbulentWind (IEC 61400-1 NTM, class A, "
+                 "7 m/s mean, seed 1) and the HSSPFC controller's estimate $\\hat{v}$.",
+    "fig5_rotor_speeds": "Fig. 5. Top: the optimal rotor speed $\\omega_{opt} = \\lambda_{opt} v / R$, "
+                         "the HSSPFC reference $\\omega_{ref}$ and the rotor speeds under HSSPFC and ISC. "
+                         "Bottom: the tracking error $\\omega_r - \\omega_{opt}$ of both controllers.",
+    "fig6_power": "Fig. 6. Top: electrical power $P_e$ under HSSPFC and ISC. Bottom: the energy HSSPFC "
+                  "delivers beyond ISC since $t = 0$, $\\int (P_e^{HSSPFC} - P_e^{ISC})\\,dt$ (dotted: "
+                  "the end of the start-up transient excluded from the averages).",
+    "fig7_phase_plane": "Fig. 7. Phase plane of the OMIB with UPFC from the faulted start: "
+                        "$\\delta_1$ with UPFC feedback only, $\\delta_2$ with feedback and feedforward.",
+    "fig8_machine_angles": "Fig. 8. Machine angles $\\delta_1$ (feedback) and $\\delta_2$ (feedback + "
+                           "feedforward) over the first 20 s, and the stable equilibrium $\\delta_s$.",
+    "fig9_power_flows": "Fig. 9. Power flows of the OMIB with UPFC. Top: the turbine's power $P_{wind} = P_m$ "
+                        "and the UPFC powers ($> 0$: the storage delivers). Bottom: the bus powers, "
+                        "$P_{bus} = P_{wind} + P_{UPFC}$ once the swing has settled; with feedforward "
+                        "$P_{bus,2} = P_{mref}$.",
+    "fig10_upfc_energy": "Fig. 10. Energy delivered by the UPFC storage, $E_{UPFC} = \\int P_{UPFC}\\,dt$, "
+                         "with feedback only (1) and with feedback and feedforward (2).",
+}
+
+
+def captions() -> List[str]:
+    """The figures section of summary.md: each figure (PNG, with its PDF) and its caption."""
+    out = ["## Figures\n", "Each figure is in results/ as PDF (vector, for print) and PNG; the CSV of the same "
+           "name holds its data.\n"]
+    for f in FIGURES:
+        name = f.__name__
+        out.append(f"![{name}]({name}.png)\n\n{CAPTIONS[name]} ([PDF]({name}.pdf))\n")
+    return out
 
 
 FIGURES = (fig4_wind, fig5_rotor_speeds, fig6_power, fig7_phase_plane, fig8_machine_angles, fig9_power_flows,
@@ -742,6 +801,7 @@ def main(argv=None):
 
     summary = summary_turbine(d, base, consts, args.stop, p_base)
     summary += summary_grid(d, [results[c.name] for c in apriori], consts, p_base, args.seeds, walls["paper"])
+    summary += captions()
     (outdir / "summary.md").write_text("\n".join(summary) + "\n")
 
     laws_cases = [c for c in cases if c.name == "base"] + [c for c in seeds if "isc" not in c.name]
