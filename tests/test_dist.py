@@ -134,3 +134,17 @@ def test_dist_wheels_install_together_and_run_without_rust(tmp_path):
     assert run.returncode == 0, run.stderr
     assert run.stdout.split()[0] == "10.0"
     assert run.stdout.strip().splitlines()[-1] == make_dist.version()
+
+
+def test_the_readme_fmpy_example_runs_and_prints_what_the_readme_says(tmp_path):
+    """The quick start's fmpy script, taken from README.md as it stands, run from the
+    repository; its output is the line the README quotes."""
+    import re
+    fmu_path("WindTurbine")
+    text = (ROOT / "README.md").read_text()
+    start = text.index("**Simulate one in fmpy**")
+    code = re.search(r"```python\n(.*?)```", text[start:], re.S).group(1)
+    claimed = re.search(r"It prints `([^`]*)`", text[start:]).group(1)
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == claimed
