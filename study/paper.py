@@ -165,10 +165,10 @@ def chain(prefix, law, omega_start, wind="wind", pfc_params=None, wt_params=None
 
 
 def comparison_system(consts, v0, seed, v_hub=V_MEAN, isc=None, hss=None, wt=None, stop=600.0, step=0.01,
-                      prefixes=("isc", "hss")) -> System:
-    """The laws of `prefixes` side by side in the same wind; each rotor starts on the optimal speed
-    of the first wind sample v0."""
-    fmus = [("wind", coupling.MODELS["wind"], dict(seed=seed, V_hub=v_hub, T_record=max(600.0, stop)))]
+                      prefixes=("isc", "hss"), wind=None) -> System:
+    """The laws of `prefixes` side by side in the same wind (`wind`: more TurbulentWind parameters);
+    each rotor starts on the optimal speed of the first wind sample v0."""
+    fmus = [("wind", coupling.MODELS["wind"], dict(seed=seed, V_hub=v_hub, T_record=max(600.0, stop), **(wind or {})))]
     conns, sig = [], coupling.recorded({"wind": "wind"})
     for prefix, law, params, _ in LAWS:
         if prefix not in prefixes:
@@ -232,6 +232,10 @@ def sensitivity_cases(master, consts, stop, peaked, sensitivity=True) -> List[Ca
         Case("tau_v_0.25", "wind estimator tau_v = 0.25 s", comp(hss=dict(tau_v=0.25))),
         Case("tau_v_1", "wind estimator tau_v = 1 s (4x faster)", comp(hss=dict(tau_v=1.0))),
         Case("v_hub_5", "mean wind 5 m/s", comp(v_hub=5.0)),
+        Case("rotor_effective", "rotor-effective wind (disk of 43.3 m) for rotor and controller",
+             comp(wind=dict(rotor_diameter=43.3))),
+        Case("torque_rate_17k", "torque rate limit 17.3 kN.m/s for both laws (5.8x slower)",
+             comp(isc=dict(T_g_rate_max=17.3e3), hss=dict(T_g_rate_max=17.3e3))),
     ]
 
 

@@ -10,7 +10,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-use crate::{overrides, problems_message, signals, to_value};
+use crate::{convert, overridden, overrides, problems_message, signals};
 
 fn step_err(e: StepError) -> PyErr {
     match e {
@@ -82,10 +82,7 @@ impl Stepper {
         stop: Option<f64>,
     ) -> PyResult<()> {
         let overrides = overrides(parameters)?;
-        let plan = self
-            .base
-            .clone()
-            .with_overrides(&overrides, stop)
+        let plan = overridden(self.base.clone(), &overrides, stop)
             .map_err(|p| PyValueError::new_err(problems_message(&p)))?;
         self.with(py, move |s| {
             if s.is_running() {
@@ -98,7 +95,7 @@ impl Stepper {
 
     /// set(name, value): hold an input at a value.
     fn set(&self, py: Python<'_>, name: String, value: &Bound<'_, PyAny>) -> PyResult<()> {
-        let value = to_value(&name, value)?;
+        let (value, _) = convert(&name, value)?;
         self.with(py, move |s| s.set(&name, value).map_err(step_err))
     }
 
