@@ -403,9 +403,9 @@ def write_csv(path, columns):
 def _save(fig, axes, path, **legend):
     """Legends, the shared time axis's label on the last panel, then PDF + PNG (study.figstyle)."""
     from study import figstyle
-    for ax in axes:
+    for i, ax in enumerate(axes):
         if ax.get_legend_handles_labels()[0]:
-            ax.legend(**legend)
+            ax.legend(**legend) if i == 0 else ax.legend(loc="upper right", ncol=2, fontsize=6)
     return figstyle.save(fig, path)
 
 
@@ -435,11 +435,12 @@ def fig5_rotor_speeds(d, outdir, consts):
     ax.plot(t, cols["omega_PFC"], color=c["hss"], label=r"$\omega_r$ HSSPFC")
     ax.plot(t, cols["omega_base"], color=c["isc"], label=r"$\omega_r$ ISC")
     ax.set(ylabel=r"$\omega$ [rad/s]", xlim=(t[0], t[-1]))
-    ax2.plot(t, cols["omega_PFC"] - cols["omega_opt"], color=c["hss"], lw=0.6, label="HSSPFC")
-    ax2.plot(t, cols["omega_base"] - cols["omega_opt"], color=c["isc"], lw=0.6, label="ISC")
+    # The difference of the two rotor speeds: a fraction of the turbulent tracking error both
+    # share, invisible in the panel above.
+    ax2.plot(t, cols["omega_PFC"] - cols["omega_base"], color="k", lw=0.5)
     ax2.axhline(0, color="k", lw=0.4)
-    ax2.set(xlabel=r"$t$ [s]", ylabel=r"$\omega_r - \omega_{opt}$ [rad/s]")
-    _save(fig, [ax, ax2], outdir / "fig5_rotor_speeds.png", ncol=2, loc="upper right")
+    ax2.set(xlabel=r"$t$ [s]", ylabel=r"$\omega_r^{HSSPFC} - \omega_r^{ISC}$ [rad/s]")
+    _save(fig, [ax], outdir / "fig5_rotor_speeds.png", ncol=2, loc="lower right", fontsize=6)
 
 
 def fig6_power(d, outdir, consts):
@@ -514,16 +515,17 @@ def fig9_power_flows(d, outdir, consts):
             "P_wind_plus_P_upfc_2": d[f"{o2}.P_m"] + d[f"{o2}.P_upfc"]}
     write_csv(outdir / "fig9_power_flows.csv", cols)
     c = figstyle.COLORS
-    fig, (ax, ax2) = figstyle.figure(2, 4.2)
+    fig, (ax, ax2) = figstyle.figure(2, 4.4, ratios=[1.3, 1])
     ax.plot(t, cols["P_wind"], color=c["wind"], lw=0.6, label=r"$P_{wind} = P_m$")
-    ax.plot(t, cols["P_upfc_1"], color=c["fb"], lw=0.6, label=r"$P_{UPFC,1}$ (feedback)")
-    ax.plot(t, cols["P_upfc_2"], color=c["ff"], lw=0.6, label=r"$P_{UPFC,2}$ (+ feedforward)")
+    ax.plot(t, cols["P_upfc_2"], color=c["ff"], lw=0.5, label=r"$P_{UPFC,2}$ (+ feedforward)")
+    ax.plot(t, cols["P_upfc_1"], color=c["fb"], lw=0.8, label=r"$P_{UPFC,1}$ (feedback)")
     ax.axhline(0, color="k", lw=0.4)
     ax.set(ylabel="power [pu]", xlim=(t[0], t[-1]))
     ax2.plot(t, cols["P_bus_1"], color=c["fb"], lw=0.6, label=r"$P_{bus,1}$")
     ax2.plot(t, cols["P_bus_2"], color=c["ff"], lw=0.9, label=r"$P_{bus,2}$")
     ax2.set(xlabel=r"$t$ [s]", ylabel="bus power [pu]")
-    _save(fig, [ax, ax2], outdir / "fig9_power_flows.png", ncol=3, loc="upper right")
+    _save(fig, [ax, ax2], outdir / "fig9_power_flows.png", ncol=3, loc="upper center", fontsize=6,
+          bbox_to_anchor=(0.5, 1.16))
 
 
 def fig10_upfc_energy(d, outdir, consts):
@@ -546,7 +548,7 @@ CAPTIONS = {
                  "7 m/s mean, seed 1) and the HSSPFC controller's estimate $\\hat{v}$.",
     "fig5_rotor_speeds": "Fig. 5. Top: the optimal rotor speed $\\omega_{opt} = \\lambda_{opt} v / R$, "
                          "the HSSPFC reference $\\omega_{ref}$ and the rotor speeds under HSSPFC and ISC. "
-                         "Bottom: the tracking error $\\omega_r - \\omega_{opt}$ of both controllers.",
+                         "Bottom: the difference of the two rotor speeds, $\\omega_r^{HSSPFC} - \\omega_r^{ISC}$.",
     "fig6_power": "Fig. 6. Top: electrical power $P_e$ under HSSPFC and ISC. Bottom: the energy HSSPFC "
                   "delivers beyond ISC since $t = 0$, $\\int (P_e^{HSSPFC} - P_e^{ISC})\\,dt$ (dotted: "
                   "the end of the start-up transient excluded from the averages).",

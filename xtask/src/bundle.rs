@@ -96,7 +96,11 @@ pub fn bundle_all(platforms: Platforms) -> Result<Vec<FmuCrate>> {
         platforms::build_cross(&crates)?;
     }
     std::fs::create_dir_all(root().join("target/fmu")).map_err(|e| e.to_string())?;
-    for c in &crates {
+    // TurbulentWind first: the stimulus experiments of the others play their input tables
+    // through it (wind-file playback).
+    let mut order: Vec<&FmuCrate> = crates.iter().collect();
+    order.sort_by_key(|c| c.model_identifier != STIMULUS_SOURCE);
+    for c in order {
         bundle_one(c, platforms)?;
     }
     Ok(crates)
@@ -237,9 +241,9 @@ fn bundle_one(c: &FmuCrate, platforms: Platforms) -> Result<()> {
     let ref_dir = "extra/org.fmi-standard.fmi-ls-ref";
     entries.push(Entry {
         name: format!("{ref_dir}/fmi-ls-manifest.xml"),
-        data: format!(
-            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiLayeredStandardManifest\n  xmlns:fmi-ls=\"http://fmi-standard.org/fmi-ls-manifest\"\n  fmi-ls:fmi-ls-name=\"org.fmi-standard.fmi-ls-ref\"\n  fmi-ls:fmi-ls-version=\"1.0.0-alpha.1\"\n  fmi-ls:fmi-ls-description=\"Reference results of {id}: {id}_ref.csv from the default experiment with start values, settings in {id}_ref.opt\"/>\n",
-            id = c.model_identifier
+        data: ls_ref_manifest(
+            &c.model_identifier,
+            stimulus_inputs(&c.model_identifier).is_some(),
         )
         .into_bytes(),
     });
@@ -254,7 +258,22 @@ fn bundle_one(c: &FmuCrate, platforms: Platforms) -> Result<()> {
         )
         .into_bytes(),
     });
-    let doc = documentation(c, &md, &reference)?;
+    let stimulus = match stimulus_inputs(&c.model_identifier) {
+        Some(inputs) => {
+            let run = stimulus_run(c, &md, &first, &inputs)?;
+            entries.push(Entry {
+                name: format!("{ref_dir}/{}_stimulus_ref.csv", c.model_identifier),
+                data: run.outputs.into_bytes(),
+            });
+            entries.push(Entry {
+                name: format!("{ref_dir}/{}_stimulus_in.csv", c.model_identifier),
+                data: run.inputs.into_bytes(),
+            });
+            Some(run.table)
+        }
+        None => None,
+    };
+    let doc = documentation(c, &md, stimulus.as_ref().unwrap_or(&reference))?;
     let doc = match doc.rfind("</body>") {
         Some(i) => format!("{}{}{}", &doc[..i], platforms_section(&entries), &doc[i..]),
         None => doc + &platforms_section(&entries),
@@ -270,6 +289,59 @@ fn bundle_one(c: &FmuCrate, platforms: Platforms) -> Result<()> {
         entries.len()
     );
     Ok(())
+}
+
+/// The FMI-LS-REF manifest (modelica/fmi-ls-ref, schema
+/// `fmi3LayeredStandardReferenceManifest.xsd`): root `fmiReferences` with the layered
+/// standard's fixed name and description, one `<Related>` per file (sources relative to the
+/// manifest's folder).
+pub fn ls_ref_manifest(id: &str, stimulus: bool) -> String {
+    let mut related = vec![
+        (
+            "text/plain",
+            format!("{id}_ref.opt"),
+            "experiment/smoke-test",
+            format!("Reference experiment of {id}: start, stop, step size, tolerance and output interval (the FMU's DefaultExperiment, every variable at its start value)"),
+        ),
+        (
+            "text/csv",
+            format!("{id}_ref.csv"),
+            "result",
+            format!("Outputs of {id} in the reference experiment, computed by the project's co-simulation master (cosim)"),
+        ),
+        (
+            "text/html",
+            "../../documentation/index.html".to_owned(),
+            "document",
+            format!("Documentation of {id}: equations, variables, reference plots, platforms"),
+        ),
+    ];
+    if stimulus {
+        related.push((
+            "text/csv",
+            format!("{id}_stimulus_in.csv"),
+            "experiment/validation",
+            format!("Stimulus experiment of {id}: its inputs over time (columns time and the input names, one row per communication point of the default experiment; apply the row of t for the step from t, as fmpy's input= does), every other variable at its start value"),
+        ));
+        related.push((
+            "text/csv",
+            format!("{id}_stimulus_ref.csv"),
+            "result",
+            format!("Outputs of {id} in the stimulus experiment, computed by the project's co-simulation master (cosim)"),
+        ));
+    }
+    let mut x = String::from(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiReferences\n  xmlns:fmi-ls=\"http://fmi-standard.org/fmi-ls-manifest\"\n  fmi-ls:fmi-ls-name=\"org.fmi-standard.fmi-ls-ref\"\n  fmi-ls:fmi-ls-version=\"1.0.0-alpha.1\"\n  fmi-ls:fmi-ls-description=\"Layered Standard providing information on related files included in an FMU.\">\n",
+    );
+    for (mime, source, role, description) in related {
+        x.push_str(&format!(
+            "  <Related type=\"{mime}\" source=\"{}\" role=\"{role}\" description=\"{}\"/>\n",
+            html_escape(&source),
+            html_escape(&description)
+        ));
+    }
+    x.push_str("</fmiReferences>\n");
+    x
 }
 
 fn default_experiment(xml: &str) -> (f64, f64, f64) {
@@ -321,6 +393,148 @@ fn reference_run(c: &FmuCrate, md: &fmu_build::ModelDescription, fmu: &Path) -> 
     // Column names in the archive are the FMU's own variable names.
     let csv = csv.replacen("m.", "", usize::MAX);
     Table::parse(csv)
+}
+
+/// The FMU whose wind-file playback (monotone PCHIP between the table's points) plays the
+/// stimulus tables.
+const STIMULUS_SOURCE: &str = "TurbulentWind";
+
+/// (input name, its table of (time [s], value)) for each stimulated input.
+type StimulusInputs = Vec<(&'static str, Vec<(f64, f64)>)>;
+
+/// The inputs of a stimulus experiment and their tables (time [s], value in the input's unit),
+/// for the FMUs whose start-value run shows little (a controller and a plant in equilibrium).
+/// Each table starts at the input's start value, so the first row is the start-value one.
+fn stimulus_inputs(id: &str) -> Option<StimulusInputs> {
+    let wind_steps = |t1: f64, t2: f64, end: f64| {
+        vec![
+            (0.0, 7.0),
+            (t1, 7.0),
+            (t1 + 2.0, 9.0),
+            (t2, 9.0),
+            (t2 + 2.0, 6.0),
+            (end, 6.0),
+        ]
+    };
+    match id {
+        // The rotor in gusts: 7 -> 9 m/s at 20 s, 9 -> 6 m/s at 60 s, at the start torque.
+        "WindTurbine" => Some(vec![("v", wind_steps(20.0, 60.0, 120.0))]),
+        // The controller's answer to a measured wind and rotor speed that change: 7 -> 9 ->
+        // 6 m/s, the rotor speed following with a lag (2.49 -> 3.2 -> 2.1 rad/s).
+        "PowerFlowController" => Some(vec![
+            ("v_meas", wind_steps(10.0, 35.0, 60.0)),
+            (
+                "omega_r",
+                vec![
+                    (0.0, 2.489607390300231),
+                    (12.0, 2.489607390300231),
+                    (20.0, 3.2),
+                    (37.0, 3.2),
+                    (47.0, 2.1),
+                    (60.0, 2.1),
+                ],
+            ),
+        ]),
+        _ => None,
+    }
+}
+
+struct StimulusRun {
+    /// `time` and the FMU's Real outputs (the `<Id>_stimulus_ref.csv`).
+    outputs: String,
+    /// `time` and the stimulated inputs, the value applied for the step from each row's time.
+    inputs: String,
+    /// Both, for the documentation's plots.
+    table: Table,
+}
+
+/// The FMU under test (the archive `fmu`) over its default experiment with `inputs` played
+/// by one TurbulentWind each, declared after it: the step from t gets the table's value at t.
+fn stimulus_run(
+    c: &FmuCrate,
+    md: &fmu_build::ModelDescription,
+    fmu: &Path,
+    inputs: &StimulusInputs,
+) -> Result<StimulusRun> {
+    let xml = std::fs::read_to_string(c.xml()).map_err(|e| e.to_string())?;
+    let (start, stop, step_size) = default_experiment(&xml);
+    let dir = root()
+        .join("target/fmu/reference")
+        .join(&c.model_identifier);
+    let source = root().join(format!("target/fmu/{STIMULUS_SOURCE}.fmu"));
+    let outputs: Vec<String> = md
+        .variables
+        .iter()
+        .filter(|v| v.causality == "output" && v.ty == fmu_build::Ty::Real)
+        .map(|v| v.name.clone())
+        .collect();
+    let mut desc = format!(
+        "# Stimulus experiment of {id}, written by cargo xtask bundle\n[experiment]\nstart = {start:?}\nstop = {stop:?}\nstep = {step_size:?}\noutput = \"stimulus.csv\"\n\n[[fmu]]\nname = \"m\"\npath = {fmu:?}\n",
+        id = c.model_identifier,
+        fmu = fmu.display().to_string(),
+    );
+    let mut signals: Vec<String> = outputs.iter().map(|n| format!("\"m.{n}\"")).collect();
+    for (input, table) in inputs {
+        let file = dir.join(format!("stimulus_{input}.csv"));
+        let mut csv = String::from("time,value\n");
+        for (t, x) in table {
+            csv.push_str(&format!("{t:?},{x:?}\n"));
+        }
+        std::fs::write(&file, csv).map_err(|e| format!("{}: {e}", file.display()))?;
+        // gain = 1: the table is in the input's unit (TurbulentWind's output is in m/s).
+        desc.push_str(&format!(
+            "\n[[fmu]]\nname = \"s_{input}\"\npath = {src:?}\n[fmu.parameters]\nwind_file = {file:?}\n\n[[connection]]\nfrom = \"s_{input}.v\"\nto = \"m.{input}\"\ngain = 1.0\n",
+            src = source.display().to_string(),
+            file = file.display().to_string(),
+        ));
+        signals.push(format!("\"s_{input}.v\""));
+    }
+    desc.push_str(&format!("\n[record]\nsignals = [{}]\n", signals.join(", ")));
+    let desc_path = dir.join("stimulus.toml");
+    std::fs::write(&desc_path, desc).map_err(|e| e.to_string())?;
+    run(Command::new(cosim_bin())
+        .args(["run", "--quiet"])
+        .arg(&desc_path))?;
+    let csv_path = dir.join("stimulus.csv");
+    let text =
+        std::fs::read_to_string(&csv_path).map_err(|e| format!("{}: {e}", csv_path.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .ok_or("empty stimulus result")?
+        .split(',')
+        .collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let n_out = 1 + outputs.len();
+    let pick = |cols: std::ops::Range<usize>, names: &[String]| {
+        let mut s = format!("time,{}\n", names.join(","));
+        for r in &rows {
+            s.push_str(r[0]);
+            for i in cols.clone() {
+                s.push(',');
+                s.push_str(r[i]);
+            }
+            s.push('\n');
+        }
+        s
+    };
+    if header.len() != n_out + inputs.len() {
+        return Err(format!(
+            "{}: unexpected columns {header:?}",
+            csv_path.display()
+        ));
+    }
+    let input_names: Vec<String> = inputs.iter().map(|(n, _)| (*n).to_owned()).collect();
+    let outputs_csv = pick(1..n_out, &outputs);
+    let inputs_csv = pick(n_out..n_out + inputs.len(), &input_names);
+    let mut all = outputs.clone();
+    all.extend(input_names);
+    let table = Table::parse(pick(1..n_out + inputs.len(), &all))?;
+    Ok(StimulusRun {
+        outputs: outputs_csv,
+        inputs: inputs_csv,
+        table,
+    })
 }
 
 fn html_escape(s: &str) -> String {
