@@ -43,6 +43,7 @@
     <Unit name="W"><BaseUnit kg="1" m="2" s="-3"/><DisplayUnit name="kW" factor="0.001"/></Unit>
     <Unit name="Hz"><BaseUnit s="-1"/></Unit>
     <Unit name="Hz/s"><BaseUnit s="-2"/></Unit>
+    <Unit name="m/rad"><BaseUnit m="1" rad="-1"/></Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logStatusError" description="Errors: refused calls and arguments, invalid parameters (named by their FMU variable), non-finite inputs, integration failures"/>
@@ -148,6 +149,9 @@
     <!-- 94 --><ScalarVariable name="support_phase" valueReference="93" causality="output" variability="discrete" initial="calculated" description="Inertial response: 0 idle, 1 inertial support, 2 speed recovery"><Integer/></ScalarVariable>
     <!-- 95 --><ScalarVariable name="P_cap" valueReference="94" causality="output" variability="continuous" initial="calculated" description="Power ceiling in use: min(P_rated, P_ref + droop, LFSM-O limit)"><Real unit="W" displayUnit="kW"/></ScalarVariable>
     <!-- 96 --><ScalarVariable name="E_support" valueReference="95" causality="output" variability="continuous" initial="calculated" description="Energy the frequency support has added since the start"><Real unit="J"/></ScalarVariable>
+    <!-- 97 --><ScalarVariable name="wind_estimator" valueReference="96" causality="parameter" variability="fixed" description="Wind the controller uses: 0 = the measured v_meas (default); 1 = the immersion and invariance estimate v_est from omega_r, T_g and beta (ROSCO's WSE), v_meas then only seeds it at the start"><Integer start="0" min="0" max="1"/></ScalarVariable>
+    <!-- 98 --><ScalarVariable name="gamma_wse" valueReference="97" causality="parameter" variability="fixed" description="Gain of the wind-speed estimator, v_est = xi + gamma_wse omega_r: convergence time constant J_T/(gamma_wse dT_a/dv), about 1 s at 7 m/s; must be positive"><Real unit="m/rad" start="15" min="0"/></ScalarVariable>
+    <!-- 99 --><ScalarVariable name="v_est" valueReference="98" causality="output" variability="continuous" initial="calculated" description="The immersion and invariance estimate of the rotor-effective wind (with wind_estimator = 1; its start value otherwise)"><Real unit="m/s"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -184,6 +188,7 @@
       <Unknown index="94" dependencies=""/>
       <Unknown index="95" dependencies=""/>
       <Unknown index="96" dependencies=""/>
+      <Unknown index="99" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="28"/>
@@ -220,6 +225,7 @@
       <Unknown index="94"/>
       <Unknown index="95"/>
       <Unknown index="96"/>
+      <Unknown index="99"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

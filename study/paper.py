@@ -234,6 +234,8 @@ def sensitivity_cases(master, consts, stop, peaked, sensitivity=True) -> List[Ca
         Case("v_hub_5", "mean wind 5 m/s", comp(v_hub=5.0)),
         Case("rotor_effective", "rotor-effective wind (disk of 43.3 m) for rotor and controller",
              comp(wind=dict(rotor_diameter=43.3))),
+        Case("wind_estimator", "HSSPFC on the I&I wind estimate from rotor speed, torque and pitch, not v_meas",
+             comp(hss=dict(wind_estimator=1))),
         Case("torque_rate_17k", "torque rate limit 17.3 kN.m/s for both laws (5.8x slower)",
              comp(isc=dict(T_g_rate_max=17.3e3), hss=dict(T_g_rate_max=17.3e3))),
     ]

@@ -64,6 +64,7 @@ pub use crate::params::{
     PowerCoefficientFn, BETZ_LIMIT,
 };
 use crate::pitch_schedule::{PitchSchedule, ScheduleInputs};
+use crate::wind_estimator::{RotorModel, WindEstimate};
 use numerics::{integrate, OdeStats, OdeSystem, Tolerances};
 
 /// Number of controller states.
@@ -237,6 +238,8 @@ pub struct ControllerOutputs {
     pub p_cap: f64,
     /// `E_support`: energy the frequency support has added [J].
     pub e_support: f64,
+    /// `v_est`: the I&I wind-speed estimate [m/s] (held at its start without `wind_estimator`).
+    pub v_est: f64,
 }
 
 /// Everything the right-hand side and the outputs need, evaluated once.
@@ -280,6 +283,8 @@ pub struct Controller {
     p_ref: f64,
     /// The frequency support's sampled state.
     support: SupportState,
+    /// The wind-speed estimator's sampled state.
+    estimate: WindEstimate,
     time: f64,
     h_guess: f64,
 }
@@ -334,6 +339,7 @@ impl Controller {
             f_grid: params.support.f_n,
             p_ref: params.p_rated,
             support: SupportState::new(0.0, params.support.f_n, params.p_rated, params.p_rated),
+            estimate: WindEstimate::new(v_start, omega_start, params.estimator.gamma),
             time: 0.0,
             h_guess: 0.0,
         };
@@ -351,6 +357,7 @@ impl Controller {
         check_inputs(t, omega, v_meas)?;
         let p = self.params;
         self.support = SupportState::new(t, self.f_grid, p.p_rated, self.p_ref);
+        self.estimate = WindEstimate::new(v_meas, omega, p.estimator.gamma);
         let mut state = [0.0; N_STATES];
         state[idx::V_HAT] = v_meas;
         state[idx::V_HAT_LOWPASS] = v_meas;
@@ -426,7 +433,7 @@ impl Controller {
         if law == ControlLaw::TsrTrackingPi && p.law != law {
             // Bumpless into law 3: the integral takes the applied torque less
             // the proportional part.
-            let eval = self.evaluate(&self.state, self.omega, self.v_meas);
+            let eval = self.evaluate(&self.state, self.omega, self.wind_input());
             let omega_ref_vs = self.torque_loop_reference(eval.omega_ref);
             let (k_p, _) = self.torque_pi_gains(omega_ref_vs);
             self.discrete[didx::TORQUE_INTEGRAL] =
@@ -459,12 +466,15 @@ impl Controller {
         v_meas: f64,
         grid: (f64, f64),
         support: SupportState,
+        estimate: WindEstimate,
     ) -> Result<Self, String> {
         params.validate()?;
         check_inputs(time, omega, v_meas)?;
         check_grid_inputs(grid.0, grid.1)?;
         if !(state.iter().all(|s| s.is_finite())
             && discrete.iter().all(|s| s.is_finite())
+            && estimate.xi.is_finite()
+            && estimate.v.is_finite()
             && h_guess.is_finite()
             && h_guess >= 0.0)
         {
@@ -493,6 +503,7 @@ impl Controller {
             f_grid: grid.0,
             p_ref: grid.1,
             support,
+            estimate,
             time,
             h_guess,
         })
@@ -515,6 +526,33 @@ impl Controller {
     /// The frequency support's state.
     pub fn support_state(&self) -> &SupportState {
         &self.support
+    }
+
+    /// The wind-speed estimator's state.
+    pub fn wind_estimate(&self) -> &WindEstimate {
+        &self.estimate
+    }
+
+    /// The wind the controller's estimator and laws use [m/s]: the I&I
+    /// estimate with `wind_estimator`, else the measured `v_meas`.
+    #[inline]
+    fn wind_input(&self) -> f64 {
+        if self.params.estimator.enabled {
+            self.estimate.v
+        } else {
+            self.v_meas
+        }
+    }
+
+    fn rotor_model(&self) -> RotorModel {
+        let p = &self.params;
+        RotorModel {
+            rho: p.rho,
+            radius: p.radius,
+            j_t: p.j_t,
+            k_t: p.k_t,
+            cp: aero::cp,
+        }
     }
 
     /// The sampled states ([`didx`]).
@@ -623,7 +661,13 @@ impl Controller {
             p_delivered: self.state[idx::T_G] * self.omega,
         };
         self.support.sample_cap(&p.support, &grid);
-        let eval = self.evaluate(&self.state, self.omega, self.v_meas);
+        if p.estimator.enabled {
+            let model = self.rotor_model();
+            let (t_g, beta) = (self.state[idx::T_G], self.discrete[didx::BETA]);
+            self.estimate
+                .sample(&p.estimator, &model, self.omega, t_g, beta, h);
+        }
+        let eval = self.evaluate(&self.state, self.omega, self.wind_input());
         self.support
             .sample_command(&p.support, &grid, eval.u_sat * self.omega, h);
         let d = &mut self.discrete;
@@ -704,7 +748,7 @@ impl Controller {
     pub fn outputs(&self) -> ControllerOutputs {
         let p = &self.params;
         let y = &self.state;
-        let eval = self.evaluate(y, self.omega, self.v_meas);
+        let eval = self.evaluate(y, self.omega, self.wind_input());
         let (j_hat, k_hat) = (y[idx::J_T_HAT], y[idx::K_T_HAT]);
         let omega = self.omega;
         let e = omega - eval.omega_ref;
@@ -753,6 +797,7 @@ impl Controller {
             support_phase: self.support.phase.code(),
             p_cap: self.support.p_cap,
             e_support: self.support.energy,
+            v_est: self.estimate.v,
         }
     }
 
@@ -1016,7 +1061,7 @@ impl OdeSystem<N_STATES> for Controller {
 
     /// The controller's dynamics with the held inputs stored in `self`.
     fn rhs(&self, _t: f64, y: &ControllerState, dy: &mut ControllerState) {
-        *dy = self.evaluate(y, self.omega, self.v_meas).derivative;
+        *dy = self.evaluate(y, self.omega, self.wind_input()).derivative;
     }
 }
 

@@ -762,3 +762,66 @@ fn probe_start_from_fine_pitch() {
         }
     }
 }
+
+#[test]
+fn the_wind_estimator_finds_the_rotor_wind_and_law_2_runs_on_it() {
+    let p = ControllerParams {
+        estimator: crate::wind_estimator::EstimatorParams {
+            enabled: true,
+            gamma: 15.0,
+        },
+        ..params(ControlLaw::AdaptiveHsspfc)
+    };
+    // Steady 9 m/s with the estimator seeded at 5 m/s: it converges (the
+    // estimator's rotor model is the test turbine's), and the rotor settles
+    // on the optimal speed it implies.
+    let mut c = Controller::new(p, LAMBDA_OPT * 9.0 / RADIUS, 5.0).unwrap();
+    let mut omega = [LAMBDA_OPT * 9.0 / RADIUS];
+    let mut h_plant = 0.0;
+    let tol = Tolerances::new(1e-8, [1e-9]);
+    for k in 0..12_000 {
+        let t = f64::from(k) * 0.01;
+        c.set_inputs(omega[0], 5.0).unwrap();
+        let o = c.outputs();
+        let plant = HeldTurbine {
+            v: 9.0,
+            t_g: o.t_g,
+            beta: o.beta,
+        };
+        integrate(&plant, t, t + 0.01, &mut omega, &tol, &mut h_plant).unwrap();
+        c.step(t, 0.01, omega[0], 5.0).unwrap();
+    }
+    let o = c.outputs();
+    assert!((o.v_est - 9.0).abs() < 1e-3, "{}", o.v_est);
+    assert!(
+        (omega[0] / (LAMBDA_OPT * 9.0 / RADIUS) - 1.0).abs() < 0.01,
+        "{}",
+        omega[0]
+    );
+    // In 7 m/s turbulence it follows the wind, lagging by about its second.
+    let wind = KaimalWind::new(7.0, 1, 600.0, 0.01, 1.0);
+    let mut c = Controller::new(p, LAMBDA_OPT * 7.0 / RADIUS, wind.at(0.0)).unwrap();
+    let mut omega = [LAMBDA_OPT * 7.0 / RADIUS];
+    let (mut sq, mut n, mut var) = (0.0, 0.0, 0.0);
+    for k in 0..60_000 {
+        let t = f64::from(k) * 0.01;
+        let v = wind.at(t);
+        c.set_inputs(omega[0], v).unwrap();
+        let o = c.outputs();
+        if t > 60.0 {
+            sq += (o.v_est - v).powi(2);
+            var += (v - 7.0).powi(2);
+            n += 1.0;
+        }
+        let plant = HeldTurbine {
+            v,
+            t_g: o.t_g,
+            beta: o.beta,
+        };
+        integrate(&plant, t, t + 0.01, &mut omega, &tol, &mut h_plant).unwrap();
+        c.step(t, 0.01, omega[0], 12.0).unwrap();
+    }
+    let (rms, sigma) = ((sq / n).sqrt(), (var / n).sqrt());
+    eprintln!("estimator error rms {rms:.3} m/s against a wind sigma of {sigma:.3} m/s");
+    assert!(rms < 0.35 * sigma, "{rms} vs {sigma}");
+}

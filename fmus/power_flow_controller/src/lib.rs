@@ -22,6 +22,7 @@ pub mod controller;
 pub mod frequency_support;
 pub mod params;
 pub mod pitch_schedule;
+pub mod wind_estimator;
 
 use controller::{
     default_power_coefficient, AdaptationLaw, AeroTorqueModel, ControlLaw, Controller,
@@ -132,6 +133,18 @@ impl PowerFlowController {
                 recovery_rate: v.recovery_rate,
                 recovery_dip_max: v.recovery_dip_max,
             },
+            estimator: wind_estimator::EstimatorParams {
+                enabled: match v.wind_estimator {
+                    0 => false,
+                    1 => true,
+                    code => {
+                        return Err(format!(
+                            "wind_estimator = {code} is not a mode: use 0 (the measured v_meas) or 1 (the I&I estimate)"
+                        ))
+                    }
+                },
+                gamma: v.gamma_wse,
+            },
         };
         p.validate()?;
         Ok(p)
@@ -191,6 +204,7 @@ impl PowerFlowController {
         v.support_phase = o.support_phase;
         v.P_cap = o.p_cap;
         v.E_support = o.e_support;
+        v.v_est = o.v_est;
     }
 }
 
@@ -298,6 +312,8 @@ impl Model for PowerFlowController {
             w.f64(&f_grid);
             w.f64(&p_ref);
             w.f64s(&c.support_state().to_array());
+            w.f64(&c.wind_estimate().xi);
+            w.f64(&c.wind_estimate().v);
             w.i32(&p.law.code());
             w.f64(&p.k_d);
             w.f64(&p.gamma_1);
@@ -319,6 +335,10 @@ impl Model for PowerFlowController {
             let v_meas = r.f64()?;
             let grid = (r.f64()?, r.f64()?);
             let support = SupportState::from_array(r.f64s()?).map_err(StateError::Invalid)?;
+            let estimate = wind_estimator::WindEstimate {
+                xi: r.f64()?,
+                v: r.f64()?,
+            };
             // The fixed parameters come from the variables the controller was
             // built from, the tunables from what the controller was using.
             let (law, k_d, gamma_1, gamma_2, rtol) =
@@ -333,7 +353,7 @@ impl Model for PowerFlowController {
             let p = Self::params_from_vars(&v, rtol).map_err(StateError::Invalid)?;
             Some(
                 Controller::restore(
-                    p, state, discrete, time, h_guess, omega, v_meas, grid, support,
+                    p, state, discrete, time, h_guess, omega, v_meas, grid, support, estimate,
                 )
                 .map_err(StateError::Invalid)?,
             )

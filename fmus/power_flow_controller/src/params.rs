@@ -241,6 +241,8 @@ pub struct ControllerParams {
     /// The frequency support (`frequency_support`, `f_n`, `K_inertia`, ...;
     /// module `frequency_support`).
     pub support: crate::frequency_support::SupportParams,
+    /// The wind-speed estimator (`wind_estimator`, `gamma_wse`; module `wind_estimator`).
+    pub estimator: crate::wind_estimator::EstimatorParams,
 }
 
 impl ControllerParams {
@@ -294,6 +296,12 @@ impl ControllerParams {
             }
         }
         self.support.validate()?;
+        if !(self.estimator.gamma.is_finite() && self.estimator.gamma > 0.0) {
+            return Err(format!(
+                "gamma_wse = {} m/rad must be positive and finite",
+                self.estimator.gamma
+            ));
+        }
         let positive = [
             ("rho", self.rho, "kg/m3"),
             ("R", self.radius, "m"),
