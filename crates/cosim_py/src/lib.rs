@@ -502,7 +502,8 @@ impl Simulator {
                 &mut messages,
             )
         });
-        forward_log(py, &messages)?;
+        // A failing logging handler must not hide the run's own result or error.
+        let _ = forward_log(py, &messages);
         result_tuple(py, timed.map_err(|f| f.into_pyerr(py))?)
     }
 }
@@ -581,7 +582,8 @@ fn run_source<'py>(
             &mut messages,
         )
     });
-    forward_log(py, &messages)?;
+    // A failing logging handler must not hide the run's own result or error.
+    let _ = forward_log(py, &messages);
     result_tuple(py, timed.map_err(|f| f.into_pyerr(py))?)
 }
 
