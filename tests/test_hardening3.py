@@ -27,6 +27,9 @@ sys.path.insert(0, str(ROOT))
 FMU_DIR = ROOT / "target" / "fmu"
 
 from study import cli, system, tasks  # noqa: E402
+
+hsspfc_cosim = pytest.importorskip("hsspfc_cosim", reason="cargo xtask test installs crates/cosim_py")
+pytest.importorskip("distributed")
 from study.spec import MAX_SCENARIOS, StudyError, load_study, parse_study  # noqa: E402
 
 needs_fmus = pytest.mark.skipif(
@@ -66,6 +69,39 @@ def test_bundles_of_one_build_with_other_descriptions_are_unpacked_apart():
         assert tasks.unpack(a) == da  # reused while intact
     finally:
         tasks.cleanup()
+
+
+@needs_fmus
+def test_a_sweep_at_another_step_on_the_same_workers_computes_at_its_own_step(tmp_path):
+    """Case 1 end to end: the second sweep's row is that of a direct run at its step."""
+    import shutil
+
+    from dask.distributed import Client
+
+    from study.metrics import METRICS, row_metrics
+    from study.spec import scenarios
+    from study.sweep import local_cluster, run_sweep
+
+    fine = parse_study(toy_study(), "<toy3-fine>")
+    coarse = parse_study(toy_study(run={"duration": 10.0, "transient": 2.0, "step": 0.05}), "<toy3-coarse>")
+    with local_cluster(1) as cluster, Client(cluster) as client:
+        run_sweep(fine, tmp_path / "fine", FMU_DIR, client=client, progress=False)
+        row = run_sweep(coarse, tmp_path / "coarse", FMU_DIR, client=client, progress=False).rows[0]
+    assert row["step"] == 0.05
+    # The same scenario run here directly, from a description written for it.
+    build = system.load_build(FMU_DIR)
+    s = scenarios(coarse)[0]
+    for name in build.files:
+        shutil.copy(FMU_DIR / name, tmp_path / name)
+    desc = tmp_path / "coarse.toml"
+    desc.write_text(system.description_text(build, 0.05, 10.0))
+    r = hsspfc_cosim.run(desc, system.overrides(build, s), stop=s.duration)
+    assert len(r.signals["time"]) == 201
+    beta_max = build.start("pfc", "beta_max") if build.has("pfc", "beta_max") else math.nan
+    direct = row_metrics(r.signals, s.transient, build.start("wt", "P_base"), beta_max)
+    for k in METRICS:
+        same = direct[k] == row[k] or (math.isnan(direct[k]) and math.isnan(row[k]))
+        assert same, (k, direct[k], row[k])
 
 
 def test_a_folder_planted_under_the_old_predictable_name_is_not_used():
@@ -288,7 +324,6 @@ def test_an_out_that_is_a_file_or_a_runs_file_that_is_a_folder_is_named(tmp_path
 
 
 # --- the Python package: 2, 7-9, 13, 14 and the scripting API of issue 22 -------------------
-hsspfc_cosim = pytest.importorskip("hsspfc_cosim", reason="cargo xtask test installs crates/cosim_py")
 
 
 def gain_description(path="target/fmu/Gain.fmu", **experiment):
