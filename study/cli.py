@@ -9,7 +9,7 @@ from pathlib import Path
 import math
 
 from .spec import StudyError, load_study
-from .sweep import ROOT, SweepError
+from .sweep import ROOT, OutputLock, SweepError
 
 
 def positive_int(text: str) -> int:
@@ -74,17 +74,18 @@ def sweep_command(args) -> int:
 
         security = Security(tls_ca_file=str(args.tls_ca_file), tls_client_cert=str(args.tls_cert),
                             tls_client_key=str(args.tls_key), require_encryption=True)
-    report = run_sweep(study, out, args.fmu_dir, scheduler=args.scheduler, workers=args.workers,
-                       progress=not args.no_progress, checkpoint_seconds=args.checkpoint_seconds,
-                       security=security)
-    print(report.summary())
-    if report.rows:
-        note = ""
-        if report.ran == report.total:
-            note = (f"This sweep ran all {report.total} scenarios in {report.wall_time:.0f} s "
-                    f"on {report.workers} workers.")
-        written = aep.write_report(study, report.rows, out, note)
-        print(f"sweep: wrote {out / 'runs.parquet'}, {written}")
+    with OutputLock(out):  # the folder is this sweep's until its report is written
+        report = run_sweep(study, out, args.fmu_dir, scheduler=args.scheduler, workers=args.workers,
+                           progress=not args.no_progress, checkpoint_seconds=args.checkpoint_seconds,
+                           security=security)
+        print(report.summary())
+        if report.rows:
+            note = ""
+            if report.ran == report.total:
+                note = (f"This sweep ran all {report.total} scenarios in {report.wall_time:.0f} s "
+                        f"on {report.workers} workers.")
+            written = aep.write_report(study, report.rows, out, note)
+            print(f"sweep: wrote {out / 'runs.parquet'}, {written}")
     return 1 if report.failures else 0
 
 

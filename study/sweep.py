@@ -108,14 +108,24 @@ class OutputLock:
     sweep runs, released by the kernel if the process dies). Under it, temporaries that
     an earlier, killed sweep left are removed."""
 
+    #: Lock files this process holds, with how often (a holder may lock again: the CLI
+    #: holds the folder across the sweep and its report).
+    _held: Dict[str, int] = {}
+
     def __init__(self, out_dir: Path):
         self.path = Path(out_dir) / LOCK
         self.file = None
+        self.key = None
 
     def __enter__(self):
         import fcntl
 
         out = self.path.parent
+        key = str(out.resolve()) if out.is_dir() else None
+        if key is not None and key in OutputLock._held:
+            OutputLock._held[key] += 1
+            self.key = key
+            return self
         if out.exists() and not out.is_dir():
             raise SweepError(f"{out}: the output folder is a file")
         out.mkdir(parents=True, exist_ok=True)
@@ -133,11 +143,18 @@ class OutputLock:
         f.write(f"pid {os.getpid()}\n")
         f.flush()
         self.file = f
+        self.key = str(out.resolve())
+        OutputLock._held[self.key] = 1
         for stale in out.glob(f".{RUNS}.*.tmp"):
             stale.unlink(missing_ok=True)
         return self
 
     def __exit__(self, *exc):
+        if self.key is not None:
+            OutputLock._held[self.key] -= 1
+            if OutputLock._held[self.key] == 0:
+                del OutputLock._held[self.key]
+            self.key = None
         if self.file is not None:
             self.file.close()  # closing releases the lock; the file stays (no unlink race)
             self.file = None

@@ -172,15 +172,33 @@ def test_rows_carry_a_schema_and_older_rows_are_run_again(tmp_path, capfd):
 
 
 def test_a_second_sweep_into_the_same_folder_is_refused(tmp_path):
-    """Case 4: while one sweep holds the output folder, another is refused by name."""
+    """Case 4: while one sweep (another process) holds the output folder, another is
+    refused by name; the holder itself may lock again (the CLI around its report)."""
     from study.sweep import SweepError, OutputLock, run_sweep
 
     study = parse_study(toy_study(), "<toy3>")
-    with OutputLock(tmp_path):
-        with pytest.raises(SweepError, match="another sweep .pid %d. is writing to this folder" % os.getpid()):
+    code = textwrap.dedent(f"""
+        import sys; sys.path.insert(0, {str(ROOT)!r})
+        from study.sweep import OutputLock
+        with OutputLock({str(tmp_path)!r}):
+            print("locked", flush=True)
+            sys.stdin.read()
+    """)
+    holder = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        with pytest.raises(SweepError, match=f"another sweep .pid {holder.pid}. is writing to this folder"):
             run_sweep(study, tmp_path, FMU_DIR, workers=1, progress=False)
+    finally:
+        holder.communicate("", timeout=30)
     with OutputLock(tmp_path):  # released: a later sweep gets it
-        pass
+        with OutputLock(tmp_path):
+            pass
+        code = ("import fcntl, sys; f = open(sys.argv[1], 'a');"
+                "fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)")
+        other = subprocess.run([sys.executable, "-c", code, str(tmp_path / ".sweep.lock")],
+                               capture_output=True, text=True, timeout=30)
+        assert other.returncode != 0 and "BlockingIOError" in other.stderr, "released by the inner exit"
 
 
 def test_stale_temporaries_of_a_killed_sweep_are_removed(tmp_path):
