@@ -148,21 +148,47 @@ def cleanup() -> None:
         for folder, _ in list(_UNPACKED.values()):
             shutil.rmtree(folder, ignore_errors=True)
         _UNPACKED.clear()
+    folder = _RUN_TEMP.pop("folder", None)
+    if folder is not None:
+        shutil.rmtree(folder, ignore_errors=True)
+        previous = _RUN_TEMP.pop("previous", None)
+        if previous is None:
+            os.environ.pop("TMPDIR", None)
+        else:
+            os.environ["TMPDIR"] = previous
 
 
 #: A RAM-backed folder for the archives each run extracts, where the machine has one.
 MEMORY_TEMP = Path("/dev/shm")
 
 
+#: This process's private folder for the FMU archives its runs extract (TMPDIR points at
+#: it while the process sweeps), and the TMPDIR it had before.
+_RUN_TEMP: Dict[str, Any] = {}
+
+
 def prefer_memory_temp() -> None:
-    """Let each run extract its FMU archives into RAM (/dev/shm) unless TMPDIR is set.
+    """Let each run extract its FMU archives into a private folder of this process (mode
+    0700, with owner.pid: removed by `cleanup`, or by a later sweep if this process is
+    killed), in RAM (/dev/shm) unless TMPDIR is set.
 
     Every run unpacks the four archives into a temporary folder and removes it at the end.
     On a disk mounted with online discard (common on cloud VMs) removing those files
     waits for the device, about 50 ms a run here; in tmpfs it costs about 1 ms.
     """
-    if "TMPDIR" not in os.environ and MEMORY_TEMP.is_dir() and os.access(MEMORY_TEMP, os.W_OK):
-        os.environ["TMPDIR"] = str(MEMORY_TEMP)
+    folder = _RUN_TEMP.get("folder")
+    if folder is not None and folder.is_dir():
+        return
+    previous = os.environ.get("TMPDIR")
+    base = previous
+    if base is None and MEMORY_TEMP.is_dir() and os.access(MEMORY_TEMP, os.W_OK):
+        base = str(MEMORY_TEMP)
+    remove_stale_bundles(Path(base or tempfile.gettempdir()))
+    folder = Path(tempfile.mkdtemp(prefix=BUNDLE_PREFIX, dir=base))
+    (folder / OWNER).write_text(f"{os.getpid()}\n")
+    _RUN_TEMP.update(folder=folder, previous=previous)
+    os.environ["TMPDIR"] = str(folder)
+    atexit.register(cleanup)
 
 
 _SIMULATORS: Dict[Tuple[str, int], Any] = {}
