@@ -149,6 +149,22 @@ def test_bundle_folders_of_dead_workers_are_removed(tmp_path):
     assert not stale.exists() and alive.exists()
 
 
+def test_runs_extract_into_a_private_folder_removed_at_the_end(tmp_path, monkeypatch):
+    """Case 11: a worker's extractions live in one folder of its own (owner.pid, 0700),
+    which cleanup removes, giving TMPDIR back."""
+    monkeypatch.setenv("TMPDIR", str(tmp_path))
+    tasks.prefer_memory_temp()
+    try:
+        folder = Path(os.environ["TMPDIR"])
+        assert folder.parent == tmp_path and folder.name.startswith(tasks.BUNDLE_PREFIX)
+        assert folder.stat().st_mode & 0o777 == 0o700
+        assert (folder / tasks.OWNER).read_text().strip() == str(os.getpid())
+        (folder / "cosim-fmu-x").mkdir()  # as a run's extraction would be
+    finally:
+        tasks.cleanup()
+    assert os.environ["TMPDIR"] == str(tmp_path) and list(tmp_path.iterdir()) == []
+
+
 # --- 3, 4, 11: rows, the output folder, leftovers ----------------------------------------
 @needs_fmus
 def test_rows_carry_a_schema_and_older_rows_are_run_again(tmp_path, capfd):
