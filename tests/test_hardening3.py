@@ -476,20 +476,29 @@ def test_ctrl_c_stops_a_run_and_the_rows_so_far_come_back(reused, tmp_path):
 
     data = long_coupled_run()
     steps = round(data["experiment"]["stop"] / data["experiment"]["step"])
-    timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT))
+    stepping, cancel = threading.Event(), threading.Event()
+
+    def interrupt_once_stepping():
+        if stepping.wait(60) and not cancel.is_set():
+            os.kill(os.getpid(), signal.SIGINT)
+
     if reused:
         desc = tmp_path / "long.toml"
         desc.write_text(toml_text(data))
         sim = hsspfc_cosim.Simulator(desc)
-        call = sim.run
+        call = lambda: sim.run(progress=lambda f: stepping.set())  # noqa: E731
     else:
-        call = lambda: hsspfc_cosim.run(data)  # noqa: E731
-    timer.start()
+        call = lambda: hsspfc_cosim.run(data, progress=lambda f: stepping.set())  # noqa: E731
+    # SIGINT is sent once the run has called back (it steps, the interpreter released).
+    sender = threading.Thread(target=interrupt_once_stepping)
+    sender.start()
     try:
         with pytest.raises(KeyboardInterrupt) as e:
             call()
     finally:
-        timer.cancel()
+        cancel.set()
+        stepping.set()
+        sender.join()
     rows = e.value.result.signals
     n = len(rows["time"])
     assert 0 < n < steps + 1, f"{n} rows of {steps + 1}: the run was not interrupted"
