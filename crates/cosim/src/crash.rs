@@ -17,6 +17,9 @@
 //! so that a handler running on another thread never reads freed memory. Unix only; on
 //! other platforms guarding does nothing.
 
+// Off Unix nothing installs a guard: its parts go unused.
+#![cfg_attr(not(unix), allow(dead_code))]
+
 use std::{
     ffi::CString,
     path::Path,
