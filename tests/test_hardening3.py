@@ -27,6 +27,9 @@ sys.path.insert(0, str(ROOT))
 FMU_DIR = ROOT / "target" / "fmu"
 
 from study import cli, system, tasks  # noqa: E402
+
+hsspfc_cosim = pytest.importorskip("hsspfc_cosim", reason="cargo xtask test installs crates/cosim_py")
+pytest.importorskip("distributed")
 from study.spec import MAX_SCENARIOS, StudyError, load_study, parse_study  # noqa: E402
 
 needs_fmus = pytest.mark.skipif(
@@ -66,6 +69,39 @@ def test_bundles_of_one_build_with_other_descriptions_are_unpacked_apart():
         assert tasks.unpack(a) == da  # reused while intact
     finally:
         tasks.cleanup()
+
+
+@needs_fmus
+def test_a_sweep_at_another_step_on_the_same_workers_computes_at_its_own_step(tmp_path):
+    """Case 1 end to end: the second sweep's row is that of a direct run at its step."""
+    import shutil
+
+    from dask.distributed import Client
+
+    from study.metrics import METRICS, row_metrics
+    from study.spec import scenarios
+    from study.sweep import local_cluster, run_sweep
+
+    fine = parse_study(toy_study(), "<toy3-fine>")
+    coarse = parse_study(toy_study(run={"duration": 10.0, "transient": 2.0, "step": 0.05}), "<toy3-coarse>")
+    with local_cluster(1) as cluster, Client(cluster) as client:
+        run_sweep(fine, tmp_path / "fine", FMU_DIR, client=client, progress=False)
+        row = run_sweep(coarse, tmp_path / "coarse", FMU_DIR, client=client, progress=False).rows[0]
+    assert row["step"] == 0.05
+    # The same scenario run here directly, from a description written for it.
+    build = system.load_build(FMU_DIR)
+    s = scenarios(coarse)[0]
+    for name in build.files:
+        shutil.copy(FMU_DIR / name, tmp_path / name)
+    desc = tmp_path / "coarse.toml"
+    desc.write_text(system.description_text(build, 0.05, 10.0))
+    r = hsspfc_cosim.run(desc, system.overrides(build, s), stop=s.duration)
+    assert len(r.signals["time"]) == 201
+    beta_max = build.start("pfc", "beta_max") if build.has("pfc", "beta_max") else math.nan
+    direct = row_metrics(r.signals, s.transient, build.start("wt", "P_base"), beta_max)
+    for k in METRICS:
+        same = direct[k] == row[k] or (math.isnan(direct[k]) and math.isnan(row[k]))
+        assert same, (k, direct[k], row[k])
 
 
 def test_a_folder_planted_under_the_old_predictable_name_is_not_used():
@@ -113,6 +149,22 @@ def test_bundle_folders_of_dead_workers_are_removed(tmp_path):
     assert not stale.exists() and alive.exists()
 
 
+def test_runs_extract_into_a_private_folder_removed_at_the_end(tmp_path, monkeypatch):
+    """Case 11: a worker's extractions live in one folder of its own (owner.pid, 0700),
+    which cleanup removes, giving TMPDIR back."""
+    monkeypatch.setenv("TMPDIR", str(tmp_path))
+    tasks.prefer_memory_temp()
+    try:
+        folder = Path(os.environ["TMPDIR"])
+        assert folder.parent == tmp_path and folder.name.startswith(tasks.BUNDLE_PREFIX)
+        assert folder.stat().st_mode & 0o777 == 0o700
+        assert (folder / tasks.OWNER).read_text().strip() == str(os.getpid())
+        (folder / "cosim-fmu-x").mkdir()  # as a run's extraction would be
+    finally:
+        tasks.cleanup()
+    assert os.environ["TMPDIR"] == str(tmp_path) and list(tmp_path.iterdir()) == []
+
+
 # --- 3, 4, 11: rows, the output folder, leftovers ----------------------------------------
 @needs_fmus
 def test_rows_carry_a_schema_and_older_rows_are_run_again(tmp_path, capfd):
@@ -136,15 +188,33 @@ def test_rows_carry_a_schema_and_older_rows_are_run_again(tmp_path, capfd):
 
 
 def test_a_second_sweep_into_the_same_folder_is_refused(tmp_path):
-    """Case 4: while one sweep holds the output folder, another is refused by name."""
+    """Case 4: while one sweep (another process) holds the output folder, another is
+    refused by name; the holder itself may lock again (the CLI around its report)."""
     from study.sweep import SweepError, OutputLock, run_sweep
 
     study = parse_study(toy_study(), "<toy3>")
-    with OutputLock(tmp_path):
-        with pytest.raises(SweepError, match="another sweep .pid %d. is writing to this folder" % os.getpid()):
+    code = textwrap.dedent(f"""
+        import sys; sys.path.insert(0, {str(ROOT)!r})
+        from study.sweep import OutputLock
+        with OutputLock({str(tmp_path)!r}):
+            print("locked", flush=True)
+            sys.stdin.read()
+    """)
+    holder = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        with pytest.raises(SweepError, match=f"another sweep .pid {holder.pid}. is writing to this folder"):
             run_sweep(study, tmp_path, FMU_DIR, workers=1, progress=False)
+    finally:
+        holder.communicate("", timeout=30)
     with OutputLock(tmp_path):  # released: a later sweep gets it
-        pass
+        with OutputLock(tmp_path):
+            pass
+        code = ("import fcntl, sys; f = open(sys.argv[1], 'a');"
+                "fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)")
+        other = subprocess.run([sys.executable, "-c", code, str(tmp_path / ".sweep.lock")],
+                               capture_output=True, text=True, timeout=30)
+        assert other.returncode != 0 and "BlockingIOError" in other.stderr, "released by the inner exit"
 
 
 def test_stale_temporaries_of_a_killed_sweep_are_removed(tmp_path):
@@ -288,7 +358,6 @@ def test_an_out_that_is_a_file_or_a_runs_file_that_is_a_folder_is_named(tmp_path
 
 
 # --- the Python package: 2, 7-9, 13, 14 and the scripting API of issue 22 -------------------
-hsspfc_cosim = pytest.importorskip("hsspfc_cosim", reason="cargo xtask test installs crates/cosim_py")
 
 
 def gain_description(path="target/fmu/Gain.fmu", **experiment):
@@ -407,20 +476,29 @@ def test_ctrl_c_stops_a_run_and_the_rows_so_far_come_back(reused, tmp_path):
 
     data = long_coupled_run()
     steps = round(data["experiment"]["stop"] / data["experiment"]["step"])
-    timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT))
+    stepping, cancel = threading.Event(), threading.Event()
+
+    def interrupt_once_stepping():
+        if stepping.wait(60) and not cancel.is_set():
+            os.kill(os.getpid(), signal.SIGINT)
+
     if reused:
         desc = tmp_path / "long.toml"
         desc.write_text(toml_text(data))
         sim = hsspfc_cosim.Simulator(desc)
-        call = sim.run
+        call = lambda: sim.run(progress=lambda f: stepping.set())  # noqa: E731
     else:
-        call = lambda: hsspfc_cosim.run(data)  # noqa: E731
-    timer.start()
+        call = lambda: hsspfc_cosim.run(data, progress=lambda f: stepping.set())  # noqa: E731
+    # SIGINT is sent once the run has called back (it steps, the interpreter released).
+    sender = threading.Thread(target=interrupt_once_stepping)
+    sender.start()
     try:
         with pytest.raises(KeyboardInterrupt) as e:
             call()
     finally:
-        timer.cancel()
+        cancel.set()
+        stepping.set()
+        sender.join()
     rows = e.value.result.signals
     n = len(rows["time"])
     assert 0 < n < steps + 1, f"{n} rows of {steps + 1}: the run was not interrupted"

@@ -504,7 +504,8 @@ impl Simulator {
                 &mut messages,
             )
         });
-        forward_log(py, &messages)?;
+        // A failing logging handler must not hide the run's own result or error.
+        let _ = forward_log(py, &messages);
         result_tuple(py, timed.map_err(|f| f.into_pyerr(py))?)
     }
 }
@@ -583,7 +584,8 @@ fn run_source<'py>(
             &mut messages,
         )
     });
-    forward_log(py, &messages)?;
+    // A failing logging handler must not hide the run's own result or error.
+    let _ = forward_log(py, &messages);
     result_tuple(py, timed.map_err(|f| f.into_pyerr(py))?)
 }
 
