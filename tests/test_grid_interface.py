@@ -113,11 +113,13 @@ def test_the_rotor_recovers_within_a_minute_without_a_deep_second_dip(ramp):
 def test_over_frequency_lowers_the_power_by_the_lfsm_o_droop():
     cols = run(Experiment("overfrequency", "overfrequency.csv", stop=30.0,
                           pfc={"frequency_support": 1, "f_n": 50.0}, conv={"f_n": 50.0}))
-    p_threshold = at(cols, "wt.P_e", 5.2)
-    # 50.5 Hz: 0.3 Hz beyond 50.2 Hz at 5 % droop on 50 Hz = 12 % of P_rated.
-    expected = p_threshold - 0.12 * P_RATED
-    assert at(cols, "wt.P_e", 29.0) == pytest.approx(expected, rel=0.005)
-    assert at(cols, "pfc.P_cap", 29.0) == pytest.approx(expected, rel=0.005)
+    p_before = at(cols, "wt.P_e", 4.99)
+    # 50.5 Hz: 0.3 Hz beyond 50.2 Hz at 5 % droop on 50 Hz = 12 % of P_rated below the
+    # tracking law's power at the threshold, which is the pre-event power plus what the
+    # rotor's speed-up adds while the rising frequency's inertial response lowers the
+    # delivered power (about 5 kW here); that transient lowering is not latched.
+    expected = p_before - 0.12 * P_RATED
+    assert at(cols, "pfc.P_cap", 29.0) == pytest.approx(expected, abs=0.02 * P_RATED)
     assert at(cols, "wt.P_e", 29.0) == pytest.approx(at(cols, "pfc.P_cap", 29.0), rel=1e-3)
     # The droop's dead band (0.036 Hz about f_n) keeps 50 Hz at the tracking law's power.
     assert at(cols, "pfc.P_cap", 4.0) == P_RATED

@@ -178,7 +178,8 @@ pub struct SupportState {
     pub p_before: f64,
     /// Power delivered when the inertial support ended [W].
     pub p_release: f64,
-    /// Power when the frequency crossed the LFSM-O threshold [W]; NaN below it.
+    /// The tracking law's power when the frequency crossed the LFSM-O
+    /// threshold [W] (delivered less the support's share); NaN below it.
     pub p_threshold: f64,
     /// The power ceiling [W] and the torque command held over the step.
     pub p_cap: f64,
@@ -187,6 +188,8 @@ pub struct SupportState {
     pub p_support: f64,
     /// Energy the support has added [J] (output `E_support`).
     pub energy: f64,
+    /// The tracking law's power at the last sample [W].
+    pub p_law: f64,
 }
 
 impl SupportState {
@@ -207,11 +210,12 @@ impl SupportState {
             command: TorqueCommand::Add(0.0),
             p_support: 0.0,
             energy: 0.0,
+            p_law: 0.0,
         }
     }
 
     /// The state as numbers (for an FMU state), with [`SupportState::from_array`].
-    pub fn to_array(&self) -> [f64; 14] {
+    pub fn to_array(&self) -> [f64; 15] {
         let (kind, value) = match self.command {
             TorqueCommand::Add(x) => (0.0, x),
             TorqueCommand::Hold(x) => (1.0, x),
@@ -232,10 +236,11 @@ impl SupportState {
             value,
             self.p_support,
             self.energy,
+            self.p_law,
         ]
     }
 
-    pub fn from_array(a: [f64; 14]) -> Result<Self, String> {
+    pub fn from_array(a: [f64; 15]) -> Result<Self, String> {
         let phase = Phase::from_code(a[4] as i32)
             .filter(|_| a[4].fract() == 0.0)
             .ok_or_else(|| format!("saved support phase {} is not 0, 1 or 2", a[4]))?;
@@ -266,6 +271,7 @@ impl SupportState {
             command,
             p_support: a[12],
             energy: a[13],
+            p_law: a[14],
         })
     }
 }
@@ -343,7 +349,10 @@ impl SupportState {
         let mut cap = x.p_rated.min(x.p_ref + droop_power(s, x.p_rated, x.f));
         if x.f > s.f_n + s.f_lfsm_o {
             if self.p_threshold.is_nan() {
-                self.p_threshold = x.p_delivered;
+                // The tracking law's power at the last sample: what the plant
+                // gives without the support (a rising frequency has already
+                // lowered the delivered power by the transient inertial response).
+                self.p_threshold = self.p_law;
             }
             cap = cap.min(lfsm_o_limit(s, x.p_rated, x.f, self.p_threshold));
         } else {
@@ -356,6 +365,7 @@ impl SupportState {
     /// command over the coming step of `h` [s], given the law's power
     /// `p_law` [W] (its saturated torque times ω, under the new ceiling).
     pub fn sample_command(&mut self, s: &SupportParams, x: &SampleInputs, p_law: f64, h: f64) {
+        self.p_law = p_law;
         if !s.enabled {
             self.command = TorqueCommand::Add(0.0);
             self.p_support = 0.0;
@@ -481,6 +491,7 @@ mod tests {
             ..params()
         };
         let mut st = SupportState::new(0.0, 50.0, 600e3, 600e3);
+        st.p_law = 300e3;
         let mut x = SampleInputs {
             t: 0.0,
             f: 50.1,
@@ -500,9 +511,9 @@ mod tests {
             "{}",
             st.p_cap
         );
-        // The latch holds although the delivered power has dropped meanwhile.
+        // The latch holds although the law's power has dropped meanwhile.
         x.t = 2.0;
-        x.p_delivered = 228e3;
+        st.p_law = 228e3;
         st.sample_cap(&s, &x);
         assert!((st.p_cap - 228e3).abs() < 1e-6);
         x.t = 3.0;
