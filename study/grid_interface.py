@@ -237,7 +237,7 @@ def run(exp: Experiment, fmu_dir: Path = FMU_DIR, stimulus_dir: Path = STIMULI, 
 
 EXPERIMENTS = [
     Experiment(
-        "frequency_ramp", "frequency_ramp.csv", stop=120.0,
+        "frequency_ramp", "frequency_ramp.csv", stop=40.0,
         pfc={"frequency_support": 1, "f_n": 60.0},
         caption="Synthetic inertia at 9 m/s: a -0.5 Hz/s ramp from 60 to 59 Hz at t = 5 s. "
                 "The power rises by K_inertia P_rated (df/dt)/f_n, the rotor gives up kinetic energy, "

@@ -105,7 +105,7 @@ def test_the_rules_refuse_the_old_root_and_a_wrong_role(schema):
     assert not schema.validate(bad_role)
 
 
-@pytest.mark.parametrize("model", ["WindTurbine", "PowerFlowController"])
+@pytest.mark.parametrize("model", ["WindTurbine", "PowerFlowController", "GridConverter"])
 def test_fmpy_reproduces_the_stimulus_experiment_from_its_input_table(model, tmp_path):
     """The stimulus experiment's inputs, given to fmpy's input= as the manifest describes
     them, give the shipped outputs (the master played them through TurbulentWind)."""

@@ -504,6 +504,19 @@ fn stimulus_inputs(id: &str) -> Option<StimulusInputs> {
                 ],
             ),
         ]),
+        // Fault ride-through: 300 kW per turbine, a dip to 0.2 pu from 1 s for 150 ms
+        // (20 ms edges), then the active power's recovery ramp.
+        "GridConverter" => Some(vec![(
+            "V_t",
+            vec![
+                (0.0, 1.0),
+                (1.0, 1.0),
+                (1.02, 0.2),
+                (1.15, 0.2),
+                (1.17, 1.0),
+                (5.0, 1.0),
+            ],
+        )]),
         _ => None,
     }
 }
