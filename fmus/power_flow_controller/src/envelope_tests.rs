@@ -75,38 +75,7 @@ fn simulate(
     t_end: f64,
     h: f64,
 ) -> (Vec<Sample>, Controller) {
-    let mut c = Controller::new(params, omega_start, wind(0.0)).expect("valid parameters");
-    let mut omega = [omega_start];
-    let mut h_plant = 0.0;
-    let tol = Tolerances::new(1e-8, [1e-9]);
-    let n = (t_end / h).round() as usize;
-    let mut out = Vec::with_capacity(n + 1);
-    for k in 0..=n {
-        let t = k as f64 * h;
-        let v = wind(t);
-        c.set_inputs(omega[0], v).unwrap();
-        let o = c.outputs();
-        out.push(Sample {
-            t,
-            omega: omega[0],
-            t_g: o.t_g,
-            beta: o.beta,
-            j_t_hat: o.j_t_hat,
-            k_t_hat: o.k_t_hat,
-            u: o.u,
-        });
-        if k == n {
-            break;
-        }
-        let plant = HeldTurbine {
-            v,
-            t_g: o.t_g,
-            beta: o.beta,
-        };
-        integrate(&plant, t, t + h, &mut omega, &tol, &mut h_plant).expect("turbine step");
-        c.step(t, h, out[k].omega, v).expect("controller step");
-    }
-    (out, c)
+    simulate_from(params, wind, wind(0.0), omega_start, t_end, h)
 }
 
 fn params(law: ControlLaw) -> ControllerParams {
@@ -664,7 +633,7 @@ fn simulate_from(
     omega_start: f64,
     t_end: f64,
     h: f64,
-) -> Vec<Sample> {
+) -> (Vec<Sample>, Controller) {
     let mut c = Controller::new(params, omega_start, v_start).expect("valid parameters");
     let mut omega = [omega_start];
     let mut h_plant = 0.0;
@@ -696,7 +665,7 @@ fn simulate_from(
         integrate(&plant, t, t + h, &mut omega, &tol, &mut h_plant).expect("turbine step");
         c.step(t, h, out[k].omega, v).expect("controller step");
     }
-    out
+    (out, c)
 }
 
 #[test]
@@ -709,7 +678,7 @@ fn starts_from_fine_pitch_at_rated_speed_in_strong_winds_settle_without_stalling
     // rated speed, above 1.10 omega_rated only in the first 20 s.
     for law in LAWS {
         for v in [12.0, 15.0, 20.0, 25.0] {
-            let run = simulate_from(params(law), &|_| v, 3.0, OMEGA_RATED, 150.0, 0.01);
+            let (run, _) = simulate_from(params(law), &|_| v, 3.0, OMEGA_RATED, 150.0, 0.01);
             let late = run.iter().filter(|s| s.t >= 60.0);
             for s in late {
                 assert!(
@@ -740,7 +709,7 @@ fn starts_from_fine_pitch_at_rated_speed_in_strong_winds_settle_without_stalling
 fn probe_start_from_fine_pitch() {
     for law in LAWS {
         for v in [12.0, 15.0, 20.0, 25.0] {
-            let run = simulate_from(params(law), &|_| v, 3.0, OMEGA_RATED, 300.0, 0.01);
+            let (run, _) = simulate_from(params(law), &|_| v, 3.0, OMEGA_RATED, 300.0, 0.01);
             let max_w = run.iter().map(|s| s.omega).fold(0.0, f64::max);
             let min_w_late = run
                 .iter()
