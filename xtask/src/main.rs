@@ -119,15 +119,28 @@ fn bench() -> Result<()> {
     env::run(std::process::Command::new(&py).arg(root().join("examples/bench_scipy.py")))
 }
 
-/// The cargo-fuzz (libFuzzer) targets in `fuzz/`, run by [`fuzz`].
-const FUZZ_TARGETS: [&str; 6] = [
-    "state_deserialize",
-    "wind_file",
-    "cp_table",
-    "call_sequence",
-    "master_loading",
-    "description",
-];
+/// The cargo-fuzz (libFuzzer) targets, run by [`fuzz`]: the `[[bin]]`s of
+/// `fuzz/Cargo.toml` under `fuzz_targets/` (the seeds generator is not one).
+fn fuzz_targets(dir: &std::path::Path) -> Result<Vec<String>> {
+    let path = dir.join("Cargo.toml");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let manifest: toml::Table = text
+        .parse()
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let bins = manifest
+        .get("bin")
+        .and_then(|b| b.as_array())
+        .ok_or_else(|| format!("{}: no [[bin]] targets", path.display()))?;
+    Ok(bins
+        .iter()
+        .filter(|b| {
+            b.get("path")
+                .and_then(|p| p.as_str())
+                .is_some_and(|p| p.starts_with("fuzz_targets/"))
+        })
+        .filter_map(|b| b.get("name").and_then(|n| n.as_str()).map(str::to_owned))
+        .collect())
+}
 
 /// Installs cargo-fuzz if missing, builds the targets (nightly flags on the
 /// stable toolchain through RUSTC_BOOTSTRAP), writes the seed corpora and runs
@@ -161,8 +174,9 @@ fn fuzz(seconds: u64) -> Result<()> {
         .find(|p| p.exists())
         .ok_or("the seeds generator was not built")?;
     env::run(Command::new(seeds).arg(dir.join("corpus")))?;
+    let targets = fuzz_targets(&dir)?;
     let mut crashed = Vec::new();
-    for t in FUZZ_TARGETS {
+    for t in &targets {
         env::step(&format!("fuzz {t} for {seconds} s"));
         // New inputs go to corpus/<t>; regressions/<t> holds the reproducers
         // of past findings, run first.
@@ -193,5 +207,20 @@ fn fuzz(seconds: u64) -> Result<()> {
         Err(format!(
             "fuzz targets {crashed:?} crashed: reproducers in fuzz/artifacts/<target>/"
         ))
+    }
+}
+
+#[cfg(test)]
+mod fuzz_target_tests {
+    #[test]
+    fn the_fuzz_targets_are_the_bins_under_fuzz_targets_and_each_has_its_source() {
+        let dir = crate::root().join("fuzz");
+        let targets = super::fuzz_targets(&dir).unwrap();
+        assert!(targets.len() >= 6, "{targets:?}");
+        assert!(!targets.iter().any(|t| t == "seeds"), "{targets:?}");
+        for t in &targets {
+            let src = dir.join("fuzz_targets").join(format!("{t}.rs"));
+            assert!(src.exists(), "{}", src.display());
+        }
     }
 }

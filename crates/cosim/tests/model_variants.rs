@@ -13,7 +13,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::{
-    bundled_fmu, lit, model_description_of, with_model_description, write_description, MODELS,
+    bundled_fmu, lit, model_description_of, models, with_model_description, write_description,
 };
 use cosim::{ArchiveModel, Causality, ModelDescription, Plan, System, VarType};
 
@@ -308,7 +308,7 @@ fn check_and_run(dir: &Path, tag: &str, fmu: &Path) -> cosim::Table {
 fn every_optional_schema_feature_is_accepted_and_changes_no_result() {
     let dir = tempfile::tempdir().unwrap();
     let mut checked = 0;
-    for model in MODELS {
+    for model in &models() {
         let Some(original) = bundled_fmu(model) else {
             continue;
         };

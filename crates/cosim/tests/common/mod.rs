@@ -91,15 +91,6 @@ pub fn bundled_fmu(model: &str) -> Option<PathBuf> {
     }
 }
 
-/// The FMUs of the project.
-pub const MODELS: [&str; 5] = [
-    "Gain",
-    "OmibUpfc",
-    "PowerFlowController",
-    "TurbulentWind",
-    "WindTurbine",
-];
-
 /// Every entry of an archive: (name, bytes).
 pub fn read_entries(fmu: &Path) -> Vec<(String, Vec<u8>)> {
     use std::io::Read;
