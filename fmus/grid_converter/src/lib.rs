@@ -183,7 +183,9 @@ impl Model for GridConverter {
             ("T_pll", v.T_pll),
         ] {
             if !(value > 0.0 && value.is_finite()) {
-                return Err(format!("parameter {name} = {value} must be positive and finite"));
+                return Err(format!(
+                    "parameter {name} = {value} must be positive and finite"
+                ));
             }
         }
         if v.q_mode == 1 && v.power_factor.abs() < 0.1 {
