@@ -952,12 +952,15 @@ impl Controller {
                 )
             }
         };
-        // Region 3: with the pitch active, the tracking laws hand over to the
-        // constant-power ceiling (the pitch is held over the step); a command
-        // above the ceiling is saturated anyway and stays the law's.
+        // Region 3: with the pitch active, or the speed reference at its
+        // ceiling (the slope of the C¹ ceiling gone to 0), the tracking laws
+        // hand over to the constant-power ceiling (the pitch is held over the
+        // step); a command above the ceiling is saturated anyway and stays the
+        // law's.
         let region3 = self.region3_weight();
-        let u = if region3 > 0.0 && tracking_law(p.law) && u < t_upper {
-            u + region3 * (t_upper - u)
+        let handover = region3.max(1.0 - slope);
+        let u = if handover > 0.0 && tracking_law(p.law) && u < t_upper {
+            u + handover * (t_upper - u)
         } else {
             u
         };

@@ -794,3 +794,26 @@ fn the_wind_estimator_finds_the_rotor_wind_and_law_2_runs_on_it() {
     eprintln!("estimator error rms {rms:.3} m/s against a wind sigma of {sigma:.3} m/s");
     assert!(rms < 0.35 * sigma, "{rms} vs {sigma}");
 }
+
+#[test]
+#[ignore = "probe: ISC against HSSPFC around rated in turbulence"]
+fn probe_region_two_and_a_half() {
+    for mean in [11.0, 12.0, 13.0, 14.0, 16.0] {
+        let mut line = format!("{mean:5.1} m/s:");
+        for seed in 1..=3u64 {
+            let wind = KaimalWind::new(mean, seed, 600.0, 0.01, 1.0);
+            let omega_0 = (LAMBDA_OPT * mean / RADIUS).min(OMEGA_RATED);
+            let mean_p = |law| {
+                let (run, _) = simulate(params(law), &|t| wind.at(t), omega_0, 600.0, 0.01);
+                let tail: Vec<_> = run.iter().filter(|s| s.t >= 30.0).collect();
+                tail.iter().map(|s| s.power()).sum::<f64>() / tail.len() as f64
+            };
+            let (isc, hss) = (
+                mean_p(ControlLaw::IndirectSpeedControl),
+                mean_p(ControlLaw::AdaptiveHsspfc),
+            );
+            line += &format!("  seed {seed}: {:+.3} %", 100.0 * (hss / isc - 1.0));
+        }
+        eprintln!("{line}");
+    }
+}
