@@ -604,3 +604,35 @@ def test_paper_descriptions_name_the_fmus_relative_to_their_folder(tmp_path):
     s = paper.System([("g", "Gain", {})], [], ["g.y"], 0.02, 0.01)
     text = master.description(s, "g.csv", ROOT / "results" / "runs")
     assert 'path = "../../target/fmu/Gain.fmu"' in text and str(ROOT) not in text
+
+
+@needs_fmus
+def test_ctrl_c_stops_step_until_between_slices_of_steps(tmp_path):
+    """Ctrl-C in a stepping loop: a long step_until() runs in slices of steps with the
+    interpreter released and the signals checked between them, so SIGINT ends it long
+    before its target (the stepped time is left where it stopped)."""
+    import signal
+    import threading
+
+    data = long_coupled_run()
+    desc = tmp_path / "long.toml"
+    desc.write_text(toml_text(data))
+    sim = hsspfc_cosim.Simulator(desc)
+    sim.initialize()
+    cancel = threading.Event()
+
+    def interrupt_soon():
+        if not cancel.wait(0.5):
+            os.kill(os.getpid(), signal.SIGINT)
+
+    sender = threading.Thread(target=interrupt_soon)
+    sender.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            sim.step_until(data["experiment"]["stop"])
+    finally:
+        cancel.set()
+        sender.join()
+    assert 0.0 < sim.time < data["experiment"]["stop"], sim.time
+    sim.step()  # the run goes on from there
+    sim.terminate()

@@ -12,6 +12,9 @@ use pyo3::types::{PyDict, PyString};
 
 use crate::{convert, overridden, overrides, problems_message, signals};
 
+/// Steps between two checks for Ctrl-C in `step_until` (a few ms of the coupled system).
+const STEPS_PER_SLICE: usize = 64;
+
 fn step_err(e: StepError) -> PyErr {
     match e {
         StepError::Name(m) => PyValueError::new_err(m),
@@ -122,7 +125,17 @@ impl Stepper {
 
     /// step_until(t): steps of the description's size until t.
     fn step_until(&self, py: Python<'_>, t: f64) -> PyResult<()> {
-        self.with(py, move |s| s.step_until(t).map_err(step_err))
+        // In slices of STEPS_PER_SLICE steps, with Ctrl-C checked between them (the
+        // interpreter is released while the FMUs step); the same steps as one call.
+        loop {
+            let done = self.with(py, move |s| {
+                s.step_until_at_most(t, STEPS_PER_SLICE).map_err(step_err)
+            })?;
+            if done {
+                return Ok(());
+            }
+            py.check_signals()?;
+        }
     }
 
     /// The current time [s], None before initialize().

@@ -502,9 +502,27 @@ impl Stepper {
                 running.time
             )));
         }
+        self.step_until_at_most(t, usize::MAX).map(|_| ())
+    }
+
+    /// [`Stepper::step_until`], but at most `max_steps` steps; returns whether `t` is
+    /// reached. The steps are those `step_until` takes, so a caller that resumes after
+    /// each call (to check for Ctrl-C, say) gets the same run bit for bit.
+    pub fn step_until_at_most(&mut self, t: f64, max_steps: usize) -> Result<bool, StepError> {
+        let Some(running) = &self.running else {
+            return Err(StepError::State(
+                "step_until(): not initialized (call initialize() first)".into(),
+            ));
+        };
+        if !t.is_finite() || t < running.time {
+            return Err(StepError::State(format!(
+                "step_until({t}): the time must be finite and not before the current time {}",
+                running.time
+            )));
+        }
         let h = self.system.plan.experiment.step;
         let eps = 1e-9 * h;
-        loop {
+        for _ in 0..max_steps {
             let r = self.running.as_ref().expect("running while stepping");
             let next = r.anchor + (r.k + 1) as f64 * h;
             if next <= t + eps {
@@ -512,9 +530,11 @@ impl Stepper {
             } else if t - r.time > eps {
                 self.step(t - r.time)?;
             } else {
-                return Ok(());
+                return Ok(true);
             }
         }
+        let r = self.running.as_ref().expect("running while stepping");
+        Ok(t - r.time <= eps)
     }
 
     /// End the run: fmi2Terminate on every FMU (the first failure is returned), the held
