@@ -958,7 +958,13 @@ impl Controller {
         // step); a command above the ceiling is saturated anyway and stays the
         // law's.
         let region3 = self.region3_weight();
-        let handover = region3.max(1.0 - slope);
+        // ... and while the reference asks for the power ceiling: its power on
+        // the optimal curve from 90 % to 100 % of P_cap (region 2½, where
+        // accelerating the rotor gives up power that the pitch then sheds).
+        let reference_power = self.k_opt * omega_ref * omega_ref * omega_ref;
+        let at_ceiling =
+            ((reference_power / self.support.p_cap.max(1.0) - 0.9) / 0.1).clamp(0.0, 1.0);
+        let handover = region3.max(1.0 - slope).max(at_ceiling);
         let u = if handover > 0.0 && tracking_law(p.law) && u < t_upper {
             u + handover * (t_upper - u)
         } else {

@@ -817,3 +817,44 @@ fn probe_region_two_and_a_half() {
         eprintln!("{line}");
     }
 }
+
+#[test]
+#[ignore = "probe: which part of HSSPFC costs power around rated"]
+fn probe_region_two_and_a_half_variants() {
+    let base = params(ControlLaw::AdaptiveHsspfc);
+    let variants: Vec<(&str, ControllerParams)> = vec![
+        ("base", base),
+        ("K_D 5e4", ControllerParams { k_d: 5e4, ..base }),
+        (
+            "no feedforward",
+            ControllerParams {
+                feedforward_max: 1e-9,
+                ..base
+            },
+        ),
+        ("tau_v 1", ControllerParams { tau_v: 1.0, ..base }),
+        (
+            "no floor",
+            ControllerParams {
+                braking_limits: false,
+                ..base
+            },
+        ),
+    ];
+    for mean in [13.0, 15.0] {
+        let wind = KaimalWind::new(mean, 1, 600.0, 0.01, 1.0);
+        let omega_0 = (LAMBDA_OPT * mean / RADIUS).min(OMEGA_RATED);
+        let mean_p = |p| {
+            let (run, _) = simulate(p, &|t| wind.at(t), omega_0, 600.0, 0.01);
+            let tail: Vec<_> = run.iter().filter(|s| s.t >= 30.0).collect();
+            tail.iter().map(|s| s.power()).sum::<f64>() / tail.len() as f64
+        };
+        let isc = mean_p(params(ControlLaw::IndirectSpeedControl));
+        for (name, p) in &variants {
+            eprintln!(
+                "{mean} m/s {name:16}: {:+.3} %",
+                100.0 * (mean_p(*p) / isc - 1.0)
+            );
+        }
+    }
+}
