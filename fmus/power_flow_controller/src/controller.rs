@@ -253,6 +253,8 @@ struct Evaluation {
     dv_hat_dt_filtered: f64,
     aero_torque_estimate: f64,
     u: f64,
+    /// The law's own command, before the region-3 hand-over (the start torque).
+    u_law: f64,
     /// `u` within the torque limits (before the frequency support).
     u_sat: f64,
     saturated: bool,
@@ -384,7 +386,10 @@ impl Controller {
         self.discrete[didx::TORQUE_INTEGRAL] =
             isc_torque(self.k_opt, p.k_t, omega).clamp(lower, upper);
         let eval = self.evaluate(&state, omega, v_meas);
-        state[idx::T_G] = eval.u.clamp(eval.t_lower, eval.t_upper);
+        // The law's own command: the region-3 hand-over, which may ask the full
+        // power ceiling at once, acts through the actuator from the first step
+        // (so a start whose speed input is not yet the rotor's cannot ask more).
+        state[idx::T_G] = eval.u_law.clamp(eval.t_lower, eval.t_upper);
         if !state.iter().all(|s| s.is_finite()) {
             return Err(format!("initial state is not finite: {state:?}"));
         }
@@ -965,6 +970,7 @@ impl Controller {
         let at_ceiling =
             ((reference_power / self.support.p_cap.max(1.0) - 0.9) / 0.1).clamp(0.0, 1.0);
         let handover = region3.max(1.0 - slope).max(at_ceiling);
+        let u_law = u;
         let u = if handover > 0.0 && tracking_law(p.law) && u < t_upper {
             u + handover * (t_upper - u)
         } else {
@@ -1041,6 +1047,7 @@ impl Controller {
             dv_hat_dt_filtered,
             aero_torque_estimate,
             u,
+            u_law,
             u_sat,
             saturated,
             rate_limited,
