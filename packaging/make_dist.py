@@ -136,6 +136,8 @@ WHAT = {
 def describe(name):
     if name.startswith("hsspfc_fmus-"):
         return "the FMUs as a Python package: `hsspfc_fmus.path(\"WindTurbine\")`"
+    if name.endswith("-fmi3.fmu"):
+        return "the same FMU as FMI 3.0 Co-Simulation (binaries under the FMI 3.0 platform tuples)"
     if name.startswith("hsspfc_cosim-"):
         return "the Rust co-simulation master as a Python package (`hsspfc_cosim`)"
     return WHAT.get(Path(name).suffix, "")
@@ -162,8 +164,11 @@ def make_dist(out, fmu_dir, ssp=None, wheels=()):
         files = sorted(p.name for p in work.iterdir())
         rows = "\n".join(f"| `{n}` | {describe(n)} |" for n in files if not n.startswith("LICENSE"))
         ver = version()
+        # The platforms of an FMI 2.0 archive (the FMI 3.0 twins, <Id>-fmi3.fmu, carry the
+        # same binaries under the FMI 3.0 platform tuples).
+        fmi2 = [f for f in fmus if not f.stem.endswith("-fmi3")] or fmus
         (work / "README.md").write_text(README.format(ver=ver, rows=rows,
-                                                      platforms=", ".join(platforms_of(fmus[0]))))
+                                                      platforms=", ".join(platforms_of(fmi2[0]))))
         sums = [f"{hashlib.sha256((work / n).read_bytes()).hexdigest()}  {n}"
                 for n in sorted(p.name for p in work.iterdir())]
         (work / "SHA256SUMS").write_text("\n".join(sums) + "\n")

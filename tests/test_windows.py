@@ -87,7 +87,8 @@ def reference_description(model):
     if not src.exists():
         pytest.fail(f"{src} is missing: run `cargo xtask bundle`")
     text = src.read_text()
-    absolute = f'"{FMU_DIR / (model + ".fmu")}"'
+    # The bundler runs it on a first archive beside it (never at target/fmu).
+    absolute = f'"{src.parent / (model + ".fmu")}"'
     assert absolute in text, f"{src} does not name {absolute}"
     return text.replace(absolute, f'"../fmu/{model}.fmu"')
 
