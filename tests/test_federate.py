@@ -3,6 +3,7 @@ processes on 127.0.0.1 (TCP core), against the in-process coupling with the same
 exchange delay; a federate killed mid-run and a broker that is not running end the others
 with a clear error and a non-zero status (timeouts everywhere: nothing can hang)."""
 
+import importlib.util
 import os
 import signal
 import socket
@@ -16,9 +17,12 @@ import pytest
 
 from conftest import FMU_DIR, ROOT
 
-pytest.importorskip("helics")
-pytest.importorskip("andes")
-pytest.importorskip("hsspfc_cosim", reason="cargo xtask test installs crates/cosim_py")
+# Found, not imported: the federates run in their own processes, and helics's native
+# library loaded into the test process breaks libcosim's SSP loading in later tests
+# (tests/test_ssp_and_masters.py: "Unable to create execution from path").
+for _package in ("helics", "andes", "hsspfc_cosim"):
+    if importlib.util.find_spec(_package) is None:
+        pytest.skip(f"{_package} is not installed (cargo xtask test installs it)", allow_module_level=True)
 
 BROKER = Path(sys.executable).parent / "helics_broker"
 pytestmark = pytest.mark.skipif(not (FMU_DIR / "WindTurbine.fmu").exists() or not BROKER.exists(),
