@@ -238,7 +238,7 @@ def run_grid(args) -> Dict[str, np.ndarray]:
         if not math.isfinite(p0):
             raise FederationError("no initial power from the plant federate (it publishes plant/p in "
                                   "initializing mode)")
-        grid = Grid(c, replace=buses, event=s.event, t_event=s.t_event)
+        grid = Grid(c, replace=buses, event=s.event, t_event=s.t_event, comm_step=H)
         grid.build([p0])
         bus = buses[0]
         for k in range(n + 1):

@@ -47,15 +47,16 @@ class Case:
     load_bus: int             # bus of the load step
     load_step: float          # pu on S_BASE (100 MW = 1.0)
     fault_bus: int            # bus of the three-phase fault
-    trip_bus: int             # bus of the generator lost
+    trip_bus: int             # bus of the generating unit lost
+    trip_pu: float            # its power, pu on S_BASE
     description: str = ""
 
 
 CASES: Dict[str, Case] = {
-    "kundur": Case("kundur", "kundur/kundur_full.xlsx", 60.0, (4,), 8, 1.0, 9, 2,
+    "kundur": Case("kundur", "kundur/kundur_full.xlsx", 60.0, (4,), 8, 1.0, 9, 2, 2.0,
                    "Kundur two-area system, 4 machines of 900 MVA (GENROU, TGOV1, EXDC2); "
                    "generator 4 (bus 4, 700 MW) replaced by the wind plant"),
-    "ieee39": Case("ieee39", "ieee39/ieee39_full.xlsx", 60.0, (38,), 16, 2.5, 16, 32,
+    "ieee39": Case("ieee39", "ieee39/ieee39_full.xlsx", 60.0, (38,), 16, 2.5, 16, 32, 3.0,
                    "IEEE 39-bus (New England) system, 10 machines (GENROU, TGOV1N, IEEEX1, IEEEST); "
                    "the machine at bus 38 (765 MW) replaced by the wind plant"),
 }
@@ -98,6 +99,7 @@ class Grid:
     event: str = "none"
     t_event: float = 1.0
     fault_duration: float = 0.1
+    comm_step: float = 0.1
     tds_h: float = 1.0 / 120.0
     ss: object = field(init=False, default=None)
     plant_idx: List[str] = field(init=False, default_factory=list)
@@ -203,7 +205,12 @@ class Grid:
                 raise GridError(f"case {self.case.name!r}: the power flow did not converge")
             ss.TDS.config.tf = 0.0
             ss.TDS.config.no_tqdm = 1
-            ss.TDS.config.tstep = self.tds_h
+            # ANDES's fixed step: a whole number of them per communication step, each a
+            # little longer than the exact fraction, so that the last one of a resumed run
+            # overshoots and is cut to land on the requested time (an exact fraction lands
+            # one rounding short of it, and ANDES then fails on a step of 1e-17 s).
+            m = max(1, math.ceil(self.comm_step / self.tds_h - 1e-9))
+            ss.TDS.config.tstep = self.comm_step / m * (1.0 + 1e-6)
             ss.TDS.init()
         self.ss = ss
         self._gen_u = np.asarray(ss.GENROU.u.v, dtype=float).copy()
@@ -220,11 +227,13 @@ class Grid:
             ss.add("Fault", dict(idx="F1", name="F1", bus=c.fault_bus, tf=t, tc=t + self.fault_duration,
                                  xf=1e-4, rf=0.0))
         elif self.event == "gen_trip":
-            model, gidx = self._static_gen_at(ss, c.trip_bus)
-            syn = [ss.GENROU.idx.v[i] for i, g in enumerate(ss.GENROU.gen.v) if g == gidx]
-            if not syn:
-                raise GridError(f"case {c.name!r}: no machine at bus {c.trip_bus} to trip")
-            ss.add("Toggle", dict(idx="TRIP", name="TRIP", model="GENROU", dev=syn[0], t=t))
+            # A generating unit at the machine's bus, tripped at t_event. (Toggling a whole
+            # GENROU with its governor and exciter off diverged in ANDES 2.0.0 with
+            # constant-power loads: Kundur, 700 MW, at the trip; IEEE 39-bus, 725 MW, 2 s
+            # after it. The unit's injection is lost; no inertia goes with it.)
+            self._static_gen_at(ss, c.trip_bus)
+            ss.add("PQ", dict(idx="TRIP_UNIT", name="TRIP_UNIT", bus=c.trip_bus, p0=-c.trip_pu, q0=0.0,
+                              Vn=self._bus_vn(ss, c.trip_bus), vmax=1.5, vmin=0.5))
 
     def _add_event_load(self, ss) -> None:
         ss.add("PQ", dict(idx="LOAD_STEP", name="LOAD_STEP", bus=self.case.load_bus, p0=0.0, q0=0.0,
@@ -250,10 +259,13 @@ class Grid:
     def advance(self, t: float) -> None:
         """Resume the time-domain simulation to t (the load step applied at t_event)."""
         ss = self.ss
-        if self.event == "load_step" and ss.dae.t < self.t_event - 1e-9 < t:
+        if self.event in ("load_step", "gen_trip") and ss.dae.t < self.t_event - 1e-9 < t:
             # The step lands on a communication point: advance to it first.
             self._resume(self.t_event)
-            ss.PQ.set("Ppf", "LOAD_STEP", self.case.load_step)
+            if self.event == "load_step":
+                ss.PQ.set("Ppf", "LOAD_STEP", self.case.load_step)
+            else:
+                ss.PQ.set("Ppf", "TRIP_UNIT", 0.0)
         self._resume(t)
 
     def _resume(self, t: float) -> None:

@@ -111,7 +111,7 @@ def run(s: Scenario, fmu_dir: Path, progress=None, delayed: bool = False) -> Out
     plant = None
     storage = None
     if s.plant == "machine":
-        grid = Grid(c, replace=(), event=s.event, t_event=s.t_event)
+        grid = Grid(c, replace=(), event=s.event, t_event=s.t_event, comm_step=H)
         grid.build([])
     else:
         plant = make_plant(s, fmu_dir)
@@ -120,7 +120,7 @@ def run(s: Scenario, fmu_dir: Path, progress=None, delayed: bool = False) -> Out
             kw = dict(s.storage)
             kw.setdefault("p_mref", plant.p_plant())
             storage = Storage(**kw)
-        grid = Grid(c, replace=buses, event=s.event, t_event=s.t_event)
+        grid = Grid(c, replace=buses, event=s.event, t_event=s.t_event, comm_step=H)
         grid.build([p0])
     bus = grid.watch[0]
     names = ["time", "f_coi", f"f_bus{bus}", f"v_bus{bus}", "p_plant", "q_plant", "p_storage",
