@@ -53,7 +53,7 @@ class Case:
 
 
 CASES: Dict[str, Case] = {
-    "kundur": Case("kundur", "kundur/kundur_full.xlsx", 60.0, (4,), 8, 1.0, 9, 2, 2.0,
+    "kundur": Case("kundur", "kundur/kundur_full.xlsx", 60.0, (4,), 8, 1.0, 7, 2, 2.0,
                    "Kundur two-area system, 4 machines of 900 MVA (GENROU, TGOV1, EXDC2); "
                    "generator 4 (bus 4, 700 MW) replaced by the wind plant"),
     "ieee39": Case("ieee39", "ieee39/ieee39_full.xlsx", 60.0, (38,), 16, 2.5, 16, 32, 3.0,
@@ -200,7 +200,14 @@ class Grid:
         self.watch = watch
         with _quiet():
             ss.setup()
-            _constant_power(ss)
+            if self.event != "fault":
+                _constant_power(ss)
+            # else: ANDES 2.0.0 does not get through a three-phase fault with constant-power
+            # (or constant-current) loads: tried on the Kundur case alone, it stops at the fault;
+            # with its default constant-impedance loads it does. The plant's PQ device is then
+            # an impedance too: its power follows V^2 and the values set between steps do not
+            # reach the grid (the fault runs show the grid's side and the plant's ride-through
+            # of the frequency and voltage it measures).
             if not ss.PFlow.run():
                 raise GridError(f"case {self.case.name!r}: the power flow did not converge")
             ss.TDS.config.tf = 0.0

@@ -204,7 +204,7 @@ def metrics(o: Outcome, grid: Grid, sent: List[float], H: float) -> Dict[str, fl
         m["beta_max_deg"] = float(np.degrees(p["pfc.beta"].max()))
         # The energy across the interface [J]: the plant's own record, integrated over its
         # fine steps (trapezoid), and what the grid received (the held value each step).
-        if s.plant == "wind" and not s.storage:
+        if s.plant == "wind" and not s.storage and s.event != "fault":
             m["energy_plant_j"] = float(np.trapezoid(p["P_plant"], p["time"]))
             m["energy_grid_j"] = float(np.sum(sent) * H * S_BASE)
             m["energy_mismatch"] = m["energy_grid_j"] / m["energy_plant_j"] - 1.0
