@@ -29,6 +29,8 @@ import numpy as np
 from .spec import Study
 
 HOURS_PER_YEAR = 8760.0
+#: Cut-out wind speed [m/s] of the AEP-extrapolated (the CART's, as the sweeps' last bin).
+CUT_OUT = 25.0
 
 
 def rayleigh_cdf(v: np.ndarray, v_ave: float) -> np.ndarray:
@@ -47,6 +49,25 @@ def annual_energy_mwh(power_w: Sequence[float], v_hub: Sequence[float], width: f
     """AEP [MWh] of a power curve (mean power [W] per bin) under Rayleigh(v_ave)."""
     p = np.asarray(power_w, dtype=float)
     return float(HOURS_PER_YEAR * np.sum(p * bin_probabilities(v_hub, width, v_ave)) / 1e6)
+
+
+def annual_energy_iec_mwh(power_w: Sequence[float], v_hub: Sequence[float], v_ave: float,
+                          cut_out: float | None = None) -> float:
+    """AEP [MWh] by IEC 61400-12-1's summation: the trapezoid between bin centres,
+
+        AEP = 8760 h * sum_{i=1..N} [F(V_i) - F(V_{i-1})] (P_{i-1} + P_i) / 2,
+
+    with V_0 = V_1 - 0.5 m/s and P_0 = 0 ("AEP-measured"); with `cut_out` [m/s] the
+    last bin's power is held from V_N to the cut-out speed ("AEP-extrapolated",
+    + [F(V_cut-out) - F(V_N)] P_N)."""
+    p = np.concatenate([[0.0], np.asarray(power_w, dtype=float)])
+    v = np.asarray(v_hub, dtype=float)
+    v = np.concatenate([[v[0] - 0.5], v])
+    f = rayleigh_cdf(v, v_ave)
+    energy = np.sum(np.diff(f) * (p[:-1] + p[1:]) / 2.0)
+    if cut_out is not None and cut_out > v[-1]:
+        energy += (rayleigh_cdf(cut_out, v_ave) - f[-1]) * p[-1]
+    return float(HOURS_PER_YEAR * energy / 1e6)
 
 
 def t_interval(samples: Sequence[float], level: float = 0.95) -> Tuple[float, float]:
@@ -92,6 +113,9 @@ class Rows:
     def aep(self, law: str, v_ave: float) -> float:
         return annual_energy_mwh(self.power_curve(law)["mean"], self.v_hub, self.study.bin_width, v_ave)
 
+    def aep_iec(self, law: str, v_ave: float, cut_out: float | None = None) -> float:
+        return annual_energy_iec_mwh(self.power_curve(law)["mean"], self.v_hub, v_ave, cut_out)
+
     def aep_gain(self, reference: str, baseline: str, v_ave: float) -> Tuple[float, float]:
         """Mean paired per-seed AEP gain [1] of `reference` over `baseline` and its 95 % half-width."""
         w = self.study.bin_width
@@ -118,58 +142,84 @@ def _write_csv(path: Path, header: Sequence[str], rows: Iterable[Sequence[Any]])
 
 
 def _save(fig, path: Path) -> None:
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.savefig(tmp, dpi=120, bbox_inches="tight")
-    tmp.replace(path)
+    """PDF and PNG in the study's one style (study.figstyle); no title: aep.md has the captions."""
+    from . import figstyle
+
+    for ax in fig.axes:
+        if ax.get_legend() is None and ax.get_legend_handles_labels()[0]:
+            ax.legend()
+    figstyle.save(fig, path)
+
+
+#: The captions of the sweep's figures, in aep.md.
+CAPTIONS = {
+    "power_curve.png": "Power curve. Top: mean electrical power per wind bin, mean over the seeds, bars from the "
+                       "lowest to the highest seed. Bottom: each law's mean power relative to ISC's in the same "
+                       "bin, the difference the laws make (the top panel's curves overlap within a line width).",
+    "gain_vs_wind.png": "Gain of the reference law in mean electrical power over each other law, per wind bin: "
+                        "mean of the paired per-seed ratios, bars the 95 % Student t interval over the seeds.",
+    "storage_distribution.png": "Storage energy range the UPFC needs per scenario: the distribution over every "
+                                "wind bin and seed, per law.",
+}
 
 
 def figure_power_curve(r: Rows, out: Path) -> str:
-    import matplotlib.pyplot as plt
+    from . import figstyle
 
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, (ax, ax2) = figstyle.figure(2, 4.2, ratios=[1.3, 1])
     table = []
-    for law in r.laws:
+    base = "ISC" if "ISC" in r.laws else r.study.reference
+    base_mean = r.power_curve(base)["mean"]
+    # Marker and dash per law: laws that nearly coincide stay told apart.
+    styles = [("o", "-"), ("s", "--"), ("^", ":"), ("v", "-."), ("D", "-")]
+    for i, law in enumerate(r.laws):
         c = r.power_curve(law)
-        ax.errorbar(r.v_hub, c["mean"] / 1e3, yerr=[(c["mean"] - c["min"]) / 1e3, (c["max"] - c["mean"]) / 1e3],
-                    marker="o", ms=3, capsize=2, label=law)
+        marker, dash = styles[i % len(styles)]
+        line = ax.errorbar(r.v_hub, c["mean"] / 1e3,
+                           yerr=[(c["mean"] - c["min"]) / 1e3, (c["max"] - c["mean"]) / 1e3],
+                           marker=marker, ms=2.5, ls=dash, capsize=1.5, elinewidth=0.5, label=law)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel = np.where(base_mean > 0, c["mean"] / base_mean - 1.0, np.nan) * 100
+        ax2.plot(r.v_hub, rel, marker=marker, ms=2.5, ls=dash, mfc="none" if i % 2 else None,
+                 color=line[0].get_color())
         table += [(law, v, m, lo, hi) for v, m, lo, hi in zip(r.v_hub, c["mean"], c["min"], c["max"])]
-    ax.set(xlabel="hub-height mean wind V_hub [m/s]", ylabel="mean electrical power [kW]",
-           title="Power curve: mean over seeds, bars from min to max")
-    ax.grid(alpha=0.3)
-    ax.legend()
+    ax.set(ylabel=r"mean $P_e$ [kW]")
+    ax2.axhline(0, color="k", lw=0.4)
+    # Symmetric-log: the few per cent near cut-in and the tenths of a per cent above it both show.
+    import matplotlib.ticker as mticker
+
+    ax2.set_yscale("symlog", linthresh=1.0)
+    ax2.yaxis.set_major_formatter(mticker.FormatStrFormatter("%g"))
+    ax2.set(xlabel=r"hub-height mean wind $V_{hub}$ [m/s]", ylabel=f"mean $P_e$ vs {base} [%]")
+    ax.legend(loc="lower right")
     _save(fig, out / "power_curve.png")
-    plt.close(fig)
     _write_csv(out / "power_curve.csv", ["law", "v_hub_m_s", "p_e_mean_w", "p_e_min_w", "p_e_max_w"], table)
     return "power_curve.png"
 
 
 def figure_gain(r: Rows, out: Path) -> str:
-    import matplotlib.pyplot as plt
+    from . import figstyle
 
     ref = r.study.reference
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, (ax,) = figstyle.figure(1, 2.6)
     table = []
     for base in [x for x in r.laws if x != ref]:
         g = [r.bin_gain(ref, base, v) for v in r.v_hub]
         mean = np.array([m for m, _ in g]) * 100
         half = np.nan_to_num(np.array([h for _, h in g]) * 100)
-        ax.errorbar(r.v_hub, mean, yerr=half, marker="o", ms=3, capsize=2, label=f"over {base}")
-        table += [(base, v, m / 100, h / 100) for v, (m, h) in zip(r.v_hub, g)]
-    ax.axhline(0, color="k", lw=0.8)
-    ax.set(xlabel="hub-height mean wind V_hub [m/s]", ylabel=f"gain of {ref} in mean P_e [%]",
-           title=f"{ref} gain per wind bin, 95 % CI over seeds")
-    ax.grid(alpha=0.3)
-    ax.legend()
+        ax.errorbar(r.v_hub, mean, yerr=half, marker="o", ms=2, capsize=1.5, elinewidth=0.5, label=f"over {base}")
+        table += [(base, v, m, h) for v, (m, h) in zip(r.v_hub, g)]
+    ax.axhline(0, color="k", lw=0.4)
+    ax.set(xlabel=r"hub-height mean wind $V_{hub}$ [m/s]", ylabel=f"gain of {ref} in mean $P_e$ [%]")
     _save(fig, out / "gain_vs_wind.png")
-    plt.close(fig)
     _write_csv(out / "gain_vs_wind.csv", ["baseline", "v_hub_m_s", "gain", "ci95_half_width"], table)
     return "gain_vs_wind.png"
 
 
 def figure_storage(r: Rows, out: Path) -> str:
-    import matplotlib.pyplot as plt
+    from . import figstyle
 
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, (ax,) = figstyle.figure(1, 2.4)
     table = []
     for law in r.laws:
         x = np.sort([float(row["storage_energy_range_kwh"]) for k, row in r.by.items() if k[0] == law])
@@ -177,12 +227,8 @@ def figure_storage(r: Rows, out: Path) -> str:
         if len(x):
             ax.step(x, np.arange(1, len(x) + 1) / len(x), where="post", label=law)
         table += [(law, float(v)) for v in x]
-    ax.set(xlabel="UPFC storage energy range per scenario [kWh]", ylabel="fraction of scenarios",
-           title="Storage the UPFC needs: distribution over every bin and seed")
-    ax.grid(alpha=0.3)
-    ax.legend()
+    ax.set(xlabel="UPFC storage energy range per scenario [kWh]", ylabel="fraction of scenarios")
     _save(fig, out / "storage_distribution.png")
-    plt.close(fig)
     _write_csv(out / "storage_distribution.csv", ["law", "storage_energy_range_kwh"], table)
     return "storage_distribution.png"
 
@@ -207,8 +253,13 @@ def markdown(r: Rows, figures: Sequence[str], note: str = "") -> str:
     s = r.study
     ref = s.reference
     n_runs = len(r.by)
+    title = f"# Annual energy: {s.description or s.name}"
+    if s.quick:
+        title = (f"# Smoke run, not an AEP: {s.description or s.name}\n\n"
+                 "`--quick` runs a few bins for a short time to check that the sweep works; "
+                 "its numbers are no estimate of annual energy.")
     lines = [
-        f"# Annual energy: {s.description or s.name}",
+        title,
         "",
         f"Written by `cargo xtask sweep{' --quick' if s.quick else ''}` from `runs.parquet` "
         f"({n_runs} scenarios: {len(r.laws)} laws x {len(r.v_hub)} wind bins x {len(r.seeds)} seeds, "
@@ -238,14 +289,25 @@ def markdown(r: Rows, figures: Sequence[str], note: str = "") -> str:
     for law in r.laws:
         mark = "" if r.complete(law) else " (incomplete: bins missing)"
         lines.append(f"| {law}{mark} | " + " | ".join(_fmt(r.aep(law, v)) for _, v in s.classes) + " |")
+    lines += ["", "## AEP per law by IEC 61400-12-1's summation [MWh/year]", "",
+              "The trapezoid between bin centres (V_0 = V_1 - 0.5 m/s, P_0 = 0): AEP-measured over the "
+              "bins run, AEP-extrapolated with the last bin's power held to the 25 m/s cut-out. "
+              "The standard asks 0.5 m/s bins (`bin_width` in the study file).", "",
+              "| law | " + " | ".join(f"class {c} measured / extrapolated" for c, _ in s.classes) + " |",
+              "|---|" + "---|" * len(s.classes)]
+    for law in r.laws:
+        lines.append(f"| {law} | " + " | ".join(
+            f"{_fmt(r.aep_iec(law, v))} / {_fmt(r.aep_iec(law, v, CUT_OUT))}" for _, v in s.classes) + " |")
     lines += ["", f"## Gain of {ref} over each baseline (AEP, 95 % CI over seeds)", "",
               "| baseline | " + " | ".join(f"class {c}" for c, _ in s.classes) + " |",
               "|---|" + "---|" * len(s.classes)]
+    lines[-3] += " (n.s.: the interval does not exclude zero)"
     for base in [x for x in r.laws if x != ref]:
         cells = []
         for _, v in s.classes:
             m, h = r.aep_gain(ref, base, v)
-            cells.append(f"{_fmt(100 * m, 2)} % ± {_fmt(100 * h, 2)}")
+            significant = math.isfinite(h) and abs(m) > h
+            cells.append(f"{_fmt(100 * m, 2)} % ± {_fmt(100 * h, 2)}" + ("" if significant else " (n.s.)"))
         lines.append(f"| {base} | " + " | ".join(cells) + " |")
     lines += ["", "## UPFC and grid, over every scenario of a law", "",
               "| law | storage range median / 95th pct / max [kWh] | peak delivery max [pu] | "
@@ -272,8 +334,10 @@ def markdown(r: Rows, figures: Sequence[str], note: str = "") -> str:
                                               for c in limit_cols) + " |")
     wall = np.array([float(x["wall_time"]) for x in r.by.values()])
     lines += ["", f"Task wall time: mean {wall.mean():.3f} s, max {wall.max():.3f} s per scenario.", "",
-              "## Figures (the CSV of the same name holds the numbers)", ""]
-    lines += [f"![{f}]({f})" for f in figures]
+              "## Figures (PDF and PNG; the CSV of the same name holds the numbers)", ""]
+    for f in figures:
+        pdf = f.replace(".png", ".pdf")
+        lines += [f"![{f}]({f})", "", f"{CAPTIONS.get(f, '')} ([PDF]({pdf}))", ""]
     return "\n".join(lines) + "\n"
 
 

@@ -28,6 +28,13 @@ impl FmuCrate {
             .join("target/fmu")
             .join(format!("{}.fmu", self.model_identifier))
     }
+    /// The FMI 3.0 twin of [`FmuCrate::fmu`]: the same library and resources
+    /// with the FMI 3.0 modelDescription generated from the same XML.
+    pub fn fmu3(&self) -> PathBuf {
+        root()
+            .join("target/fmu")
+            .join(format!("{}-fmi3.fmu", self.model_identifier))
+    }
 }
 
 /// FMU crates: `fmus/*` with `[package.metadata.fmu] model-identifier` and a modelDescription XML.
@@ -119,44 +126,119 @@ fn binaries(c: &FmuCrate, platforms: Platforms) -> Result<Vec<Entry>> {
         .collect()
 }
 
-/// The documentation's section on the binaries this archive carries.
-fn platforms_section(entries: &[Entry]) -> String {
+/// The binaries of one FMU's FMI 3.0 archive, under the platform tuples.
+fn binaries_fmi3(c: &FmuCrate, platforms: Platforms) -> Result<Vec<Entry>> {
+    let wanted: &[Platform] = match platforms {
+        Platforms::All => &platforms::ALL,
+        Platforms::HostOnly => &[Platform::Linux64],
+    };
+    let mut out = Vec::new();
+    for p in wanted {
+        for (tuple, file) in p.fmi3_binaries(c, platforms) {
+            out.push(Entry {
+                name: format!("binaries/{tuple}/{}.{}", c.model_identifier, p.extension()),
+                data: read(&file)?,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The documentation's section on the binaries this archive carries, each
+/// with its line from `how_built(folder)`.
+fn platforms_section(entries: &[Entry], how_built: impl Fn(&str) -> &'static str) -> String {
     let mut h = String::from(
         "<h2 id=\"platforms\">Platforms</h2>\n<table class=\"vars\">\n<tr><th>binary</th><th>size</th><th>built and tested</th></tr>\n",
     );
-    for p in platforms::ALL {
-        let prefix = format!("binaries/{}/", p.folder());
-        if let Some(e) = entries.iter().find(|e| e.name.starts_with(&prefix)) {
-            h.push_str(&format!(
-                "<tr><td><code>{}</code></td><td>{} kB</td><td>{}</td></tr>\n",
-                html_escape(&e.name),
-                e.data.len() / 1024,
-                html_escape(p.how_built())
-            ));
-        }
+    for e in entries {
+        let Some(folder) = e
+            .name
+            .strip_prefix("binaries/")
+            .and_then(|r| r.split('/').next())
+        else {
+            continue;
+        };
+        h.push_str(&format!(
+            "<tr><td><code>{}</code></td><td>{} kB</td><td>{}</td></tr>\n",
+            html_escape(&e.name),
+            e.data.len() / 1024,
+            html_escape(how_built(folder))
+        ));
     }
     h.push_str("</table>\n");
     h
 }
 
+fn fmi2_how_built(folder: &str) -> &'static str {
+    platforms::ALL
+        .iter()
+        .find(|p| p.folder() == folder)
+        .map_or("", |p| p.how_built())
+}
+
+/// The documentation with the platform section of `entries` before `</body>`.
+fn with_platforms(
+    doc: &str,
+    entries: &[Entry],
+    how_built: impl Fn(&str) -> &'static str,
+) -> String {
+    let section = platforms_section(entries, how_built);
+    match doc.rfind("</body>") {
+        Some(i) => format!("{}{section}{}", &doc[..i], &doc[i..]),
+        None => format!("{doc}{section}"),
+    }
+}
+
+#[derive(Clone)]
 struct Entry {
     name: String,
     data: Vec<u8>,
 }
 
+/// Writes the archive to a temporary file beside `path` and renames it into place: a
+/// reader of `path` (a sweep, a test) sees the old archive or the new one, never a part.
 fn write_zip(path: &Path, entries: &[Entry]) -> Result<()> {
-    let f = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut z = zip::ZipWriter::new(f);
-    let opts = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated)
-        .unix_permissions(0o644);
-    for e in entries {
-        z.start_file(e.name.as_str(), opts)
-            .map_err(|e| e.to_string())?;
-        z.write_all(&e.data).map_err(|e| e.to_string())?;
+    write_atomically(path, |f| {
+        let mut z = zip::ZipWriter::new(f);
+        let opts = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated)
+            .unix_permissions(0o644);
+        for e in entries {
+            z.start_file(e.name.as_str(), opts)
+                .map_err(|e| e.to_string())?;
+            z.write_all(&e.data).map_err(|e| e.to_string())?;
+        }
+        z.finish().map_err(|e| e.to_string())?;
+        Ok(())
+    })
+}
+
+/// Runs `write` on a temporary file in `path`'s folder (`.<name>.<pid>.part`), flushes it
+/// to disk and renames it to `path`; on failure the temporary file is removed and `path`
+/// is left as it was.
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut std::fs::File) -> Result<()>,
+) -> Result<()> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let temp = dir.join(format!(".{name}.{}.part", std::process::id()));
+    let result = std::fs::File::create(&temp)
+        .map_err(|e| format!("{}: {e}", temp.display()))
+        .and_then(|mut f| {
+            write(&mut f)?;
+            f.sync_all().map_err(|e| format!("{}: {e}", temp.display()))
+        })
+        .and_then(|()| {
+            std::fs::rename(&temp, path).map_err(|e| format!("{}: {e}", path.display()))
+        });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&temp);
     }
-    z.finish().map_err(|e| e.to_string())?;
-    Ok(())
+    result
 }
 
 fn read(p: &Path) -> Result<Vec<u8>> {
@@ -187,18 +269,28 @@ fn bundle_one(c: &FmuCrate, platforms: Platforms) -> Result<()> {
     step(&format!("bundling {}", c.fmu().display()));
     let xml_text = std::fs::read_to_string(c.xml()).map_err(|e| e.to_string())?;
     let md = fmu_build::parse(&xml_text).map_err(|e| format!("{}: {e}", c.xml().display()))?;
+    let fmi3_xml = fmu_build::fmi3::model_description(&xml_text)
+        .map_err(|e| format!("{}: FMI 3.0 modelDescription: {e}", c.xml().display()))?;
     let mut entries = vec![Entry {
         name: "modelDescription.xml".into(),
         data: xml_text.clone().into_bytes(),
     }];
     entries.extend(binaries(c, platforms)?);
-    entries.extend(resources(c)?);
-    // A first archive without documentation runs the reference experiment.
-    write_zip(&c.fmu(), &entries)?;
-    let reference = reference_run(c, &md)?;
+    // What both archives carry beside their modelDescription and binaries.
+    let mut shared = resources(c)?;
+    // A first archive without documentation, beside the reference experiment (not at
+    // target/fmu, where readers would see it), runs the reference experiment.
+    let ref_work = root()
+        .join("target/fmu/reference")
+        .join(&c.model_identifier);
+    std::fs::create_dir_all(&ref_work).map_err(|e| e.to_string())?;
+    let first = ref_work.join(format!("{}.fmu", c.model_identifier));
+    let first_entries: Vec<Entry> = entries.iter().chain(&shared).cloned().collect();
+    write_zip(&first, &first_entries)?;
+    let reference = reference_run(c, &md, &first)?;
     let (start, stop, step_size) = default_experiment(&xml_text);
     let ref_dir = "extra/org.fmi-standard.fmi-ls-ref";
-    entries.push(Entry {
+    shared.push(Entry {
         name: format!("{ref_dir}/fmi-ls-manifest.xml"),
         data: format!(
             "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiLayeredStandardManifest\n  xmlns:fmi-ls=\"http://fmi-standard.org/fmi-ls-manifest\"\n  fmi-ls:fmi-ls-name=\"org.fmi-standard.fmi-ls-ref\"\n  fmi-ls:fmi-ls-version=\"1.0.0-alpha.1\"\n  fmi-ls:fmi-ls-description=\"Reference results of {id}: {id}_ref.csv from the default experiment with start values, settings in {id}_ref.opt\"/>\n",
@@ -206,11 +298,11 @@ fn bundle_one(c: &FmuCrate, platforms: Platforms) -> Result<()> {
         )
         .into_bytes(),
     });
-    entries.push(Entry {
+    shared.push(Entry {
         name: format!("{ref_dir}/{}_ref.csv", c.model_identifier),
         data: reference.csv.clone().into_bytes(),
     });
-    entries.push(Entry {
+    shared.push(Entry {
         name: format!("{ref_dir}/{}_ref.opt", c.model_identifier),
         data: format!(
             "StartTime,    {start}\nStopTime,     {stop}\nStepSize,     {step_size}\nRelTol,       1e-6\nOutputInterval, {step_size}\n"
@@ -218,19 +310,33 @@ fn bundle_one(c: &FmuCrate, platforms: Platforms) -> Result<()> {
         .into_bytes(),
     });
     let doc = documentation(c, &md, &reference)?;
-    let doc = match doc.rfind("</body>") {
-        Some(i) => format!("{}{}{}", &doc[..i], platforms_section(&entries), &doc[i..]),
-        None => doc + &platforms_section(&entries),
-    };
+    entries.extend(shared.iter().cloned());
     entries.push(Entry {
         name: "documentation/index.html".into(),
-        data: doc.into_bytes(),
+        data: with_platforms(&doc, &entries, fmi2_how_built).into_bytes(),
     });
     write_zip(&c.fmu(), &entries)?;
     println!(
         "xtask: wrote {} ({} files)",
         c.fmu().display(),
         entries.len()
+    );
+
+    let mut entries3 = vec![Entry {
+        name: "modelDescription.xml".into(),
+        data: fmi3_xml.into_bytes(),
+    }];
+    entries3.extend(binaries_fmi3(c, platforms)?);
+    entries3.extend(shared);
+    entries3.push(Entry {
+        name: "documentation/index.html".into(),
+        data: with_platforms(&doc, &entries3, Platform::fmi3_how_built).into_bytes(),
+    });
+    write_zip(&c.fmu3(), &entries3)?;
+    println!(
+        "xtask: wrote {} ({} files)",
+        c.fmu3().display(),
+        entries3.len()
     );
     Ok(())
 }
@@ -254,7 +360,7 @@ fn default_experiment(xml: &str) -> (f64, f64, f64) {
 
 /// Runs the FMU alone with its start values over its DefaultExperiment, recording every
 /// Real output, through the project's co-simulation master.
-fn reference_run(c: &FmuCrate, md: &fmu_build::ModelDescription) -> Result<Table> {
+fn reference_run(c: &FmuCrate, md: &fmu_build::ModelDescription, fmu: &Path) -> Result<Table> {
     let xml = std::fs::read_to_string(c.xml()).map_err(|e| e.to_string())?;
     let (start, stop, step_size) = default_experiment(&xml);
     let dir = root()
@@ -270,7 +376,7 @@ fn reference_run(c: &FmuCrate, md: &fmu_build::ModelDescription) -> Result<Table
     let desc = format!(
         "# Reference experiment of {id}, written by cargo xtask bundle\n[experiment]\nstart = {start:?}\nstop = {stop:?}\nstep = {step_size:?}\noutput = \"{id}_ref.csv\"\n\n[[fmu]]\nname = \"m\"\npath = {fmu:?}\n\n[record]\nsignals = [{sig}]\n",
         id = c.model_identifier,
-        fmu = c.fmu().display().to_string(),
+        fmu = fmu.display().to_string(),
         sig = outputs.join(", ")
     );
     let desc_path = dir.join("reference.toml");
@@ -370,4 +476,38 @@ fn documentation(
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::write_atomically;
+
+    #[test]
+    fn an_archive_is_replaced_whole_or_not_at_all() {
+        let dir = std::env::temp_dir().join(format!("xtask-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("Model.fmu");
+        std::fs::write(&path, b"old archive").unwrap();
+        // A failure half-way (a build error, a full disk) leaves the old file as it was.
+        let r = write_atomically(&path, |f| {
+            use std::io::Write;
+            f.write_all(b"half of a new").unwrap();
+            // While the new file is written, the path still holds the old one.
+            assert_eq!(std::fs::read(&path).unwrap(), b"old archive");
+            Err("no space left".into())
+        });
+        assert_eq!(r, Err("no space left".to_string()));
+        assert_eq!(std::fs::read(&path).unwrap(), b"old archive");
+        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().flatten().collect();
+        assert_eq!(left.len(), 1, "a temporary file was left behind");
+        // A success replaces it in one rename.
+        write_atomically(&path, |f| {
+            use std::io::Write;
+            f.write_all(b"new archive").map_err(|e| e.to_string())
+        })
+        .unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"new archive");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -5,7 +5,7 @@
 //! chosen signals to CSV (and to an in-memory [`Table`]).
 //!
 //! ```no_run
-//! let mut system = cosim::System::from_file("examples/omib.toml").map_err(|problems| {
+//! let mut system = cosim::System::from_file("examples/wind_turbine_grid.toml").map_err(|problems| {
 //!     for p in &problems { eprintln!("{p}"); }
 //! }).unwrap();
 //! let summary = system.run(&mut |_fraction| {}).unwrap();
@@ -89,6 +89,11 @@
 //! interrupt flag checked before every macro step; the `cosim` binary sets it on SIGINT and
 //! SIGTERM (a second signal ends the process at once), so a signal ends the run the same
 //! way, and the run returns normally: the extracted FMUs' temporary folders are removed.
+//! In-process crashes keep the rows too: the binary guards its [`CsvRecorder`]
+//! ([`CsvRecorder::guard_crashes`], see [`crash`]), which writes the rows still buffered and
+//! renames its temporary file to `<output>.partial` on SIGSEGV, SIGBUS, SIGABRT, SIGILL or
+//! SIGFPE, and exits with status 4; rows reach the temporary file whole, at least every
+//! second, so even a SIGKILL costs at most a second of them.
 //! `cosim run` exits with 0 (done), 1 (refused or failed), 3 (`--timeout`: a macro step or
 //! the initialization took longer than the given wall time; the rows so far are saved, the
 //! extracted folders removed, and the hung FMU is not waited for), 4 (`--isolate`: the
@@ -100,6 +105,11 @@
 //!
 //! ## Validation
 //!
+//! A description file is read only if it is a regular file (opened without blocking, so a
+//! FIFO is refused, not waited on), of at most [`description::MAX_DESCRIPTION_BYTES`]
+//! (16 MiB), and UTF-8 (the first bad byte is named with its line):
+//! [`description::read_text_file`].
+//!
 //! [`System::from_file`] (and [`Plan::from_file`], which loads nothing) check everything before
 //! anything runs and return *all* [`Problem`]s, each with the file, the entry
 //! (`[[fmu]] #2 "grid"`, `[[connection]] #1 (a.y -> b.u)`, `[record]`) and the line: missing FMU
@@ -110,8 +120,19 @@
 //! connection; unknown variable (with close names suggested); `to` not an input; `from` not an
 //! output; type mismatch; unit mismatch when no `gain` is given (declared units must be equal;
 //! a side without a unit is accepted); an input connected twice; a parameter that does not
-//! exist, is not `causality="parameter"`, or whose TOML value has the wrong type; a record
-//! signal that does not exist; unknown keys in the file.
+//! exist, is not `causality="parameter"`, or whose TOML value has the wrong type; a
+//! parameter outside the XML's `min`/`max` ([`description::bound_problem`]); a `tolerance`
+//! that is not positive and finite; a record signal that does not exist; unknown keys in
+//! the file. `cosim check` runs every one of these, as `cosim run` does before loading.
+//!
+//! ## SSP archives and single FMUs
+//!
+//! [`source::load`] reads an `.ssp` archive or a single `.fmu` as the equivalent TOML
+//! description, validated alike (see [`source`]). The `cosim` binary takes any of the three,
+//! with `--set`, `--start`, `--stop`, `--step`, `--output` and `--interval`; `cosim format`
+//! prints the description format (`doc/description.md`).
+//!
+//! ## Stepping and algebraic loops
 //!
 #![doc = include_str!("explain.md")]
 //!
@@ -143,8 +164,10 @@
 //! fmi2Error/fmi2Fatal → error); messages are cut at 4 KiB and control characters escaped. The `cosim` binary prints them on stderr (`COSIM_LOG`
 //! sets the level, default `info`).
 
+pub mod crash;
 pub mod description;
 pub mod import;
+pub mod source;
 /// The FMI 2.0 modelDescription reader (the crate `fmi2_schema`).
 pub use fmi2_schema as model;
 pub mod system;

@@ -51,12 +51,14 @@
 //! and biases K̂_T under periodic wind (the tests measure it).
 
 use crate::control_blocks::{
-    at_rate_limit, dead_zone, first_order_rate, low_pass, ramp, rate_limited_lag, PiController,
+    at_rate_limit, dead_zone, first_order_rate, low_pass, ramp, rate_limited_lag, smooth_ceiling,
+    PiController,
 };
 use crate::control_laws::{
     aero_torque, damping_adaptation_rate, hamiltonian, hsspfc_torque, inertia_adaptation_rate,
     isc_torque, omega_reference_by_ratio, passivity_rate,
 };
+use crate::frequency_support::{SampleInputs, SupportState};
 pub use crate::params::{
     default_power_coefficient, AdaptationLaw, AeroTorqueModel, ControlLaw, ControllerParams,
     PowerCoefficientFn, BETZ_LIMIT,
@@ -93,6 +95,18 @@ pub const TORQUE_LOOP_SPEED_FRACTION: f64 = 0.97;
 pub const FLOOR_RELEASE_START: f64 = 0.65;
 /// ... and is released completely at or below this one.
 pub const FLOOR_RELEASE_END: f64 = 0.5;
+
+/// Half-width of the blend of ω_ref into its ceiling ω_rated, as a fraction
+/// of ω_rated ([`smooth_ceiling`]): the feedforward of dω_ref/dt then goes
+/// to zero over about 0.6 m/s of filtered wind instead of stepping.
+pub const CEILING_BLEND: f64 = 0.05;
+
+/// Pitch above `beta_min` [rad] over which the speed-tracking laws (2, 3)
+/// hand the torque to the constant-power ceiling `P/ω` (1°): with the pitch
+/// regulating the speed, a tracking law's `K_D (ω - ω_ref)` would fight it
+/// and unload the generator in lulls (set-point separation, as ROSCO's
+/// set-point smoothing does).
+pub const REGION3_BLEND: f64 = 0.017453292519943295;
 
 /// Generator torque [N.m] at or below which the generator counts as
 /// delivering nothing (the zero-power time).
@@ -213,6 +227,16 @@ pub struct ControllerOutputs {
     pub adaptation_gate: f64,
     /// The time counters [s], [`didx`] `TIME_*` in order.
     pub times: [f64; 8],
+    /// `rocof`: the filtered rate of change of the grid frequency [Hz/s].
+    pub rocof: f64,
+    /// `P_support`: power the frequency support adds to the law's [W].
+    pub p_support: f64,
+    /// `support_phase`: the inertial response's phase code.
+    pub support_phase: i32,
+    /// `P_cap`: the power ceiling in use [W].
+    pub p_cap: f64,
+    /// `E_support`: energy the frequency support has added [J].
+    pub e_support: f64,
 }
 
 /// Everything the right-hand side and the outputs need, evaluated once.
@@ -226,6 +250,8 @@ struct Evaluation {
     dv_hat_dt_filtered: f64,
     aero_torque_estimate: f64,
     u: f64,
+    /// `u` within the torque limits (before the frequency support).
+    u_sat: f64,
     saturated: bool,
     rate_limited: bool,
     feedforward_limited: bool,
@@ -249,6 +275,11 @@ pub struct Controller {
     schedule: PitchSchedule,
     omega: f64,
     v_meas: f64,
+    /// The held grid inputs: frequency [Hz] and power reference [W].
+    f_grid: f64,
+    p_ref: f64,
+    /// The frequency support's sampled state.
+    support: SupportState,
     time: f64,
     h_guess: f64,
 }
@@ -300,6 +331,9 @@ impl Controller {
             schedule: pitch_schedule(&params)?,
             omega: 0.0,
             v_meas: 0.0,
+            f_grid: params.support.f_n,
+            p_ref: params.p_rated,
+            support: SupportState::new(0.0, params.support.f_n, params.p_rated, params.p_rated),
             time: 0.0,
             h_guess: 0.0,
         };
@@ -316,6 +350,7 @@ impl Controller {
     pub fn reinitialize(&mut self, t: f64, omega: f64, v_meas: f64) -> Result<(), String> {
         check_inputs(t, omega, v_meas)?;
         let p = self.params;
+        self.support = SupportState::new(t, self.f_grid, p.p_rated, self.p_ref);
         let mut state = [0.0; N_STATES];
         state[idx::V_HAT] = v_meas;
         state[idx::V_HAT_LOWPASS] = v_meas;
@@ -331,8 +366,12 @@ impl Controller {
         discrete[didx::PITCH_INTEGRAL] = beta;
         discrete[didx::EXCITATION] = (1.5 * p.pe_threshold).powi(2);
         self.discrete = discrete;
-        let omega_ref_start = omega_reference_by_ratio(self.reciprocals.lambda_over_radius, v_meas)
-            .min(p.omega_rated);
+        let omega_ref_start = smooth_ceiling(
+            omega_reference_by_ratio(self.reciprocals.lambda_over_radius, v_meas),
+            p.omega_rated,
+            CEILING_BLEND * p.omega_rated,
+        )
+        .0;
         let (lower, upper) = self.torque_limits(omega, omega_ref_start);
         // Law 3 in equilibrium: its integral carries the optimal-curve torque.
         self.discrete[didx::TORQUE_INTEGRAL] =
@@ -409,6 +448,7 @@ impl Controller {
 
     /// Rebuilds a controller from saved parts (an FMU state): validates
     /// `params` and checks that the parts are finite and within the bounds.
+    #[allow(clippy::too_many_arguments)]
     pub fn restore(
         params: ControllerParams,
         state: ControllerState,
@@ -417,9 +457,12 @@ impl Controller {
         h_guess: f64,
         omega: f64,
         v_meas: f64,
+        grid: (f64, f64),
+        support: SupportState,
     ) -> Result<Self, String> {
         params.validate()?;
         check_inputs(time, omega, v_meas)?;
+        check_grid_inputs(grid.0, grid.1)?;
         if !(state.iter().all(|s| s.is_finite())
             && discrete.iter().all(|s| s.is_finite())
             && h_guess.is_finite()
@@ -447,9 +490,31 @@ impl Controller {
             schedule: pitch_schedule(&params)?,
             omega,
             v_meas,
+            f_grid: grid.0,
+            p_ref: grid.1,
+            support,
             time,
             h_guess,
         })
+    }
+
+    /// Sets the held grid inputs: the frequency `f_grid` [Hz] (> 0) and the
+    /// power reference `p_ref` [W] (≥ 0). They act from the next step.
+    pub fn set_grid_inputs(&mut self, f_grid: f64, p_ref: f64) -> Result<(), String> {
+        check_grid_inputs(f_grid, p_ref)?;
+        self.f_grid = f_grid;
+        self.p_ref = p_ref;
+        Ok(())
+    }
+
+    /// The held grid inputs (f_grid [Hz], P_ref [W]).
+    pub fn grid_inputs(&self) -> (f64, f64) {
+        (self.f_grid, self.p_ref)
+    }
+
+    /// The frequency support's state.
+    pub fn support_state(&self) -> &SupportState {
+        &self.support
     }
 
     /// The sampled states ([`didx`]).
@@ -547,7 +612,20 @@ impl Controller {
     /// rate-limited actuator over the step.
     fn sample(&mut self, h: f64) {
         let p = self.params;
+        // Frequency support and the power reference: the ceiling first, then
+        // the command from the law's torque under it.
+        let grid = SampleInputs {
+            t: self.time,
+            f: self.f_grid,
+            p_ref: self.p_ref,
+            p_rated: p.p_rated,
+            omega: self.omega,
+            p_delivered: self.state[idx::T_G] * self.omega,
+        };
+        self.support.sample_cap(&p.support, &grid);
         let eval = self.evaluate(&self.state, self.omega, self.v_meas);
+        self.support
+            .sample_command(&p.support, &grid, eval.u_sat * self.omega, h);
         let d = &mut self.discrete;
         let count = |d: &mut DiscreteState, i: usize, on: bool| {
             if on {
@@ -598,20 +676,24 @@ impl Controller {
         let d = &mut self.discrete;
         let beta = d[didx::BETA];
         let (k_p, k_i) = self.schedule.gains(beta);
+        let integral_before = d[didx::PITCH_INTEGRAL];
         let mut pitch_pi = PiController {
-            integral: d[didx::PITCH_INTEGRAL],
+            integral: integral_before,
         };
-        let beta_cmd = pitch_pi.update(
-            self.omega - p.omega_rated,
-            k_p,
-            k_i,
-            h,
-            p.beta_min,
-            p.beta_max,
-        );
+        let e = self.omega - p.omega_rated;
+        let mut beta_cmd = pitch_pi.update(e, k_p, k_i, h, p.beta_min, p.beta_max);
+        let rate_limited = at_rate_limit(beta, beta_cmd, p.tau_beta, p.beta_rate_max);
+        if rate_limited && (pitch_pi.integral - integral_before) * (beta_cmd - beta) > 0.0 {
+            // Anti-windup against the rate limit (conditional integration):
+            // the actuator cannot follow, so the integral does not wind on,
+            // or the pitch overshoots far past its steady value once the
+            // speed error reverses (a start at fine pitch in a strong wind).
+            pitch_pi.integral = integral_before;
+            beta_cmd = (k_p * e + integral_before).clamp(p.beta_min, p.beta_max);
+        }
         d[didx::PITCH_INTEGRAL] = pitch_pi.integral;
         d[didx::BETA_CMD] = beta_cmd;
-        if at_rate_limit(beta, beta_cmd, p.tau_beta, p.beta_rate_max) {
+        if rate_limited {
             d[didx::TIME_PITCH_RATE_LIMIT] += h;
         }
         d[didx::BETA] = rate_limited_lag(beta, beta_cmd, p.tau_beta, p.beta_rate_max, h)
@@ -666,6 +748,11 @@ impl Controller {
             excitation_rms: self.discrete[didx::EXCITATION].max(0.0).sqrt(),
             adaptation_gate: self.excitation_gate(),
             times: std::array::from_fn(|i| self.discrete[didx::TIME_ZERO_POWER + i]),
+            rocof: self.support.rocof,
+            p_support: self.support.p_support,
+            support_phase: self.support.phase.code(),
+            p_cap: self.support.p_cap,
+            e_support: self.support.energy,
         }
     }
 
@@ -695,16 +782,12 @@ impl Controller {
     /// down to [`FLOOR_RELEASE_END`] ω_ref): there the rotor is near stall (a
     /// C_P more peaked than the controller assumes collapses at low λ, and a
     /// fixed floor would hold it there as ISC's torque curve does) and needs
-    /// all the unloading it can get. Law 3 keeps its floor, as ROSCO keeps a
-    /// minimum torque.
+    /// all the unloading it can get. Law 3 keeps its floor unreleased (a
+    /// choice of this controller, not ROSCO's default).
     pub fn torque_limits(&self, omega: f64, omega_ref: f64) -> (f64, f64) {
         let p = &self.params;
-        let upper = p.t_g_max.min(p.p_rated / omega.max(OMEGA_FLOOR));
-        let tracking = matches!(
-            p.law,
-            ControlLaw::AdaptiveHsspfc | ControlLaw::TsrTrackingPi
-        );
-        let lower = if tracking && p.braking_limits {
+        let upper = p.t_g_max.min(self.support.p_cap / omega.max(OMEGA_FLOOR));
+        let lower = if tracking_law(p.law) && p.braking_limits {
             let release = if p.law == ControlLaw::AdaptiveHsspfc {
                 ((omega / omega_ref.max(OMEGA_FLOOR) - FLOOR_RELEASE_END)
                     / (FLOOR_RELEASE_START - FLOOR_RELEASE_END))
@@ -717,6 +800,13 @@ impl Controller {
             0.0
         };
         (lower, upper)
+    }
+
+    /// How far the pitch is into region 3, in [0, 1]: 0 at `beta_min`, 1 at
+    /// [`REGION3_BLEND`] above it and beyond.
+    pub fn region3_weight(&self) -> f64 {
+        let p = &self.params;
+        ((self.discrete[didx::BETA] - p.beta_min) / REGION3_BLEND).clamp(0.0, 1.0)
     }
 
     /// The persistency-of-excitation gate in [0, 1] from the monitor's mean
@@ -771,18 +861,20 @@ impl Controller {
         } else {
             (v_hat, dv_hat_dt)
         };
-        // ω_ref = min(λ_opt v_ref / R, ω_rated). Below the ceiling ω_ref is
-        // linear in v_ref, so its derivatives are the same map of the wind's;
-        // at the ceiling (region 3 tracks ω_rated) they are zero.
+        // ω_ref = λ_opt v_ref / R under a C¹ ceiling at ω_rated. Below the
+        // blend ω_ref is linear in v_ref, so its derivatives are the same map
+        // of the wind's; in it they are scaled by the ceiling's slope, and at
+        // the ceiling (region 3 tracks ω_rated) they are zero.
         let omega_ref_free = omega_reference_by_ratio(r.lambda_over_radius, v_ref);
-        let (omega_ref, domega_ref_dt, domega_ref_dt_exact) = if omega_ref_free < p.omega_rated {
+        let (omega_ref, slope) =
+            smooth_ceiling(omega_ref_free, p.omega_rated, CEILING_BLEND * p.omega_rated);
+        let (domega_ref_dt, domega_ref_dt_exact) = if slope > 0.0 {
             (
-                omega_ref_free,
-                omega_reference_by_ratio(r.lambda_over_radius, dv_hat_dt_filtered),
-                omega_reference_by_ratio(r.lambda_over_radius, dv_ref_dt_exact),
+                slope * omega_reference_by_ratio(r.lambda_over_radius, dv_hat_dt_filtered),
+                slope * omega_reference_by_ratio(r.lambda_over_radius, dv_ref_dt_exact),
             )
         } else {
-            (p.omega_rated, 0.0, 0.0)
+            (0.0, 0.0)
         };
         let e = omega - omega_ref;
 
@@ -815,9 +907,28 @@ impl Controller {
                 )
             }
         };
+        // Region 3: with the pitch active, the tracking laws hand over to the
+        // constant-power ceiling (the pitch is held over the step); a command
+        // above the ceiling is saturated anyway and stays the law's.
+        let region3 = self.region3_weight();
+        let u = if region3 > 0.0 && tracking_law(p.law) && u < t_upper {
+            u + region3 * (t_upper - u)
+        } else {
+            u
+        };
         // Torque limits, then the actuator with its rate limit.
         let u_sat = u.clamp(t_lower, t_upper);
-        let demanded_rate = first_order_rate(t_g, u_sat, r.inv_tau_g);
+        let command = self.support.command;
+        let u_cmd = if command.is_law() {
+            u_sat
+        } else {
+            let omega = omega.max(OMEGA_FLOOR);
+            let overload = p.p_rated * (1.0 + p.support.dp_max) / omega;
+            command
+                .torque(u_sat, omega)
+                .clamp(0.0, p.t_g_max.min(overload))
+        };
+        let demanded_rate = first_order_rate(t_g, u_cmd, r.inv_tau_g);
         let rate_limited = demanded_rate.abs() > p.t_g_rate_max;
         let saturated = !(t_lower..=t_upper).contains(&u) || rate_limited;
 
@@ -829,11 +940,12 @@ impl Controller {
         // error-controlled integrator chatters to a halt. The robust law
         // multiplies it by the excitation gate (held over the step).
         let adaptation_weight = match p.law {
-            ControlLaw::AdaptiveHsspfc => {
+            // The frequency support sets the torque: the law's is not applied.
+            ControlLaw::AdaptiveHsspfc if command.is_law() => {
                 let below_upper = ramp(t_upper - u, r.inv_torque_margin);
                 let above_lower = ramp(u - t_lower, r.inv_torque_margin);
                 let below_rate = ramp(p.t_g_rate_max - demanded_rate.abs(), r.inv_rate_margin);
-                below_upper * above_lower * below_rate * self.excitation_gate()
+                below_upper * above_lower * below_rate * self.excitation_gate() * (1.0 - region3)
             }
             _ => 0.0,
         };
@@ -875,6 +987,7 @@ impl Controller {
             dv_hat_dt_filtered,
             aero_torque_estimate,
             u,
+            u_sat,
             saturated,
             rate_limited,
             feedforward_limited,
@@ -920,6 +1033,26 @@ fn project(rate: f64, value: f64, min: f64, max: f64) -> f64 {
     } else {
         rate * ((value - min) / margin).clamp(0.0, 1.0)
     }
+}
+
+/// The speed-tracking laws (2 and 3), which unload the generator to follow
+/// ω_ref; the K ω² laws never do.
+fn tracking_law(law: ControlLaw) -> bool {
+    matches!(law, ControlLaw::AdaptiveHsspfc | ControlLaw::TsrTrackingPi)
+}
+
+fn check_grid_inputs(f_grid: f64, p_ref: f64) -> Result<(), String> {
+    if !(f_grid.is_finite() && f_grid > 0.0) {
+        return Err(format!(
+            "input f_grid = {f_grid} Hz must be a positive, finite frequency"
+        ));
+    }
+    if !(p_ref.is_finite() && p_ref >= 0.0) {
+        return Err(format!(
+            "input P_ref = {p_ref} W must be finite and non-negative"
+        ));
+    }
+    Ok(())
 }
 
 fn check_inputs(t: f64, omega: f64, v_meas: f64) -> Result<(), String> {
