@@ -20,12 +20,22 @@ pytestmark = pytest.mark.skipif(not (FMU_DIR / "WindTurbine.fmu").exists(),
                                 reason="the FMUs are not built (cargo xtask bundle)")
 
 
+def has_support():
+    from study.grid.plant import WindPlant
+
+    return WindPlant(FMU_DIR, 1, stop=1.0).has_frequency_input
+
+
 @pytest.fixture(scope="module")
 def kundur_load_step():
-    """Kundur, +100 MW at bus 8 at t = 1 s, 8 s: the four machines, and machine 4 replaced
-    by the wind plant (10 m/s, constant)."""
+    """Kundur, +100 MW at bus 8 at t = 1 s, 8 s: the four machines, machine 4 replaced by
+    the wind plant (10 m/s, constant), and, when the build has it, the plant with its
+    frequency support."""
     short = dict(case="kundur", event="load_step", stop=8.0)
-    return {p: run(Scenario(plant=p, **short), FMU_DIR) for p in ("machine", "wind")}
+    out = {p: run(Scenario(plant=p, **short), FMU_DIR) for p in ("machine", "wind")}
+    if has_support():
+        out["support"] = run(Scenario(plant="wind", support=True, reserve=0.1, **short), FMU_DIR)
+    return out
 
 
 def test_losing_a_machines_inertia_deepens_the_nadir(kundur_load_step):
@@ -47,19 +57,22 @@ def test_energy_across_the_interface_agrees_on_both_sides(kundur_load_step):
     assert m["energy_plant_j"] == pytest.approx(700e6 * 8.0, rel=1e-3)
 
 
-def test_the_plant_sees_the_grid_frequency_only_through_the_interface(kundur_load_step):
-    """Without the grid interface in the build the plant's power does not respond to the
-    frequency (what the grid-interface issue reports); with it, the bus frequency reaches
-    the controller."""
-    w = kundur_load_step["wind"]
-    p = w.rows["p_plant"]
-    from study.grid.plant import WindPlant
-
-    probe = WindPlant(FMU_DIR, 1, stop=1.0)
-    if not probe.has_frequency_input:
-        assert np.ptp(p) * 100 < 0.01   # MW: flat
-    else:
-        assert np.ptp(p) > 0
+def test_the_plant_responds_to_the_grid_only_with_its_frequency_support(kundur_load_step):
+    """Support off (the paper's controller), the plant's power ignores the frequency: a
+    constant injection to 0.01 MW (what the grid-interface issue reports). On, with 10 %
+    of reserve (P_ref), it rises after the load step (inertia and droop; at most +10 % of
+    rating) and the nadir is higher, above even the four machines'."""
+    p = kundur_load_step["wind"].rows["p_plant"] * 100.0   # MW
+    assert np.ptp(p) < 0.01
+    if "support" not in kundur_load_step:
+        pytest.skip("this build's controller has no frequency support")
+    s = kundur_load_step["support"]
+    ps = s.rows["p_plant"] * 100.0
+    after = s.rows["time"] > 1.0
+    assert ps[after].max() > p[0] + 5.0
+    assert ps.max() < p[0] * 1.12
+    assert s.metrics["nadir_hz"] > kundur_load_step["wind"].metrics["nadir_hz"] + 0.05
+    assert s.metrics["nadir_hz"] > kundur_load_step["machine"].metrics["nadir_hz"]
 
 
 def test_unknown_case_event_and_buses_are_refused():

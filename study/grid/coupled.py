@@ -45,10 +45,16 @@ class Scenario:
     replace: Optional[tuple] = None   # buses; None: the case's default
     n_turbines: Optional[int] = None  # None: as many as give the replaced machine's power
     storage: Optional[Dict] = None    # Storage keyword arguments (p_mref defaults to P(0))
+    reserve: float = 0.0       # the plant curtailed to (1 - reserve) of its available power (P_ref)
+    # m: > 0 averages the turbulence over a disk of this diameter (TurbulentWind's
+    # rotor-effective wind, IEC 61400-1 Annex B coherence), standing in for the spatial
+    # smoothing of the plant's many turbines; 0: one turbine's wind scaled to the plant.
+    wind_diameter: float = 0.0
     law: int = 2
 
     def label(self) -> str:
-        s = self.plant + ("+support" if self.support else "") + ("+storage" if self.storage else "")
+        s = (self.plant + ("+support" if self.support else "") + (f"+reserve{self.reserve:g}" if self.reserve else "")
+             + ("+storage" if self.storage is not None else ""))
         return f"{self.case}/{self.event}/{s}"
 
 
@@ -88,9 +94,24 @@ def make_plant(s: Scenario, fmu_dir: Path) -> WindPlant:
     c = get_case(s.case)
     bus = buses_of(s)[0]
     p_machine = _machine_power(c, bus)
-    n = s.n_turbines or turbines_for(fmu_dir, p_machine * S_BASE, s.v_hub, s.law)
+    if not 0.0 <= s.reserve < 1.0:
+        raise GridError(f"reserve = {s.reserve}: a fraction of the available power in [0, 1)")
+    p_ref = None
+    if s.reserve:
+        # Delta control: each turbine's power reference (1 - reserve) of what it gives at
+        # v_hub, so that the droop has headroom; the plant's size is counted at that power.
+        p_one = turbines_for(fmu_dir, 1.0, s.v_hub, s.law, power=True)
+        p_ref = (1.0 - s.reserve) * p_one
+        n = s.n_turbines or max(1, int(round(p_machine * S_BASE / p_ref)))
+    else:
+        n = s.n_turbines or turbines_for(fmu_dir, p_machine * S_BASE, s.v_hub, s.law)
+    extra = {"wind.rotor_diameter": float(s.wind_diameter)} if s.wind_diameter else None
     plant = WindPlant(fmu_dir, n, v_hub=s.v_hub, i_ref=s.i_ref, seed=s.seed, stop=s.stop,
-                      law=s.law, f_n=c.f_n, support=s.support)
+                      law=s.law, f_n=c.f_n, support=s.support, extra=extra)
+    if p_ref is not None:
+        if not plant.has_frequency_input:
+            raise GridError("a reserve needs the controller's P_ref input (the grid-interface FMUs)")
+        plant.sim.set("pfc.P_ref", p_ref)   # held: it replaces the converter's P_limit
     plant.initialize()
     return plant
 

@@ -76,7 +76,12 @@ class WindPlant:
             fmus.append(("conv", str(conv_path), {"N_turbines": self.n, "S_base": float(s_base),
                                                    "f_n": float(f_n)}))
             conns.append(("wt.P_e", "conv.P_e"))
-            signals += ["conv.P_inj", "conv.Q_inj", "conv.P_plant"]
+            # In a dip the converter curtails the turbine through the controller's power
+            # reference (a loop back to an earlier FMU: one plant step of delay).
+            conns.append(("conv.P_limit", "pfc.P_ref"))
+            signals += ["conv.P_inj", "conv.Q_inj", "conv.P_plant", "conv.I_q", "conv.P_chopper"]
+        if self.has_frequency_input:
+            signals += ["pfc.P_support"] if "P_support" in pfc_vars else []
         for k, v in (extra or {}).items():
             inst, var = k.split(".", 1)
             for name, _, p in fmus:
@@ -142,13 +147,13 @@ class WindPlant:
         return s
 
 
-def turbines_for(fmu_dir: Path, p_target: float, v_hub: float, law: int = 2) -> int:
-    """The number of turbines whose steady power at v_hub (the turbine's start at the optimum)
-    is p_target [W]."""
+def turbines_for(fmu_dir: Path, p_target: float, v_hub: float, law: int = 2, power: bool = False):
+    """The number of turbines whose steady power at v_hub (after the warm-up) is p_target
+    [W]; with power=True, that steady power of one turbine [W]."""
     probe = WindPlant(fmu_dir, 1, v_hub=v_hub, i_ref=0.0, stop=1.0, law=law)
     probe.initialize()
-    p1 = probe.p_plant()
+    p1 = float(probe.sim.get("wt.P_e"))
     probe.close()
     if not p1 > 0:
         raise PlantError(f"the turbine gives no power at {v_hub} m/s")
-    return max(1, int(round(p_target / p1)))
+    return p1 if power else max(1, int(round(p_target / p1)))

@@ -33,7 +33,7 @@ FMU_DIR = ROOT / "target" / "fmu"
 #: (case, event, stop [s]) of the full study; --quick shortens every run.
 RUNS = [
     ("kundur", "load_step", 60.0), ("kundur", "gen_trip", 30.0), ("kundur", "fault", 20.0),
-    ("ieee39", "load_step", 60.0), ("ieee39", "fault", 20.0),
+    ("ieee39", "load_step", 30.0), ("ieee39", "fault", 10.0),
 ]
 TURBULENCE = ("kundur", 600.0)
 
@@ -123,21 +123,23 @@ def main(argv=None) -> int:
         for plant in ("machine", "constant", "wind"):
             go(replace(base, plant=plant))
         if support_ok:
-            go(replace(base, plant="wind", support=True))
+            if case_name == "kundur" and event == "load_step":
+                go(replace(base, plant="wind", support=True))            # at the optimum: no reserve
+            go(replace(base, plant="wind", support=True, reserve=0.1))
             if event == "load_step":
-                go(replace(base, plant="wind", support=True, comm_step=0.05))
+                go(replace(base, plant="wind", support=True, reserve=0.1, comm_step=0.05))
     case_name, stop = TURBULENCE
     stop = round(stop * (0.1 if args.quick else 1.0))
-    turb = Scenario(case=case_name, event="turbulence", plant="wind", stop=stop, i_ref=0.16, v_hub=10.0)
+    turb = Scenario(case=case_name, event="turbulence", plant="wind", stop=stop, i_ref=0.16, v_hub=10.0,
+                    comm_step=0.2, wind_diameter=2000.0)
     print(f"{case_name} turbulence ({stop:g} s)", flush=True)
     free = go(turb)
-    sized = go(replace(turb, storage={}))   # unlimited: what the feedforward asks for
+    p_mref = free.metrics["p_plant_mean_mw"] * 1e6
+    sized = go(replace(turb, storage={"p_mref": p_mref}))   # unlimited: what the feedforward asks for
     p_need = sized.metrics["storage_p_max_mw"] * 1e6
     e_need = sized.metrics["storage_e_range_mwh"] * 3.6e9
-    half = go(replace(turb, storage={"p_max": 0.5 * p_need, "e_max": max(e_need, 1.0) / 0.8 * 1.0,
+    half = go(replace(turb, storage={"p_mref": p_mref, "p_max": 0.5 * p_need, "e_max": max(e_need, 1.0) / 0.8 * 1.0,
                                      "soc_min": 0.1, "soc_max": 0.9}))
-    if support_ok:
-        go(replace(turb, support=True))
 
     # --- the tables --------------------------------------------------------------------
     head = ("| plant | nadir [Hz] | RoCoF [Hz/s] | settled [Hz] | Δf settled [mHz] | droop formula [mHz] "
@@ -147,15 +149,19 @@ def main(argv=None) -> int:
         c = CASES[outs[0].scenario.case]
         lines += [f"## {key}", "", c.description + ".", ""]
         if outs[0].scenario.event == "turbulence":
-            lines.append(f"600 s of IEC class A turbulence (I_ref = 0.16) at 10 m/s, seed 1." if not args.quick
+            lines.append(f"600 s of IEC class A turbulence (I_ref = 0.16) at 10 m/s, seed 1, communication step 0.2 s; "
+                         "the wind averaged over a disk of 2 km (TurbulentWind's rotor-effective wind) for the "
+                         "spatial smoothing of the plant's turbines (one turbine's wind scaled to 700 MW swings "
+                         "the plant by ±250 MW within a second and ANDES stops within 2 s)." if not args.quick
                          else "Turbulent wind (shortened run).")
             lines.append("")
         lines += [head, sep]
         for o in outs:
             m, s = o.metrics, o.scenario
-            label = s.plant + (" + support" if s.support else "") + (f" (H = {s.comm_step} s)" if s.comm_step != 0.1 else "")
+            label = (s.plant + (" + support" if s.support else "") + (f", {s.reserve:.0%} reserve" if s.reserve else "")
+                     + (f" (H = {s.comm_step} s)" if s.comm_step != 0.1 else ""))
             if s.storage is not None:
-                label += " + storage" + (" (unlimited)" if not s.storage else " (limited)")
+                label += " + storage" + (" (limited)" if "p_max" in s.storage else " (unlimited)")
             pr = (f"{fmt(m.get('p_plant_mean_mw'), '.1f')} ({fmt(m.get('p_plant_min_mw'), '.1f')}–"
                   f"{fmt(m.get('p_plant_max_mw'), '.1f')})" if "p_plant_mean_mw" in m else "–")
             lines.append(
@@ -188,7 +194,7 @@ def main(argv=None) -> int:
     # Storage
     st = [free, sized, half]
     lines += ["## Storage at the wind bus (the feedforward of Eq. (16), P_storage = P_mref − P_wind)", "",
-              "P_mref = the plant's power at the start (its steady power at the mean wind); efficiency 0.95 "
+              "P_mref = the mean wind power of the run without storage; efficiency 0.95 "
               "each way. The unlimited storage shows what the law asks for; the limited one has half that "
               "power and the energy range of the unlimited one within SoC 0.1–0.9.", "",
               "| storage | P max [MW] | energy range [MWh] | COI f std [mHz] | max abs(f − 60) [mHz] | SoC range |",
@@ -213,7 +219,8 @@ def main(argv=None) -> int:
     lines += ["Figure: `storage.png` (CSV beside it).", ""]
 
     # Checks of the issue
-    ls = {o.scenario.plant + ("+s" if o.scenario.support else "") + (f"@{o.scenario.comm_step}"): o.metrics
+    ls = {o.scenario.plant + ("+s" if o.scenario.support else "") + ("r" if o.scenario.reserve else "")
+          + (f"@{o.scenario.comm_step}"): o.metrics
           for o in results["kundur/load_step"]}
     mach, wind = ls["machine@0.1"], ls["wind@0.1"]
     checks = [
@@ -228,10 +235,13 @@ def main(argv=None) -> int:
         ("energy across the interface agrees on both sides within 0.5 %",
          abs(wind["energy_mismatch"]) < 0.005, f"{wind['energy_mismatch']:.2e}"),
     ]
-    if "wind+s@0.1" in ls:
-        sup, sup2 = ls["wind+s@0.1"], ls["wind+s@0.05"]
-        checks.append(("with frequency support the nadir improves", sup["nadir_hz"] > wind["nadir_hz"],
+    if "wind+sr@0.1" in ls:
+        sup, sup2 = ls["wind+sr@0.1"], ls["wind+sr@0.05"]
+        checks.append(("with frequency support (10 % reserve) the nadir improves", sup["nadir_hz"] > wind["nadir_hz"],
                        f"{sup['nadir_hz']:.4f} vs {wind['nadir_hz']:.4f} Hz (+{(sup['nadir_hz'] - wind['nadir_hz']) * 1e3:.1f} mHz)"))
+        mppt = ls["wind+s@0.1"]
+        checks.append(("support at the optimum (no reserve): inertia only, then the speed recovery", None,
+                       f"nadir {mppt['nadir_hz']:.4f} Hz ({(mppt['nadir_hz'] - wind['nadir_hz']) * 1e3:+.1f} mHz)"))
         checks.append(("halving the communication step changes the nadir by less than 5 mHz",
                        abs(sup2["nadir_hz"] - sup["nadir_hz"]) < 0.005,
                        f"{abs(sup2['nadir_hz'] - sup['nadir_hz']) * 1e3:.2f} mHz"))
@@ -249,11 +259,11 @@ def main(argv=None) -> int:
 
 def _lab(o: Outcome) -> str:
     s = o.scenario
-    lab = s.plant + (" + support" if s.support else "")
+    lab = s.plant + (" + support" if s.support else "") + (f" {s.reserve:.0%} reserve" if s.reserve else "")
     if s.comm_step != 0.1:
         lab += f" H={s.comm_step}"
     if s.storage is not None:
-        lab += " + storage" + ("" if s.storage else " (unlimited)")
+        lab += " + storage" + (" (limited)" if "p_max" in s.storage else " (unlimited)")
     return lab
 
 
