@@ -148,6 +148,21 @@ def main(argv=None) -> int:
     for key, outs in results.items():
         c = CASES[outs[0].scenario.case]
         lines += [f"## {key}", "", c.description + ".", ""]
+        if outs[0].scenario.event == "fault":
+            lines += ["Three-phase fault at bus " + str(c.fault_bus) + " from t = 1.0 s, cleared after 0.1 s. "
+                      "ANDES 2.0.0 does not get through the fault with constant-power (or constant-current) "
+                      "loads, so these runs keep its constant-impedance loads; the plant's PQ device is then "
+                      "an impedance too (its power follows V²) and what the plant computes does not reach the "
+                      "grid: the rows show the grid's side and the plant's own response (P, rotor speed) to "
+                      "the voltage and frequency it measures.", ""]
+        elif outs[0].scenario.event == "gen_trip":
+            lines += [f"Loss of a {c.trip_pu * 100:.0f} MW generating unit at bus {c.trip_bus} at t = 1.0 s (its "
+                      "injection tripped; toggling a whole GENROU with its controls off diverged in ANDES with "
+                      "constant-power loads).", ""]
+        elif outs[0].scenario.event == "load_step":
+            lines += [f"+{c.load_step * 100:.0f} MW constant-power load at bus {c.load_bus} at t = 1.0 s. The "
+                      "droop formula: Δf = −ΔP f_n / Σ(1/R_i), over the governors in service (R on the system "
+                      "base); the difference is the growth of the line losses.", ""]
         if outs[0].scenario.event == "turbulence":
             lines.append(f"600 s of IEC class A turbulence (I_ref = 0.16) at 10 m/s, seed 1, communication step 0.2 s; "
                          "the wind averaged over a disk of 2 km (TurbulentWind's rotor-effective wind) for the "
