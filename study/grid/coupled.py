@@ -137,10 +137,14 @@ def run(s: Scenario, fmu_dir: Path, progress=None, delayed: bool = False) -> Out
     else:
         plant = make_plant(s, fmu_dir)
         p0 = plant.p_pu()
+        first_dispatch = None
         if s.storage is not None:
             kw = dict(s.storage)
             kw.setdefault("p_mref", plant.p_plant())
             storage = Storage(**kw)
+            # The power flow starts from what plant and storage inject together at t = 0.
+            first_dispatch = storage.dispatch(plant.p_plant(), H)
+            p0 = (plant.p_plant() + first_dispatch) / S_BASE
         grid = Grid(c, replace=buses, event=s.event, t_event=s.t_event, comm_step=H)
         grid.build([p0])
     bus = grid.watch[0]
@@ -164,7 +168,12 @@ def run(s: Scenario, fmu_dir: Path, progress=None, delayed: bool = False) -> Out
             p_send, q, ps, es = math.nan, math.nan, 0.0, math.nan
         else:
             p_wind = plant.p_plant()
-            ps = storage.dispatch(p_wind, H) if storage else 0.0
+            if storage is None:
+                ps = 0.0
+            elif k == 0:
+                ps = first_dispatch
+            else:
+                ps = storage.dispatch(p_wind, H)
             es = storage.energy if storage else math.nan
             p_send = p_const if s.plant == "constant" else (p_wind + ps) / S_BASE
             q = m.get(f"q_plant{bus}", math.nan)
