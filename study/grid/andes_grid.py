@@ -193,7 +193,8 @@ class Grid:
             self.plant_idx.append(idx)
             self.plant_p_pf.append(float(p))
         self._add_event(ss)
-        watch = list(self.replace) or [self._first_gen_bus(ss)]
+        # The plant's bus, or with the machines kept the bus of the one the plant would replace.
+        watch = list(self.replace) or list(self.case.replace)
         for bus in watch:
             ss.add("BusFreq", dict(idx=f"BF_{bus}", name=f"BF_{bus}", bus=bus, Tf=0.02, Tw=0.1,
                                    fn=self.case.f_n))
