@@ -45,10 +45,16 @@ class Scenario:
     replace: Optional[tuple] = None   # buses; None: the case's default
     n_turbines: Optional[int] = None  # None: as many as give the replaced machine's power
     storage: Optional[Dict] = None    # Storage keyword arguments (p_mref defaults to P(0))
+    reserve: float = 0.0       # the plant curtailed to (1 - reserve) of its available power (P_ref)
+    # m: > 0 averages the turbulence over a disk of this diameter (TurbulentWind's
+    # rotor-effective wind, IEC 61400-1 Annex B coherence), standing in for the spatial
+    # smoothing of the plant's many turbines; 0: one turbine's wind scaled to the plant.
+    wind_diameter: float = 0.0
     law: int = 2
 
     def label(self) -> str:
-        s = self.plant + ("+support" if self.support else "") + ("+storage" if self.storage else "")
+        s = (self.plant + ("+support" if self.support else "") + (f"+reserve{self.reserve:g}" if self.reserve else "")
+             + ("+storage" if self.storage is not None else ""))
         return f"{self.case}/{self.event}/{s}"
 
 
@@ -88,9 +94,24 @@ def make_plant(s: Scenario, fmu_dir: Path) -> WindPlant:
     c = get_case(s.case)
     bus = buses_of(s)[0]
     p_machine = _machine_power(c, bus)
-    n = s.n_turbines or turbines_for(fmu_dir, p_machine * S_BASE, s.v_hub, s.law)
+    if not 0.0 <= s.reserve < 1.0:
+        raise GridError(f"reserve = {s.reserve}: a fraction of the available power in [0, 1)")
+    p_ref = None
+    if s.reserve:
+        # Delta control: each turbine's power reference (1 - reserve) of what it gives at
+        # v_hub, so that the droop has headroom; the plant's size is counted at that power.
+        p_one = turbines_for(fmu_dir, 1.0, s.v_hub, s.law, power=True)
+        p_ref = (1.0 - s.reserve) * p_one
+        n = s.n_turbines or max(1, int(round(p_machine * S_BASE / p_ref)))
+    else:
+        n = s.n_turbines or turbines_for(fmu_dir, p_machine * S_BASE, s.v_hub, s.law)
+    extra = {"wind.rotor_diameter": float(s.wind_diameter)} if s.wind_diameter else None
     plant = WindPlant(fmu_dir, n, v_hub=s.v_hub, i_ref=s.i_ref, seed=s.seed, stop=s.stop,
-                      law=s.law, f_n=c.f_n, support=s.support)
+                      law=s.law, f_n=c.f_n, support=s.support, extra=extra)
+    if p_ref is not None:
+        if not plant.has_frequency_input:
+            raise GridError("a reserve needs the controller's P_ref input (the grid-interface FMUs)")
+        plant.sim.set("pfc.P_ref", p_ref)   # held: it replaces the converter's P_limit
     plant.initialize()
     return plant
 
@@ -111,16 +132,20 @@ def run(s: Scenario, fmu_dir: Path, progress=None, delayed: bool = False) -> Out
     plant = None
     storage = None
     if s.plant == "machine":
-        grid = Grid(c, replace=(), event=s.event, t_event=s.t_event)
+        grid = Grid(c, replace=(), event=s.event, t_event=s.t_event, comm_step=H)
         grid.build([])
     else:
         plant = make_plant(s, fmu_dir)
         p0 = plant.p_pu()
+        first_dispatch = None
         if s.storage is not None:
             kw = dict(s.storage)
             kw.setdefault("p_mref", plant.p_plant())
             storage = Storage(**kw)
-        grid = Grid(c, replace=buses, event=s.event, t_event=s.t_event)
+            # The power flow starts from what plant and storage inject together at t = 0.
+            first_dispatch = storage.dispatch(plant.p_plant(), H)
+            p0 = (plant.p_plant() + first_dispatch) / S_BASE
+        grid = Grid(c, replace=buses, event=s.event, t_event=s.t_event, comm_step=H)
         grid.build([p0])
     bus = grid.watch[0]
     names = ["time", "f_coi", f"f_bus{bus}", f"v_bus{bus}", "p_plant", "q_plant", "p_storage",
@@ -143,7 +168,12 @@ def run(s: Scenario, fmu_dir: Path, progress=None, delayed: bool = False) -> Out
             p_send, q, ps, es = math.nan, math.nan, 0.0, math.nan
         else:
             p_wind = plant.p_plant()
-            ps = storage.dispatch(p_wind, H) if storage else 0.0
+            if storage is None:
+                ps = 0.0
+            elif k == 0:
+                ps = first_dispatch
+            else:
+                ps = storage.dispatch(p_wind, H)
             es = storage.energy if storage else math.nan
             p_send = p_const if s.plant == "constant" else (p_wind + ps) / S_BASE
             q = m.get(f"q_plant{bus}", math.nan)
@@ -204,7 +234,7 @@ def metrics(o: Outcome, grid: Grid, sent: List[float], H: float) -> Dict[str, fl
         m["beta_max_deg"] = float(np.degrees(p["pfc.beta"].max()))
         # The energy across the interface [J]: the plant's own record, integrated over its
         # fine steps (trapezoid), and what the grid received (the held value each step).
-        if s.plant == "wind" and not s.storage:
+        if s.plant == "wind" and not s.storage and s.event != "fault":
             m["energy_plant_j"] = float(np.trapezoid(p["P_plant"], p["time"]))
             m["energy_grid_j"] = float(np.sum(sent) * H * S_BASE)
             m["energy_mismatch"] = m["energy_grid_j"] / m["energy_plant_j"] - 1.0
