@@ -1,5 +1,7 @@
-//! The master's own FMI 2.0 Co-Simulation importer: the archive checks, a bounded
-//! extraction, the shared library with its 34 functions, and instances.
+//! The master's own FMI 2.0 and FMI 3.0 Co-Simulation importer: the archive checks, a
+//! bounded extraction, the shared library with its functions, and instances. The model
+//! description's `fmiVersion` decides which standard's functions are resolved and called;
+//! everything else (the archive, the checks, [`Instance`]'s methods) is the same.
 //!
 //! - [`Archive::open`] reads an `.fmu` without extracting it: every entry is checked (no
 //!   symlink, no `..`, no absolute path, at most [`MAX_ARCHIVE_ENTRIES`]), and
@@ -10,12 +12,19 @@
 //!   exactly the archives `run` would refuse short of loading the library.
 //! - [`Library::load`] extracts only `modelDescription.xml`, `binaries/<platform>/` and
 //!   `resources/` into a temporary folder (removed when the last user is dropped), loads the
-//!   library and resolves all 34 functions, naming the missing ones.
+//!   library and resolves all 34 FMI 2.0 functions, or the FMI 3.0 functions a
+//!   Co-Simulation master calls, naming the missing ones.
 //! - [`Library::instantiate`] makes an [`Instance`]; the FMU gets the extracted `resources`
-//!   folder as a percent-encoded `file:` URI and a logger that forwards to the `log` crate
-//!   (see [`logger`]).
+//!   folder as a percent-encoded `file:` URI (FMI 2.0) or a path ending in a separator
+//!   (FMI 3.0), and a logger that forwards to the `log` crate (see [`logger`]).
+//!
+//! An FMI 3.0 instance is driven as an FMI 2.0 one: [`Instance::setup_experiment`] keeps
+//! the experiment for `fmi3EnterInitializationMode`, Float64/Int32/Boolean/String are
+//! Real/Integer/Boolean/String, event mode is not used (`eventModeUsed = false`), and an
+//! FMU that asks to terminate or returns early from `fmi3DoStep` fails the step.
 
 mod api;
+mod api3;
 pub mod logger;
 
 use std::{
@@ -32,8 +41,9 @@ use std::{
 
 pub use api::FMI2_CS_FUNCTIONS;
 use api::{Api, CallbackFunctions, Pointer};
+pub use api3::{FMI3_CS_REQUIRED, FMI3_FUNCTIONS};
 
-use crate::model::{quote, ModelDescription};
+use crate::model::{escape_control, quote, ModelDescription};
 
 /// Largest `modelDescription.xml` read (64 MiB; the largest real ones are a few MiB).
 pub const MAX_MODEL_DESCRIPTION_BYTES: u64 = 64 << 20;
@@ -59,6 +69,39 @@ pub const PLATFORM_FOLDER: Option<&str> = if cfg!(all(target_os = "linux", targe
 } else {
     None
 };
+
+/// The FMI 3.0 platform tuple under `binaries/` for this platform (FMI 3.0, section 2.5.1.1).
+pub const PLATFORM_TUPLE: Option<&str> = if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
+    Some("x86_64-linux")
+} else if cfg!(all(target_os = "linux", target_arch = "aarch64")) {
+    Some("aarch64-linux")
+} else if cfg!(all(target_os = "linux", target_arch = "x86")) {
+    Some("x86-linux")
+} else if cfg!(all(target_os = "windows", target_arch = "x86_64")) {
+    Some("x86_64-windows")
+} else if cfg!(all(target_os = "windows", target_arch = "x86")) {
+    Some("x86-windows")
+} else if cfg!(all(target_os = "macos", target_arch = "x86_64")) {
+    Some("x86_64-darwin")
+} else if cfg!(all(target_os = "macos", target_arch = "aarch64")) {
+    Some("aarch64-darwin")
+} else {
+    None
+};
+
+/// Whether a model description is FMI 3.0's (else FMI 2.0's: the reader accepts no other).
+pub fn is_fmi3(model: &ModelDescription) -> bool {
+    model.fmi_version.starts_with("3.")
+}
+
+/// The folder under `binaries/` of this platform in an archive of the model's standard.
+fn platform_folder(model: &ModelDescription) -> Option<&'static str> {
+    if is_fmi3(model) {
+        PLATFORM_TUPLE
+    } else {
+        PLATFORM_FOLDER
+    }
+}
 
 /// The shared library suffix of this platform (`.so`, `.dll`, `.dylib`).
 pub const LIBRARY_SUFFIX: &str = std::env::consts::DLL_SUFFIX;
@@ -168,10 +211,10 @@ impl Archive {
 
     /// Is this entry extracted for loading (the model description, this platform's
     /// binaries, the resources)?
-    fn needed(name: &str) -> bool {
+    fn needed(model: &ModelDescription, name: &str) -> bool {
         name == "modelDescription.xml"
             || name.starts_with("resources/")
-            || PLATFORM_FOLDER.is_some_and(|p| {
+            || platform_folder(model).is_some_and(|p| {
                 name.strip_prefix("binaries/")
                     .and_then(|rest| rest.strip_prefix(p))
                     .is_some_and(|rest| rest.starts_with('/'))
@@ -200,7 +243,10 @@ impl Archive {
             ));
         }
         let Some(binary) = md.binary_path() else {
-            return Err("this platform has no FMI 2.0 binaries folder".into());
+            return Err(format!(
+                "this platform has no FMI {} binaries folder",
+                if is_fmi3(md) { "3.0" } else { "2.0" }
+            ));
         };
         if !self.names.contains(&binary) {
             return Err(format!("no binary for this platform ({binary} is missing)"));
@@ -208,7 +254,7 @@ impl Archive {
         let mut total = 0u64;
         for i in 0..self.zip.len() {
             let entry = self.zip.by_index_raw(i).map_err(|e| e.to_string())?;
-            if Self::needed(entry.name()) {
+            if Self::needed(&self.model, entry.name()) {
                 total = total.saturating_add(entry.size());
             }
         }
@@ -226,7 +272,7 @@ impl Archive {
         for i in 0..self.zip.len() {
             let mut entry = self.zip.by_index(i).map_err(|e| e.to_string())?;
             let name = entry.name().to_owned();
-            if !Self::needed(&name) {
+            if !Self::needed(&self.model, &name) {
                 continue;
             }
             // Names were checked in `open`; the path is built from plain components only.
@@ -288,11 +334,19 @@ pub fn file_uri(path: &Path) -> String {
 
 /// An FMU extracted into a temporary folder with its library loaded. Shared (`Arc`) by its
 /// instances; the folder is removed when the last one is dropped.
+/// The functions of one library: FMI 2.0's or FMI 3.0's.
+enum Functions {
+    Fmi2(Api),
+    Fmi3(api3::Cs),
+}
+
 pub struct Library {
     model: ModelDescription,
-    api: Api,
+    api: Functions,
     guid: CString,
     resource_uri: CString,
+    /// FMI 3.0's `resourcePath`: the extracted folder, ending in a separator.
+    resource_path: CString,
     archive_path: PathBuf,
     live_instances: AtomicUsize,
     // Dropped in this order: the library is unloaded before its folder is removed. It is
@@ -352,24 +406,40 @@ impl Library {
             };
             format!("cannot load {binary}: {e}{hint}")
         })?;
-        let api = Api::resolve(&library).map_err(|missing| {
-            format!(
-                "{binary} lacks {} of the {} FMI 2.0 Co-Simulation functions: {}",
-                missing.len(),
-                FMI2_CS_FUNCTIONS.len(),
-                missing.join(", ")
-            )
-        })?;
+        let api = if is_fmi3(&archive.model) {
+            api3::Cs::resolve(&library).map(Functions::Fmi3).map_err(|missing| {
+                format!(
+                    "{binary} lacks {} of the {} FMI 3.0 functions a Co-Simulation master calls: {}",
+                    missing.len(),
+                    FMI3_CS_REQUIRED.len(),
+                    missing.join(", ")
+                )
+            })?
+        } else {
+            Functions::Fmi2(Api::resolve(&library).map_err(|missing| {
+                format!(
+                    "{binary} lacks {} of the {} FMI 2.0 Co-Simulation functions: {}",
+                    missing.len(),
+                    FMI2_CS_FUNCTIONS.len(),
+                    missing.join(", ")
+                )
+            })?)
+        };
         let model = archive.model;
         let guid =
             CString::new(model.guid.as_str()).map_err(|_| "the guid contains NUL".to_string())?;
         let resource_uri = CString::new(file_uri(&resources))
+            .map_err(|_| "the temporary folder's path contains NUL".to_string())?;
+        let mut resource_path = resources.as_os_str().to_string_lossy().into_owned();
+        resource_path.push(std::path::MAIN_SEPARATOR);
+        let resource_path = CString::new(resource_path)
             .map_err(|_| "the temporary folder's path contains NUL".to_string())?;
         Ok(Arc::new(Library {
             model,
             api,
             guid,
             resource_uri,
+            resource_path,
             archive_path: path.to_owned(),
             live_instances: AtomicUsize::new(0),
             _library: library,
@@ -391,7 +461,12 @@ impl Library {
         self.resource_uri.to_str().unwrap_or_default()
     }
 
-    /// Instantiate for Co-Simulation (`fmi2Instantiate`).
+    /// The standard whose functions this library's instances are driven through.
+    pub fn fmi_version(&self) -> &str {
+        &self.model.fmi_version
+    }
+
+    /// Instantiate for Co-Simulation (`fmi2Instantiate`, `fmi3InstantiateCoSimulation`).
     pub fn instantiate(
         self: &Arc<Self>,
         instance_name: &str,
@@ -416,30 +491,54 @@ impl Library {
         let environment = Box::new(logger::Environment {
             instance_name: instance_name.to_owned(),
         });
+        let environment_pointer = &*environment as *const logger::Environment as *mut c_void;
         let callbacks = Box::new(CallbackFunctions {
             logger: Some(logger::logger_callback()),
             allocateMemory: Some(calloc),
             freeMemory: Some(free),
             stepFinished: None,
-            componentEnvironment: &*environment as *const logger::Environment as *mut c_void,
+            componentEnvironment: environment_pointer,
         });
-        // SAFETY: all pointers are valid C strings or live boxes that the Instance keeps as
-        // long as the component exists.
-        let component = unsafe {
-            (self.api.instantiate)(
-                c_name.as_ptr(),
-                FMI2_COSIMULATION,
-                self.guid.as_ptr(),
-                self.resource_uri.as_ptr(),
-                &*callbacks,
-                visible as api::Fmi2Boolean,
-                logging_on as api::Fmi2Boolean,
-            )
+        let component = match &self.api {
+            // SAFETY: all pointers are valid C strings or live boxes that the Instance keeps
+            // as long as the component exists.
+            Functions::Fmi2(api) => unsafe {
+                (api.instantiate)(
+                    c_name.as_ptr(),
+                    FMI2_COSIMULATION,
+                    self.guid.as_ptr(),
+                    self.resource_uri.as_ptr(),
+                    &*callbacks,
+                    visible as api::Fmi2Boolean,
+                    logging_on as api::Fmi2Boolean,
+                )
+            },
+            // SAFETY: as above; no intermediate variables, no intermediate update callback.
+            Functions::Fmi3(api) => unsafe {
+                (api.instantiate)(
+                    c_name.as_ptr(),
+                    self.guid.as_ptr(),
+                    self.resource_path.as_ptr(),
+                    visible as fmi3_abi::fmi3Boolean,
+                    logging_on as fmi3_abi::fmi3Boolean,
+                    fmi3_abi::fmi3False,
+                    fmi3_abi::fmi3False,
+                    std::ptr::null(),
+                    0,
+                    environment_pointer,
+                    Some(logger::fmi3_log_message),
+                    None,
+                )
+            },
         };
         if component.is_null() {
-            return refuse(
-                "fmi2Instantiate failed (returned NULL; see the FMU's log above)".into(),
-            );
+            let f = match self.api {
+                Functions::Fmi2(_) => "fmi2Instantiate",
+                Functions::Fmi3(_) => "fmi3InstantiateCoSimulation",
+            };
+            return refuse(format!(
+                "{f} failed (returned NULL; see the FMU's log above)"
+            ));
         }
         Ok(Instance {
             component,
@@ -448,6 +547,8 @@ impl Library {
             _callbacks: callbacks,
             environment,
             fatal: false,
+            experiment: (None, 0.0, None),
+            booleans: Vec::new(),
         })
     }
 }
@@ -517,39 +618,84 @@ pub struct Instance {
     environment: Box<logger::Environment>,
     /// A call returned fmi2Fatal: no further call reaches the FMU, fmi2FreeInstance included.
     fatal: bool,
+    /// FMI 3.0: the experiment of [`Instance::setup_experiment`] (tolerance, start,
+    /// stop), given to `fmi3EnterInitializationMode`.
+    experiment: (Option<f64>, f64, Option<f64>),
+    /// FMI 3.0: the one-byte Booleans of a get or set, converted from and to `i32`.
+    booleans: Vec<fmi3_abi::fmi3Boolean>,
 }
 
 // SAFETY: FMI 2.0 allows an instance to be used from another thread as long as calls
 // are not concurrent, which `&mut self` on every call guarantees.
 unsafe impl Send for Instance {}
 
+/// The status of an FMI 3.0 call as FMI 2.0's (the same numbers; no fmi3Pending exists).
+fn check3(status: fmi3_abi::fmi3Status) -> Result<(), Status> {
+    match status {
+        0..=4 => check(status as api::Fmi2Status),
+        other => Err(Status::Invalid(other)),
+    }
+}
+
 macro_rules! get_set {
-    ($get:ident, $set:ident, $t:ty) => {
-        /// fmi2Get...: `values[i]` of `vrs[i]` (equal lengths or refused).
+    ($get:ident, $set:ident, $get3:ident, $set3:ident, $t:ty) => {
+        /// fmi2Get... / fmi3Get...: `values[i]` of `vrs[i]` (equal lengths or refused).
         pub fn $get(&mut self, vrs: &[u32], values: &mut [$t]) -> Result<(), Status> {
             if vrs.len() != values.len() {
                 return Err(REFUSED);
             }
-            // SAFETY: both buffers hold vrs.len() elements.
-            check(unsafe {
-                (self.library.api.$get)(
-                    self.component,
-                    vrs.as_ptr(),
-                    vrs.len(),
-                    values.as_mut_ptr(),
-                )
-            })
+            match &self.library.api {
+                // SAFETY: both buffers hold vrs.len() elements.
+                Functions::Fmi2(api) => check(unsafe {
+                    (api.$get)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+                }),
+                // SAFETY: as above, scalars: nValues = nValueReferences.
+                Functions::Fmi3(api) => check3(unsafe {
+                    (api.$get3)(
+                        self.component,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        values.as_mut_ptr(),
+                        values.len(),
+                    )
+                }),
+            }
         }
 
-        /// fmi2Set...: `vrs[i]` to `values[i]` (equal lengths or refused).
+        /// fmi2Set... / fmi3Set...: `vrs[i]` to `values[i]` (equal lengths or refused).
         pub fn $set(&mut self, vrs: &[u32], values: &[$t]) -> Result<(), Status> {
             if vrs.len() != values.len() {
                 return Err(REFUSED);
             }
-            // SAFETY: both buffers hold vrs.len() elements.
-            check(unsafe {
-                (self.library.api.$set)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-            })
+            match &self.library.api {
+                // SAFETY: both buffers hold vrs.len() elements.
+                Functions::Fmi2(api) => check(unsafe {
+                    (api.$set)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+                }),
+                // SAFETY: as above, scalars: nValues = nValueReferences.
+                Functions::Fmi3(api) => check3(unsafe {
+                    (api.$set3)(
+                        self.component,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        values.as_ptr(),
+                        values.len(),
+                    )
+                }),
+            }
+        }
+    };
+}
+
+/// `call(fmi2 function)` or `call3(fmi3 function)` with the component, by the library's
+/// standard.
+macro_rules! dispatch {
+    ($self:ident, $fmi2:ident($($a2:expr),*), $fmi3:ident($($a3:expr),*)) => {
+        match &$self.library.api {
+            // SAFETY: a live component and the arguments the standard's function takes.
+            Functions::Fmi2(api) => check(unsafe { (api.$fmi2)($self.component $(, $a2)*) }),
+            // SAFETY: as above.
+            Functions::Fmi3(api) => check3(unsafe { (api.$fmi3)($self.component $(, $a3)*) }),
         }
     };
 }
@@ -575,66 +721,154 @@ impl Instance {
         &self.library
     }
 
-    /// fmi2SetupExperiment.
+    /// fmi2SetupExperiment; for FMI 3.0 the experiment is kept for
+    /// `fmi3EnterInitializationMode`, which takes it.
     pub fn setup_experiment(
         &mut self,
         tolerance: Option<f64>,
         start: f64,
         stop: Option<f64>,
     ) -> Result<(), Status> {
-        // SAFETY: plain values.
-        check(unsafe {
-            (self.library.api.setup_experiment)(
-                self.component,
-                tolerance.is_some() as api::Fmi2Boolean,
+        match &self.library.api {
+            // SAFETY: plain values.
+            Functions::Fmi2(api) => check(unsafe {
+                (api.setup_experiment)(
+                    self.component,
+                    tolerance.is_some() as api::Fmi2Boolean,
+                    tolerance.unwrap_or(0.0),
+                    start,
+                    stop.is_some() as api::Fmi2Boolean,
+                    stop.unwrap_or(0.0),
+                )
+            }),
+            Functions::Fmi3(_) => {
+                self.experiment = (tolerance, start, stop);
+                Ok(())
+            }
+        }
+    }
+
+    /// fmi2EnterInitializationMode / fmi3EnterInitializationMode (with the experiment).
+    pub fn enter_initialization_mode(&mut self) -> Result<(), Status> {
+        let (tolerance, start, stop) = self.experiment;
+        dispatch!(
+            self,
+            enter_initialization_mode(),
+            enter_initialization_mode(
+                tolerance.is_some() as fmi3_abi::fmi3Boolean,
                 tolerance.unwrap_or(0.0),
                 start,
-                stop.is_some() as api::Fmi2Boolean,
-                stop.unwrap_or(0.0),
+                stop.is_some() as fmi3_abi::fmi3Boolean,
+                stop.unwrap_or(0.0)
             )
-        })
+        )
     }
 
-    /// fmi2EnterInitializationMode.
-    pub fn enter_initialization_mode(&mut self) -> Result<(), Status> {
-        // SAFETY: a live component.
-        check(unsafe { (self.library.api.enter_initialization_mode)(self.component) })
-    }
-
-    /// fmi2ExitInitializationMode.
+    /// fmi2ExitInitializationMode / fmi3ExitInitializationMode.
     pub fn exit_initialization_mode(&mut self) -> Result<(), Status> {
-        // SAFETY: a live component.
-        check(unsafe { (self.library.api.exit_initialization_mode)(self.component) })
+        dispatch!(self, exit_initialization_mode(), exit_initialization_mode())
     }
 
-    /// fmi2Terminate.
+    /// fmi2Terminate / fmi3Terminate.
     pub fn terminate(&mut self) -> Result<(), Status> {
-        // SAFETY: a live component.
-        check(unsafe { (self.library.api.terminate)(self.component) })
+        dispatch!(self, terminate(), terminate())
     }
 
-    /// fmi2Reset.
+    /// fmi2Reset / fmi3Reset.
     pub fn reset(&mut self) -> Result<(), Status> {
-        // SAFETY: a live component.
-        check(unsafe { (self.library.api.reset)(self.component) })
+        dispatch!(self, reset(), reset())
     }
 
-    /// fmi2DoStep from `t` over `h`.
+    /// fmi2DoStep / fmi3DoStep from `t` over `h`. An FMI 3.0 FMU that asks to terminate
+    /// or returns early (which `earlyReturnAllowed = false` forbids) fails the step, with
+    /// the reason logged; `eventHandlingNeeded` is informative without event mode.
     pub fn do_step(&mut self, t: f64, h: f64, no_set_fmu_state_prior: bool) -> Result<(), Status> {
-        // SAFETY: plain values.
-        check(unsafe {
-            (self.library.api.do_step)(
-                self.component,
+        let (mut event, mut terminate, mut early, mut last) = (0u8, 0u8, 0u8, t);
+        dispatch!(
+            self,
+            do_step(t, h, no_set_fmu_state_prior as api::Fmi2Boolean),
+            do_step(
                 t,
                 h,
-                no_set_fmu_state_prior as api::Fmi2Boolean,
+                no_set_fmu_state_prior as fmi3_abi::fmi3Boolean,
+                &mut event,
+                &mut terminate,
+                &mut early,
+                &mut last
             )
-        })
+        )?;
+        let name = escape_control(&self.environment.instance_name).into_owned();
+        if terminate != 0 {
+            log::error!(target: &name, "fmi3DoStep from t = {t}: the FMU asks to terminate the simulation (at t = {last})");
+            return Err(Status::Error);
+        }
+        if early != 0 {
+            log::error!(target: &name, "fmi3DoStep from t = {t}: the FMU returned early at t = {last} though earlyReturnAllowed is false");
+            return Err(Status::Error);
+        }
+        Ok(())
     }
 
-    get_set!(get_real, set_real, f64);
-    get_set!(get_integer, set_integer, i32);
-    get_set!(get_boolean, set_boolean, i32);
+    get_set!(get_real, set_real, get_float64, set_float64, f64);
+    get_set!(get_integer, set_integer, get_int32, set_int32, i32);
+
+    /// fmi2GetBoolean / fmi3GetBoolean (FMI 3.0's one-byte Booleans as 0 and 1).
+    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), Status> {
+        if vrs.len() != values.len() {
+            return Err(REFUSED);
+        }
+        match &self.library.api {
+            // SAFETY: both buffers hold vrs.len() elements.
+            Functions::Fmi2(api) => check(unsafe {
+                (api.get_boolean)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+            }),
+            Functions::Fmi3(api) => {
+                self.booleans.clear();
+                self.booleans.resize(vrs.len(), 0);
+                // SAFETY: both buffers hold vrs.len() elements.
+                check3(unsafe {
+                    (api.get_boolean)(
+                        self.component,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        self.booleans.as_mut_ptr(),
+                        vrs.len(),
+                    )
+                })?;
+                for (v, b) in values.iter_mut().zip(&self.booleans) {
+                    *v = (*b != 0) as i32;
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// fmi2SetBoolean / fmi3SetBoolean (any non-zero value true).
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), Status> {
+        if vrs.len() != values.len() {
+            return Err(REFUSED);
+        }
+        match &self.library.api {
+            // SAFETY: both buffers hold vrs.len() elements.
+            Functions::Fmi2(api) => check(unsafe {
+                (api.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+            }),
+            Functions::Fmi3(api) => {
+                self.booleans.clear();
+                self.booleans.extend(values.iter().map(|&v| (v != 0) as u8));
+                // SAFETY: both buffers hold vrs.len() elements.
+                check3(unsafe {
+                    (api.set_boolean)(
+                        self.component,
+                        vrs.as_ptr(),
+                        vrs.len(),
+                        self.booleans.as_ptr(),
+                        vrs.len(),
+                    )
+                })
+            }
+        }
+    }
 
     /// fmi2SetString.
     pub fn set_string(&mut self, vrs: &[u32], values: &[CString]) -> Result<(), Status> {
@@ -642,29 +876,24 @@ impl Instance {
             return Err(REFUSED);
         }
         let pointers: Vec<*const c_char> = values.iter().map(|s| s.as_ptr()).collect();
-        // SAFETY: both buffers hold vrs.len() elements; the strings outlive the call.
-        check(unsafe {
-            (self.library.api.set_string)(
-                self.component,
-                vrs.as_ptr(),
-                vrs.len(),
-                pointers.as_ptr(),
-            )
-        })
+        // Both buffers hold vrs.len() elements; the strings outlive the call.
+        dispatch!(
+            self,
+            set_string(vrs.as_ptr(), vrs.len(), pointers.as_ptr()),
+            set_string(vrs.as_ptr(), vrs.len(), pointers.as_ptr(), pointers.len())
+        )
     }
 
     /// fmi2GetString, copied (each value at most 1 MiB, then cut).
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, Status> {
         let mut pointers: Vec<*const c_char> = vec![std::ptr::null(); vrs.len()];
-        // SAFETY: both buffers hold vrs.len() elements.
-        check(unsafe {
-            (self.library.api.get_string)(
-                self.component,
-                vrs.as_ptr(),
-                vrs.len(),
-                pointers.as_mut_ptr(),
-            )
-        })?;
+        let n = pointers.len();
+        // Both buffers hold vrs.len() elements.
+        dispatch!(
+            self,
+            get_string(vrs.as_ptr(), vrs.len(), pointers.as_mut_ptr()),
+            get_string(vrs.as_ptr(), vrs.len(), pointers.as_mut_ptr(), n)
+        )?;
         Ok(pointers
             .iter()
             .map(|&p| {
@@ -681,8 +910,8 @@ impl Instance {
     /// fmi2GetFMUstate: a new saved state.
     pub fn get_fmu_state(&mut self) -> Result<FmuState, Status> {
         let mut state: Pointer = std::ptr::null_mut();
-        // SAFETY: a NULL state asks the FMU for a new one.
-        check(unsafe { (self.library.api.get_fmu_state)(self.component, &mut state) })?;
+        // A NULL state asks the FMU for a new one.
+        dispatch!(self, get_fmu_state(&mut state), get_fmu_state(&mut state))?;
         self.adopt(state)
     }
 
@@ -706,8 +935,12 @@ impl Instance {
         if !self.owns(state) {
             return Err(REFUSED);
         }
-        // SAFETY: a live state of this component.
-        check(unsafe { (self.library.api.set_fmu_state)(self.component, state.pointer) })
+        // A live state of this component.
+        dispatch!(
+            self,
+            set_fmu_state(state.pointer),
+            set_fmu_state(state.pointer)
+        )
     }
 
     /// fmi2FreeFMUstate.
@@ -717,8 +950,12 @@ impl Instance {
         }
         self.states.retain(|&s| s != state.pointer);
         let mut pointer = state.pointer;
-        // SAFETY: a live state of this component, freed once.
-        check(unsafe { (self.library.api.free_fmu_state)(self.component, &mut pointer) })
+        // A live state of this component, freed once.
+        dispatch!(
+            self,
+            free_fmu_state(&mut pointer),
+            free_fmu_state(&mut pointer)
+        )
     }
 
     /// fmi2SerializedFMUstateSize and fmi2SerializeFMUstate.
@@ -727,37 +964,33 @@ impl Instance {
             return Err(REFUSED);
         }
         let mut size = 0usize;
-        // SAFETY: a live state of this component.
-        check(unsafe {
-            (self.library.api.serialized_fmu_state_size)(self.component, state.pointer, &mut size)
-        })?;
+        // A live state of this component.
+        dispatch!(
+            self,
+            serialized_fmu_state_size(state.pointer, &mut size),
+            serialized_fmu_state_size(state.pointer, &mut size)
+        )?;
         let mut bytes = Vec::new();
         bytes.try_reserve_exact(size).map_err(|_| Status::Error)?;
         bytes.resize(size, 0u8);
-        // SAFETY: the buffer holds `size` bytes.
-        check(unsafe {
-            (self.library.api.serialize_fmu_state)(
-                self.component,
-                state.pointer,
-                bytes.as_mut_ptr() as *mut c_char,
-                size,
-            )
-        })?;
+        // The buffer holds `size` bytes.
+        dispatch!(
+            self,
+            serialize_fmu_state(state.pointer, bytes.as_mut_ptr() as *mut c_char, size),
+            serialize_fmu_state(state.pointer, bytes.as_mut_ptr(), size)
+        )?;
         Ok(bytes)
     }
 
     /// fmi2DeSerializeFMUstate: a new state of this instance.
     pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Result<FmuState, Status> {
         let mut state: Pointer = std::ptr::null_mut();
-        // SAFETY: the buffer holds bytes.len() bytes.
-        check(unsafe {
-            (self.library.api.deserialize_fmu_state)(
-                self.component,
-                bytes.as_ptr() as *const c_char,
-                bytes.len(),
-                &mut state,
-            )
-        })?;
+        // The buffer holds bytes.len() bytes.
+        dispatch!(
+            self,
+            deserialize_fmu_state(bytes.as_ptr() as *const c_char, bytes.len(), &mut state),
+            deserialize_fmu_state(bytes.as_ptr(), bytes.len(), &mut state)
+        )?;
         self.adopt(state)
     }
 }
@@ -769,11 +1002,15 @@ impl Drop for Instance {
             return;
         }
         for mut state in std::mem::take(&mut self.states) {
-            // SAFETY: live states of this component, each freed once.
-            let _ = unsafe { (self.library.api.free_fmu_state)(self.component, &mut state) };
+            // Live states of this component, each freed once.
+            let _ = dispatch!(self, free_fmu_state(&mut state), free_fmu_state(&mut state));
         }
-        // SAFETY: the component is freed once; the callbacks and environment outlive it.
-        unsafe { (self.library.api.free_instance)(self.component) };
+        match &self.library.api {
+            // SAFETY: the component is freed once; the callbacks and environment outlive it.
+            Functions::Fmi2(api) => unsafe { (api.free_instance)(self.component) },
+            // SAFETY: as above.
+            Functions::Fmi3(api) => unsafe { (api.free_instance)(self.component) },
+        }
         self.library.live_instances.fetch_sub(1, Ordering::SeqCst);
     }
 }
@@ -793,8 +1030,9 @@ pub trait ArchiveModel: Sized {
     /// Reads `modelDescription.xml` out of an `.fmu` archive (nothing is extracted or
     /// loaded), with the archive checks of [`Archive::open`]; also returns the entry names.
     fn from_fmu(path: &Path) -> Result<(Self, Vec<String>), String>;
-    /// Path of this platform's shared library inside the archive (FMI 2.0 layout), if the
-    /// FMU has a Co-Simulation interface and this platform has an FMI 2.0 folder name.
+    /// Path of this platform's shared library inside the archive (the FMI 2.0 or 3.0
+    /// layout, by the model's version), if the FMU has a Co-Simulation interface and this
+    /// platform has a folder name in that standard.
     fn binary_path(&self) -> Option<String>;
 }
 
@@ -806,7 +1044,7 @@ impl ArchiveModel for ModelDescription {
 
     fn binary_path(&self) -> Option<String> {
         let id = self.cs_model_identifier.as_ref()?;
-        let folder = PLATFORM_FOLDER?;
+        let folder = platform_folder(self)?;
         Some(format!("binaries/{folder}/{id}{LIBRARY_SUFFIX}"))
     }
 }

@@ -460,7 +460,7 @@ const VIOLATIONS: &[Violation] = &[
         what: "fmiVersion 2.1",
         apply: |x| x.replacen("fmiVersion=\"2.0\"", "fmiVersion=\"2.1\"", 1),
         element: "<fmiModelDescription",
-        reason: "only FMI 2.0 is supported",
+        reason: "only FMI 2.0 and 3.0 are supported",
         line_of: None,
     },
     Violation {

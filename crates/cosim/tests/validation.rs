@@ -136,7 +136,11 @@ signals = ["a.delta", "b.Pe", "a.P_e"]
     let p = find(&problems, "FMU file not found");
     assert!(p.entry.contains("[[fmu]] #3 \"gone\""));
     assert_eq!(p.line, Some(line_of(&text, "does/not/exist.fmu")));
-    find(&problems, "fmiVersion is \"3.0\"");
+    // An FMI 3.0 description is read by the FMI 3.0 schema, which this one breaks.
+    find(
+        &problems,
+        "exactly one variable must have causality=\"independent\" (0 do)",
+    );
     find(
         &problems,
         "not a Co-Simulation FMU (no <CoSimulation> element; it is Model Exchange only)",

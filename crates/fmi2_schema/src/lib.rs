@@ -21,6 +21,8 @@
 
 use std::{collections::HashMap, fmt};
 
+mod fmi3;
+
 use quick_xml::{
     events::{BytesStart, Event},
     Reader,
@@ -196,7 +198,18 @@ pub struct ModelDescription {
     /// `<InitialUnknowns>`, in order.
     pub outputs: Vec<usize>,
     pub initial_unknowns: Vec<usize>,
+    /// FMI 3.0 variables a master exchanging Float64, Int32, Boolean and String
+    /// scalars cannot use (other types, arrays, structural parameters): checked
+    /// against the schema, then kept out of `variables` with the reason.
+    pub unsupported: Vec<Unsupported>,
     by_name: HashMap<String, usize>,
+}
+
+/// A variable of the model description that is not in `variables`, and why.
+#[derive(Debug, Clone)]
+pub struct Unsupported {
+    pub name: String,
+    pub why: String,
 }
 
 /// Elements nested deeper than this (outside `<Tool>` content, which is skipped) are refused;
@@ -280,6 +293,14 @@ enum Kind {
     UnsignedInts,
     /// A whitespace-separated list of enumeration values.
     ListOf(&'static [&'static str]),
+    /// An integer in [lo, hi] (FMI 3.0's Int8 ... UInt64, xs:long, xs:unsignedLong).
+    Integer(i128, i128),
+    /// A whitespace-separated list of such integers (an FMI 3.0 start value).
+    Integers(i128, i128),
+    /// A whitespace-separated list of xs:double (an FMI 3.0 start value).
+    Doubles,
+    /// A whitespace-separated list of xs:boolean (an FMI 3.0 start value).
+    Booleans,
 }
 
 /// An attribute an element may have.
@@ -494,6 +515,10 @@ fn value_ok(kind: Kind, value: &str) -> Result<(), String> {
         Kind::OneOf(values) => values.contains(&value.trim()),
         Kind::UnsignedInts => value.split_whitespace().all(|v| v.parse::<u32>().is_ok()),
         Kind::ListOf(values) => value.split_whitespace().all(|v| values.contains(&v)),
+        Kind::Integer(lo, hi) => in_range(value.trim(), lo, hi),
+        Kind::Integers(lo, hi) => value.split_whitespace().all(|v| in_range(v, lo, hi)),
+        Kind::Doubles => value.split_whitespace().all(|v| parse_double(v).is_some()),
+        Kind::Booleans => value.split_whitespace().all(|v| parse_bool(v).is_some()),
     };
     if ok {
         return Ok(());
@@ -506,7 +531,15 @@ fn value_ok(kind: Kind, value: &str) -> Result<(), String> {
         Double => "not a number".into(),
         Kind::OneOf(values) | Kind::ListOf(values) => format!("not one of {}", values.join(", ")),
         Kind::UnsignedInts => "not a list of unsigned integers".into(),
+        Kind::Integer(lo, hi) => format!("not an integer in [{lo}, {hi}]"),
+        Kind::Integers(lo, hi) => format!("not a list of integers in [{lo}, {hi}]"),
+        Kind::Doubles => "not a list of numbers".into(),
+        Kind::Booleans => "not a list of booleans".into(),
     })
+}
+
+fn in_range(v: &str, lo: i128, hi: i128) -> bool {
+    v.parse::<i128>().is_ok_and(|x| (lo..=hi).contains(&x))
 }
 
 /// Build the element tree. `<Tool>` content is skipped (any XML is allowed there).
@@ -582,7 +615,8 @@ fn parse_tree(xml: &str) -> Result<Element, (usize, String)> {
         if stack.len() >= MAX_DEPTH {
             return Err((offset, format!("elements nested deeper than {MAX_DEPTH}")));
         }
-        let is_tool = element.name == "Tool";
+        // FMI 2.0's <Tool> and FMI 3.0's <Annotation> may hold any XML.
+        let is_tool = element.name == "Tool" || element.name == "Annotation";
         if is_empty {
             match stack.last_mut() {
                 Some(parent) => parent.children.push(element),
@@ -657,6 +691,8 @@ fn quote_bare(s: &str) -> String {
 /// Validation of the tree against the schema, with line numbers from the text.
 struct Checker<'a> {
     xml: &'a str,
+    /// "FMI 2.0" or "FMI 3.0": the schema the messages name.
+    standard: &'static str,
 }
 
 impl Checker<'_> {
@@ -688,7 +724,11 @@ impl Checker<'_> {
             let Some(attr) = allowed.iter().find(|a| a.name == key) else {
                 return Err(self.error(
                     el,
-                    format!("attribute {} is not in the FMI 2.0 schema", quote(key)),
+                    format!(
+                        "attribute {} is not in the {} schema",
+                        quote(key),
+                        self.standard
+                    ),
                 ));
             };
             value_ok(attr.kind, value)
@@ -1044,9 +1084,16 @@ impl ModelDescription {
     /// The error names the line, the element and the reason.
     pub fn from_xml(xml: &str) -> Result<Self, String> {
         let xml = xml.strip_prefix('\u{feff}').unwrap_or(xml);
-        let checker = Checker { xml };
+        let mut checker = Checker {
+            xml,
+            standard: "FMI 2.0",
+        };
         let root = parse_tree(xml)
             .map_err(|(offset, message)| format!("line {}: {message}", checker.line(offset)))?;
+        if root.name == "fmiModelDescription" && root.get("fmiVersion").is_some_and(fmi3::is_fmi3) {
+            checker.standard = "FMI 3.0";
+            return checker.model_description_fmi3(&root);
+        }
         checker.model_description(&root)
     }
 
@@ -1085,7 +1132,7 @@ impl Checker<'_> {
             return Err(self.error(
                 root,
                 format!(
-                    "fmiVersion is {}; only FMI 2.0 is supported",
+                    "fmiVersion is {}; only FMI 2.0 and 3.0 are supported",
                     quote(version)
                 ),
             ));

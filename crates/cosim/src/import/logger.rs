@@ -38,6 +38,43 @@ pub fn max_message_bytes() -> usize {
     unsafe { cosim_fmi2_log_buffer_bytes() }.saturating_sub(1)
 }
 
+/// The `fmi3LogMessageCallback` given to every FMI 3.0 instance: the message is a
+/// complete string (no format), read up to [`max_message_bytes`] and forwarded as
+/// FMI 2.0's formatted ones are. No panic leaves it.
+///
+/// # Safety
+/// As [`cosim_fmi2_log_forward`]; `message` is NULL or NUL-terminated.
+pub unsafe extern "C" fn fmi3_log_message(
+    environment: *mut c_void,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let limit = max_message_bytes();
+    let mut length = 0usize;
+    if !message.is_null() {
+        // SAFETY: a C string: we stop at its NUL or at the limit.
+        while length < limit && unsafe { *message.add(length) } != 0 {
+            length += 1;
+        }
+    }
+    // SAFETY: if the loop stopped at the limit, the byte there is readable (not yet the NUL
+    // or the NUL itself, which the string has past it).
+    let truncated = !message.is_null() && length == limit && unsafe { *message.add(length) } != 0;
+    // SAFETY: the arguments as the caller received them; `length` bytes are readable.
+    unsafe {
+        cosim_fmi2_log_forward(
+            environment,
+            std::ptr::null(),
+            status,
+            category,
+            message,
+            length,
+            truncated as c_int,
+        )
+    }
+}
+
 /// Longest instance name or category read from the FMU's pointers.
 const MAX_NAME_BYTES: usize = 256;
 
