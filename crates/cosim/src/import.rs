@@ -549,6 +549,7 @@ impl Library {
             fatal: false,
             experiment: (None, 0.0, None),
             booleans: Vec::new(),
+            terminate_requested: false,
         })
     }
 }
@@ -623,6 +624,8 @@ pub struct Instance {
     experiment: (Option<f64>, f64, Option<f64>),
     /// FMI 3.0: the one-byte Booleans of a get or set, converted from and to `i32`.
     booleans: Vec<fmi3_abi::fmi3Boolean>,
+    /// FMI 3.0: a step returned `terminateSimulation = true` (until the next reset).
+    terminate_requested: bool,
 }
 
 // SAFETY: FMI 2.0 allows an instance to be used from another thread as long as calls
@@ -776,12 +779,21 @@ impl Instance {
 
     /// fmi2Reset / fmi3Reset.
     pub fn reset(&mut self) -> Result<(), Status> {
+        self.terminate_requested = false;
         dispatch!(self, reset(), reset())
     }
 
-    /// fmi2DoStep / fmi3DoStep from `t` over `h`. An FMI 3.0 FMU that asks to terminate
-    /// or returns early (which `earlyReturnAllowed = false` forbids) fails the step, with
-    /// the reason logged; `eventHandlingNeeded` is informative without event mode.
+    /// Whether an FMI 3.0 step asked to end the simulation (`terminateSimulation`); the
+    /// master ends the run after that step, as at its stop time.
+    pub fn terminate_requested(&self) -> bool {
+        self.terminate_requested
+    }
+
+    /// fmi2DoStep / fmi3DoStep from `t` over `h`. An FMI 3.0 FMU that returns early
+    /// (which `earlyReturnAllowed = false` forbids) fails the step, with the reason
+    /// logged; one that asks to terminate completed the step and is marked
+    /// ([`Instance::terminate_requested`]); `eventHandlingNeeded` is informative without
+    /// event mode.
     pub fn do_step(&mut self, t: f64, h: f64, no_set_fmu_state_prior: bool) -> Result<(), Status> {
         let (mut event, mut terminate, mut early, mut last) = (0u8, 0u8, 0u8, t);
         dispatch!(
@@ -799,8 +811,8 @@ impl Instance {
         )?;
         let name = escape_control(&self.environment.instance_name).into_owned();
         if terminate != 0 {
-            log::error!(target: &name, "fmi3DoStep from t = {t}: the FMU asks to terminate the simulation (at t = {last})");
-            return Err(Status::Error);
+            log::info!(target: &name, "fmi3DoStep from t = {t}: the FMU asks to terminate the simulation (at t = {last})");
+            self.terminate_requested = true;
         }
         if early != 0 {
             log::error!(target: &name, "fmi3DoStep from t = {t}: the FMU returned early at t = {last} though earlyReturnAllowed is false");

@@ -899,6 +899,7 @@ impl System {
 
         let report_every = (n_steps / 1000).clamp(1, 10_000);
         let mut fmu_times = vec![Duration::ZERO; if self.timing { n } else { 0 }];
+        let mut steps_done = n_steps;
         for k in 0..n_steps {
             let t = e.start + k as f64 * e.step;
             if interrupt.is_some_and(|flag| flag.load(Ordering::Relaxed)) {
@@ -924,7 +925,19 @@ impl System {
             if (k + 1) % report_every == 0 {
                 progress((k + 1) as f64 / n_steps as f64);
             }
+            // An FMI 3.0 FMU asked to end the simulation: the run ends after this step.
+            if let Some(f) = self.fmus.iter().find(|f| f.instance.terminate_requested()) {
+                log::info!(
+                    target: "cosim",
+                    "FMU \"{}\" asked to terminate the simulation: the run ends at t = {}",
+                    f.name,
+                    e.start + (k + 1) as f64 * e.step
+                );
+                steps_done = k + 1;
+                break;
+            }
         }
+        let stop = e.start + steps_done as f64 * e.step;
         // Every FMU is terminated; the first failure is returned.
         *initialized = false;
         let mut terminated = Ok(());
@@ -946,9 +959,9 @@ impl System {
             data: Vec::new(),
         };
         let secs = wall_time.as_secs_f64().max(1e-12);
-        let do_steps = n_steps * n as u64;
+        let do_steps = steps_done * n as u64;
         Ok(RunSummary {
-            steps: n_steps,
+            steps: steps_done,
             do_steps,
             wall_time,
             do_steps_per_second: do_steps as f64 / secs,

@@ -706,9 +706,34 @@ impl Checker<'_> {
             }
             let index = match v {
                 Ok(v) => {
+                    // FMI 3.0's aliases: other names (and display units) of the same
+                    // value, as FMI 2.0's variables sharing a value reference.
+                    let aliases: Vec<Variable> = el
+                        .children
+                        .iter()
+                        .filter(|c| c.name == "Alias")
+                        .map(|a| Variable {
+                            name: a.get("name").unwrap_or_default().to_owned(),
+                            description: a.get("description").map(str::to_owned),
+                            display_unit: a
+                                .get("displayUnit")
+                                .map(str::to_owned)
+                                .or_else(|| v.display_unit.clone()),
+                            ..v.clone()
+                        })
+                        .collect();
                     md.by_name.insert(v.name.clone(), md.variables.len());
                     md.variables.push(v);
-                    Some(md.variables.len())
+                    let index = md.variables.len();
+                    for a in aliases {
+                        if !names.insert(a.name.clone()) {
+                            return Err(self
+                                .error(el, format!("duplicate variable name {}", quote(&a.name))));
+                        }
+                        md.by_name.insert(a.name.clone(), md.variables.len());
+                        md.variables.push(a);
+                    }
+                    Some(index)
                 }
                 Err(u) => {
                     md.unsupported.push(u);
@@ -795,7 +820,7 @@ mod tests {
   <DefaultExperiment startTime="0" stopTime="2" stepSize="0.5"/>
   <ModelVariables>
     <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>
-    <Float64 name="x" valueReference="1" causality="output" declaredType="T"/>
+    <Float64 name="x" valueReference="1" causality="output" declaredType="T"><Alias name="x_ms" displayUnit="ms"/></Float64>
     <Int32 name="n" valueReference="2" causality="parameter" variability="fixed" start="3" min="1"/>
     <Int8 name="b" valueReference="3" causality="input" start="1"/>
     <String name="s" valueReference="4" causality="parameter" variability="fixed"><Start value="a b"/></String>
@@ -818,7 +843,12 @@ mod tests {
         assert_eq!(md.cs_model_identifier.as_deref(), Some("M"));
         assert!(md.can_get_and_set_fmu_state && !md.can_serialize_fmu_state);
         let names: Vec<_> = md.variables.iter().map(|v| v.name.as_str()).collect();
-        assert_eq!(names, ["time", "x", "n", "s"]);
+        assert_eq!(names, ["time", "x", "x_ms", "n", "s"]);
+        let alias = md.variable("x_ms").unwrap();
+        assert_eq!(
+            (alias.value_reference, alias.display_unit.as_deref()),
+            (1, Some("ms"))
+        );
         let x = md.variable("x").unwrap();
         assert_eq!(
             (x.var_type, x.unit.as_deref(), x.min),
