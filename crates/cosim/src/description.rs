@@ -383,7 +383,7 @@ impl Plan {
                 continue;
             };
             let Some(idx) = fmu.model.variables.iter().position(|v| v.name == var_name) else {
-                let h = hint(&fmu.model.suggest(var_name));
+                let h = why_not(&fmu.model, var_name);
                 report(
                     entry,
                     format!("FMU \"{fmu_name}\" has no variable \"{var_name}\"{h}"),
@@ -455,6 +455,15 @@ struct Validator<'a> {
     file: PathBuf,
     text: &'a str,
     problems: Vec<Problem>,
+}
+
+/// Why a name is not a variable the master can use: what it is (an FMI 3.0 variable of
+/// a type or shape the master does not exchange), else the names close to it.
+fn why_not(md: &crate::model::ModelDescription, name: &str) -> String {
+    match md.unsupported_reason(name) {
+        Some(why) => format!(" the master can use: it is {why}"),
+        None => hint(&md.suggest(name)),
+    }
 }
 
 fn hint(s: &[&str]) -> String {
@@ -821,7 +830,7 @@ impl Validator<'_> {
                 Some(VarRef { fmu: fi, var })
             }
             None => {
-                let h = hint(&md.suggest(vname));
+                let h = why_not(md, vname);
                 self.report(
                     s.span(),
                     entry,
@@ -844,7 +853,7 @@ impl Validator<'_> {
         for (k, val) in sorted {
             let name = k.get_ref();
             let Some(idx) = md.variables.iter().position(|v| &v.name == name) else {
-                let h = hint(&md.suggest(name));
+                let h = why_not(md, name);
                 self.report(
                     k.span(),
                     entry,

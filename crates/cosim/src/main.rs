@@ -254,6 +254,9 @@ fn print_info(md: &ModelDescription) {
             esc(v.description.as_deref().unwrap_or(""))
         );
     }
+    for u in &md.unsupported {
+        let _ = writeln!(s, "not exchanged: {}: {}", esc(&u.name), esc(&u.why));
+    }
     // Ignore a closed pipe (`cosim info x.fmu | head`).
     let _ = std::io::stdout().lock().write_all(s.as_bytes());
 }

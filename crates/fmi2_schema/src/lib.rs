@@ -1115,6 +1115,15 @@ impl ModelDescription {
         self.by_name.get(name).map(|&i| &self.variables[i])
     }
 
+    /// Why the variable `name` is not in [`ModelDescription::variables`], if the
+    /// description has it under [`ModelDescription::unsupported`].
+    pub fn unsupported_reason(&self, name: &str) -> Option<&str> {
+        self.unsupported
+            .iter()
+            .find(|u| u.name == name)
+            .map(|u| u.why.as_str())
+    }
+
     /// Up to three variable names close to `name` (edit distance, case, substrings).
     pub fn suggest(&self, name: &str) -> Vec<&str> {
         suggest(name, self.variables.iter().map(|v| v.name.as_str()))
