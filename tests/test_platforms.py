@@ -137,3 +137,31 @@ def test_the_three_platforms_export_the_same_functions(fmu):
     pe = {e.name for e in pe_binary.get_export().entries}
     macho = {s.name[1:] for b in fat for s in b.exported_symbols if s.name.startswith(("_fmi2", "_fmi3"))}
     assert elf == pe == macho == FMI_FUNCTIONS
+
+
+def fmu3s():
+    return [fmu.with_name(f"{fmu.stem}-fmi3.fmu") for fmu in fmus()]
+
+
+@pytest.mark.parametrize("fmu3", fmu3s(), ids=lambda p: p.stem)
+def test_the_fmi3_twin_carries_thin_darwin_slices_of_the_universal_binary(fmu3):
+    """FMI 3.0 has one folder per architecture: x86_64-darwin and aarch64-darwin hold
+    one slice each, built by the same link as the FMI 2.0 archive's universal file."""
+    model = fmu3.stem.removesuffix("-fmi3")
+    expected = {"x86_64-darwin": lief.MachO.Header.CPU_TYPE.X86_64,
+                "aarch64-darwin": lief.MachO.Header.CPU_TYPE.ARM64}
+    universal = lief.MachO.parse(list(binary(fmu3.with_name(f"{model}.fmu"), "darwin64", "dylib")))
+    slices = {b.header.cpu_type: {s.name for s in b.exported_symbols} for b in universal}
+    with zipfile.ZipFile(fmu3) as z:
+        data = {t: z.read(f"binaries/{t}/{model}.dylib") for t in expected}
+    for tuple_, cpu in expected.items():
+        fat = lief.MachO.parse(list(data[tuple_]))
+        parsed = list(fat) if fat is not None else []
+        assert len(parsed) == 1, f"{tuple_}: not one Mach-O slice"
+        thin = parsed[0]
+        assert thin.header.cpu_type == cpu
+        exported = {s.name for s in thin.exported_symbols}
+        fmi = {n[1:] for n in exported if n.startswith(("_fmi2", "_fmi3"))}
+        assert fmi == FMI_FUNCTIONS, f"{tuple_}: missing {FMI_FUNCTIONS - fmi}"
+        assert exported == slices[cpu], f"{tuple_}: exports differ from the universal file's slice"
+
