@@ -783,6 +783,31 @@ impl Instance {
         dispatch!(self, reset(), reset())
     }
 
+    /// The name of the function behind `fmi2_name`'s operation in this instance's
+    /// standard (for messages: `fmi2DoStep` is `fmi3DoStep` for an FMI 3.0 FMU).
+    pub fn call_name(&self, fmi2_name: &'static str) -> &'static str {
+        if matches!(self.library.api, Functions::Fmi2(_)) {
+            return fmi2_name;
+        }
+        match fmi2_name {
+            "fmi2Reset" => "fmi3Reset",
+            "fmi2Set* (parameter)" => "fmi3Set* (parameter)",
+            "fmi2Set* (initialization)" => "fmi3Set* (initialization)",
+            "fmi2SetReal" => "fmi3SetFloat64",
+            "fmi2SetInteger" => "fmi3SetInt32",
+            "fmi2SetBoolean" => "fmi3SetBoolean",
+            "fmi2GetReal" => "fmi3GetFloat64",
+            "fmi2GetInteger" => "fmi3GetInt32",
+            "fmi2GetBoolean" => "fmi3GetBoolean",
+            // FMI 3.0 has no fmi3SetupExperiment: the experiment goes with this call.
+            "fmi2SetupExperiment" | "fmi2EnterInitializationMode" => "fmi3EnterInitializationMode",
+            "fmi2ExitInitializationMode" => "fmi3ExitInitializationMode",
+            "fmi2DoStep" => "fmi3DoStep",
+            "fmi2Terminate" => "fmi3Terminate",
+            other => other,
+        }
+    }
+
     /// Whether an FMI 3.0 step asked to end the simulation (`terminateSimulation`); the
     /// master ends the run after that step, as at its stop time.
     pub fn terminate_requested(&self) -> bool {

@@ -52,7 +52,15 @@ impl fmt::Display for Error {
                 call,
                 time,
                 status,
-            } => write!(f, "FMU \"{fmu}\": {call} at t = {time} returned {status}"),
+            } => {
+                // The status in the call's standard: fmi3Error for an fmi3 function.
+                let status = status.to_string();
+                let status = match call.starts_with("fmi3") {
+                    true => status.replacen("fmi2", "fmi3", 1),
+                    false => status,
+                };
+                write!(f, "FMU \"{fmu}\": {call} at t = {time} returned {status}")
+            }
             Error::Io { path, error } => write!(f, "{}: {error}", path.display()),
             Error::Interrupted { time } => write!(f, "interrupted at t = {time}"),
             Error::OutOfMemory { bytes } => {
@@ -448,9 +456,13 @@ pub struct System {
     row: Vec<f64>,
 }
 
-fn fmi_err<'a>(fmu: &'a str, call: &'static str, time: f64) -> impl Fn(Status) -> Error + 'a {
+/// The error of `fmu`'s `call` (named as FMI 2.0 does; an FMI 3.0 FMU's error names the
+/// FMI 3.0 function).
+fn fmi_err(fmu: &Fmu, call: &'static str, time: f64) -> impl Fn(Status) -> Error {
+    let name = fmu.name.clone();
+    let call = fmu.instance.call_name(call);
     move |status| Error::Fmi {
-        fmu: fmu.to_owned(),
+        fmu: name.clone(),
         call,
         time,
         status,
@@ -637,11 +649,9 @@ impl System {
     /// fmi2Reset every FMU: back to the state right after instantiation.
     pub fn reset(&mut self) -> Result<(), Error> {
         for f in &mut self.fmus {
-            f.instance.reset().map_err(fmi_err(
-                &f.name,
-                "fmi2Reset",
-                self.plan.experiment.start,
-            ))?;
+            f.instance
+                .reset()
+                .map_err(fmi_err(f, "fmi2Reset", self.plan.experiment.start))?;
         }
         self.used = false;
         Ok(())
@@ -662,7 +672,7 @@ impl System {
                         Err(_) => Err(Status::Invalid(-1)),
                     },
                 };
-                r.map_err(fmi_err(&f.name, "fmi2Set* (parameter)", t0))?;
+                r.map_err(fmi_err(f, "fmi2Set* (parameter)", t0))?;
             }
         }
         Ok(())
@@ -691,17 +701,17 @@ impl System {
         if !io.in_real_vr.is_empty() {
             f.instance
                 .set_real(&io.in_real_vr, &io.in_real)
-                .map_err(fmi_err(&f.name, "fmi2SetReal", t))?;
+                .map_err(fmi_err(f, "fmi2SetReal", t))?;
         }
         if !io.in_int_vr.is_empty() {
             f.instance
                 .set_integer(&io.in_int_vr, &io.in_int)
-                .map_err(fmi_err(&f.name, "fmi2SetInteger", t))?;
+                .map_err(fmi_err(f, "fmi2SetInteger", t))?;
         }
         if !io.in_bool_vr.is_empty() {
             f.instance
                 .set_boolean(&io.in_bool_vr, &io.in_bool)
-                .map_err(fmi_err(&f.name, "fmi2SetBoolean", t))?;
+                .map_err(fmi_err(f, "fmi2SetBoolean", t))?;
         }
         Ok(())
     }
@@ -711,17 +721,17 @@ impl System {
         if !io.out_real_vr.is_empty() {
             f.instance
                 .get_real(&io.out_real_vr, &mut io.out_real)
-                .map_err(fmi_err(&f.name, "fmi2GetReal", t))?;
+                .map_err(fmi_err(f, "fmi2GetReal", t))?;
         }
         if !io.out_int_vr.is_empty() {
             f.instance
                 .get_integer(&io.out_int_vr, &mut io.out_int)
-                .map_err(fmi_err(&f.name, "fmi2GetInteger", t))?;
+                .map_err(fmi_err(f, "fmi2GetInteger", t))?;
         }
         if !io.out_bool_vr.is_empty() {
             f.instance
                 .get_boolean(&io.out_bool_vr, &mut io.out_bool)
-                .map_err(fmi_err(&f.name, "fmi2GetBoolean", t))?;
+                .map_err(fmi_err(f, "fmi2GetBoolean", t))?;
         }
         Ok(())
     }
@@ -841,9 +851,9 @@ impl System {
         for f in &mut self.fmus {
             f.instance
                 .setup_experiment(e.tolerance, e.start, Some(stop))
-                .map_err(fmi_err(&f.name, "fmi2SetupExperiment", e.start))?;
+                .map_err(fmi_err(f, "fmi2SetupExperiment", e.start))?;
             f.instance.enter_initialization_mode().map_err(fmi_err(
-                &f.name,
+                f,
                 "fmi2EnterInitializationMode",
                 e.start,
             ))?;
@@ -878,14 +888,14 @@ impl System {
                             .instance
                             .set_boolean(&io.in_bool_vr[to..=to], &io.in_bool[to..=to]),
                     };
-                    r.map_err(fmi_err(&f.name, "fmi2Set* (initialization)", e.start))?;
+                    r.map_err(fmi_err(f, "fmi2Set* (initialization)", e.start))?;
                 }
             }
             Self::get_outputs(&mut self.fmus[i], &mut self.io[i], e.start)?;
         }
         for f in &mut self.fmus {
             f.instance.exit_initialization_mode().map_err(fmi_err(
-                &f.name,
+                f,
                 "fmi2ExitInitializationMode",
                 e.start,
             ))?;
@@ -915,7 +925,7 @@ impl System {
                 Self::set_inputs(f, &self.io[i], t)?;
                 f.instance
                     .do_step(t, e.step, true)
-                    .map_err(fmi_err(&f.name, "fmi2DoStep", t))?;
+                    .map_err(fmi_err(f, "fmi2DoStep", t))?;
                 Self::get_outputs(f, &mut self.io[i], t + e.step)?;
                 if let Some(started) = started {
                     fmu_times[i] += started.elapsed();
@@ -942,10 +952,10 @@ impl System {
         *initialized = false;
         let mut terminated = Ok(());
         for f in &mut self.fmus {
-            if let Err(error) =
-                f.instance
-                    .terminate()
-                    .map_err(fmi_err(&f.name, "fmi2Terminate", stop))
+            if let Err(error) = f
+                .instance
+                .terminate()
+                .map_err(fmi_err(f, "fmi2Terminate", stop))
             {
                 if terminated.is_ok() {
                     terminated = Err(error);

@@ -186,3 +186,24 @@ fn an_fmi3_archive_without_fmi3_do_step_is_refused_by_name() {
         "{e}"
     );
 }
+
+#[test]
+fn an_fmi3_fmus_failure_names_the_fmi3_call_and_status() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = bundled("FirstOrderLag-fmi3.fmu");
+    let desc = dir.path().join("bad.toml");
+    std::fs::write(
+        &desc,
+        format!(
+            "[experiment]\nstart = 0.0\nstop = 1.0\nstep = 0.01\n\n[[fmu]]\nname = \"g\"\npath = {:?}\nparameters = {{ T = -1.0 }}\n",
+            fmu.display().to_string()
+        ),
+    )
+    .unwrap();
+    let mut system = System::from_file(&desc).unwrap();
+    let e = system.run(&mut |_| {}).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "FMU \"g\": fmi3Set* (parameter) at t = 0 returned fmi3Error"
+    );
+}
