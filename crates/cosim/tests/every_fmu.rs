@@ -11,7 +11,10 @@
 //!
 //! - No FMI call of a step allocates: fmi2SetReal, fmi2SetInteger,
 //!   fmi2SetBoolean of every input, fmi2DoStep, fmi2GetReal, fmi2GetInteger,
-//!   fmi2GetBoolean of every output, counted inside the FMU's binary.
+//!   fmi2GetBoolean of every output, counted inside the FMU's binary; and the
+//!   same of their FMI 3.0 counterparts (fmi3SetFloat64, ..., fmi3DoStep), with
+//!   the same binary packed with the FMI 3.0 modelDescription `fmu_build`
+//!   generates.
 //! - An FMU state round-trips bit for bit: got and set back, and serialized
 //!   and deserialized into a fresh instance, the run continues identically;
 //!   corrupted, truncated and other FMUs' states are refused.
@@ -88,23 +91,36 @@ fn fmus() -> &'static BTreeMap<String, PathBuf> {
                     std::env::consts::DLL_PREFIX,
                     std::env::consts::DLL_SUFFIX
                 );
-                let fmu = pack(
-                    &tmp,
-                    id,
-                    &target_dir.join("debug").join(lib),
-                    &dir.join("resources"),
-                );
+                let binary = target_dir.join("debug").join(lib);
+                let fmu = pack(&tmp, id, &binary, &dir.join("resources"), false);
+                pack(&tmp, id, &binary, &dir.join("resources"), true);
                 (id.clone(), fmu)
             })
             .collect()
     })
 }
 
-/// An `.fmu` of the XML, the binary and the crate's resources (if any).
-fn pack(tmp: &Path, id: &str, binary: &Path, resources: &Path) -> PathBuf {
-    let platform = cosim::import::PLATFORM_FOLDER.expect("a platform the FMUs are built for");
-    let out = tmp.join(format!("{id}.counted.fmu"));
-    let part = tmp.join(format!("{id}.counted.fmu.{}", std::process::id()));
+/// The FMI 3.0 twins of [`fmus`]: the same binaries, the generated FMI 3.0 description.
+fn fmus3() -> BTreeMap<String, PathBuf> {
+    let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    fmus()
+        .keys()
+        .map(|id| (id.clone(), tmp.join(format!("{id}.counted-fmi3.fmu"))))
+        .collect()
+}
+
+/// An `.fmu` of the XML (or the FMI 3.0 one generated from it), the binary and the
+/// crate's resources (if any).
+fn pack(tmp: &Path, id: &str, binary: &Path, resources: &Path, fmi3: bool) -> PathBuf {
+    let platform = if fmi3 {
+        cosim::import::PLATFORM_TUPLE
+    } else {
+        cosim::import::PLATFORM_FOLDER
+    }
+    .expect("a platform the FMUs are built for");
+    let suffix = if fmi3 { "counted-fmi3" } else { "counted" };
+    let out = tmp.join(format!("{id}.{suffix}.fmu"));
+    let part = tmp.join(format!("{id}.{suffix}.fmu.{}", std::process::id()));
     let mut zip = zip::ZipWriter::new(std::fs::File::create(&part).unwrap());
     let opts = zip::write::SimpleFileOptions::default();
     let mut add = |name: String, bytes: Vec<u8>| {
@@ -112,7 +128,13 @@ fn pack(tmp: &Path, id: &str, binary: &Path, resources: &Path) -> PathBuf {
         zip.write_all(&bytes).unwrap();
     };
     let xml = workspace_root().join(format!("modelDescription/{id}.xml"));
-    add("modelDescription.xml".into(), std::fs::read(xml).unwrap());
+    let xml = std::fs::read_to_string(xml).unwrap();
+    let xml = if fmi3 {
+        fmu_build::fmi3::model_description(&xml).unwrap()
+    } else {
+        xml
+    };
+    add("modelDescription.xml".into(), xml.into_bytes());
     add(
         format!("binaries/{platform}/{id}{}", std::env::consts::DLL_SUFFIX),
         std::fs::read(binary).unwrap(),
@@ -139,12 +161,9 @@ struct Counter {
 
 impl Counter {
     fn of(library: &Library) -> Counter {
-        let id = library.model().cs_model_identifier.clone().unwrap();
-        let platform = cosim::import::PLATFORM_FOLDER.unwrap();
-        let path = library.extracted_dir().join(format!(
-            "binaries/{platform}/{id}{}",
-            std::env::consts::DLL_SUFFIX
-        ));
+        // binaries/<folder>/<id>.so, in the layout of the archive's standard.
+        let binary = cosim::ArchiveModel::binary_path(library.model()).unwrap();
+        let path = library.extracted_dir().join(binary);
         // SAFETY: the library the importer already loaded (the same handle), and the
         // function a binary built with fmu_export_count_allocations exports.
         unsafe {
@@ -297,7 +316,8 @@ fn step_size(library: &Library) -> f64 {
 
 #[test]
 fn no_fmi_call_of_a_step_allocates() {
-    for (id, fmu) in fmus() {
+    let fmi3 = fmus3();
+    for (id, fmu) in fmus().iter().chain(&fmi3) {
         let library = Library::load(fmu).unwrap();
         let counter = Counter::of(&library);
         let io = Io::of(&library);
@@ -307,7 +327,8 @@ fn no_fmi_call_of_a_step_allocates() {
             let mut i = initialized(&library, id, set);
             assert!(
                 counter.now() > before,
-                "{id}: the counter sees fmi2Instantiate"
+                "{id} (FMI {}): the counter sees the instantiation",
+                library.fmi_version()
             );
             let mut step = Step::new(&io);
             for k in 0..10 {
@@ -318,7 +339,12 @@ fn no_fmi_call_of_a_step_allocates() {
                 step.run(&mut i, &io, k, h);
             }
             let n = counter.now() - before;
-            assert_eq!(n, 0, "{id} ({what}): {n} allocations in 500 steps");
+            assert_eq!(
+                n,
+                0,
+                "{id} (FMI {}, {what}): {n} allocations in 500 steps",
+                library.fmi_version()
+            );
         }
     }
 }
