@@ -255,102 +255,6 @@ pub unsafe extern "C" fn fmi3Reset<M: Model>(instance: fmi3Instance) -> fmi3Stat
     status3(unsafe { api::fmi2Reset::<M>(instance) })
 }
 
-pub unsafe extern "C" fn fmi3GetFloat64<M: Model>(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Float64,
-    nValues: usize,
-) -> fmi3Status {
-    const F: &str = "fmi3GetFloat64";
-    unsafe {
-        call::<M>(instance, F, |inst| {
-            check_n_values(inst, F, nValueReferences, nValues)?;
-            let vrs = slice(
-                inst,
-                F,
-                "valueReferences",
-                valueReferences,
-                nValueReferences,
-            )?;
-            let out = slice_mut(inst, F, "values", values, nValues)?;
-            Ok(inst.get_real(vrs, out))
-        })
-    }
-}
-
-pub unsafe extern "C" fn fmi3SetFloat64<M: Model>(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Float64,
-    nValues: usize,
-) -> fmi3Status {
-    const F: &str = "fmi3SetFloat64";
-    unsafe {
-        call::<M>(instance, F, |inst| {
-            check_n_values(inst, F, nValueReferences, nValues)?;
-            let vrs = slice(
-                inst,
-                F,
-                "valueReferences",
-                valueReferences,
-                nValueReferences,
-            )?;
-            let v = slice(inst, F, "values", values, nValues)?;
-            Ok(inst.set_real(vrs, v))
-        })
-    }
-}
-
-pub unsafe extern "C" fn fmi3GetInt32<M: Model>(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Int32,
-    nValues: usize,
-) -> fmi3Status {
-    const F: &str = "fmi3GetInt32";
-    unsafe {
-        call::<M>(instance, F, |inst| {
-            check_n_values(inst, F, nValueReferences, nValues)?;
-            let vrs = slice(
-                inst,
-                F,
-                "valueReferences",
-                valueReferences,
-                nValueReferences,
-            )?;
-            let out = slice_mut(inst, F, "values", values, nValues)?;
-            Ok(inst.get_integer(vrs, out))
-        })
-    }
-}
-
-pub unsafe extern "C" fn fmi3SetInt32<M: Model>(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Int32,
-    nValues: usize,
-) -> fmi3Status {
-    const F: &str = "fmi3SetInt32";
-    unsafe {
-        call::<M>(instance, F, |inst| {
-            check_n_values(inst, F, nValueReferences, nValues)?;
-            let vrs = slice(
-                inst,
-                F,
-                "valueReferences",
-                valueReferences,
-                nValueReferences,
-            )?;
-            let v = slice(inst, F, "values", values, nValues)?;
-            Ok(inst.set_integer(vrs, v))
-        })
-    }
-}
-
 /// An `fmi3Boolean` (C's one-byte `bool`) as the instance's getters and
 /// setters take it: any non-zero byte true.
 #[repr(transparent)]
@@ -375,123 +279,28 @@ impl From<bool> for CBool {
     }
 }
 
-pub unsafe extern "C" fn fmi3GetBoolean<M: Model>(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Boolean,
-    nValues: usize,
-) -> fmi3Status {
-    const F: &str = "fmi3GetBoolean";
-    unsafe {
-        call::<M>(instance, F, |inst| {
-            check_n_values(inst, F, nValueReferences, nValues)?;
-            let vrs = slice(
-                inst,
-                F,
-                "valueReferences",
-                valueReferences,
-                nValueReferences,
-            )?;
-            // SAFETY: CBool is a repr(transparent) fmi3Boolean.
-            let out = slice_mut(inst, F, "values", values.cast::<CBool>(), nValues)?;
-            Ok(inst.get_boolean(vrs, out))
-        })
-    }
-}
-
-pub unsafe extern "C" fn fmi3SetBoolean<M: Model>(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Boolean,
-    nValues: usize,
-) -> fmi3Status {
-    const F: &str = "fmi3SetBoolean";
-    unsafe {
-        call::<M>(instance, F, |inst| {
-            check_n_values(inst, F, nValueReferences, nValues)?;
-            let vrs = slice(
-                inst,
-                F,
-                "valueReferences",
-                valueReferences,
-                nValueReferences,
-            )?;
-            // SAFETY: CBool is a repr(transparent) fmi3Boolean.
-            let v = slice(inst, F, "values", values.cast::<CBool>(), nValues)?;
-            Ok(inst.set_boolean(vrs, v))
-        })
-    }
-}
-
-pub unsafe extern "C" fn fmi3GetString<M: Model>(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3String,
-    nValues: usize,
-) -> fmi3Status {
-    const F: &str = "fmi3GetString";
-    unsafe {
-        call::<M>(instance, F, |inst| {
-            check_n_values(inst, F, nValueReferences, nValues)?;
-            let vrs = slice(
-                inst,
-                F,
-                "valueReferences",
-                valueReferences,
-                nValueReferences,
-            )?;
-            let out = slice_mut(inst, F, "values", values, nValues)?;
-            Ok(inst.get_string(vrs, out))
-        })
-    }
-}
-
-pub unsafe extern "C" fn fmi3SetString<M: Model>(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3String,
-    nValues: usize,
-) -> fmi3Status {
-    const F: &str = "fmi3SetString";
-    unsafe {
-        call::<M>(instance, F, |inst| {
-            check_n_values(inst, F, nValueReferences, nValues)?;
-            let vrs = slice(
-                inst,
-                F,
-                "valueReferences",
-                valueReferences,
-                nValueReferences,
-            )?;
-            let v = slice(inst, F, "values", values, nValues)?;
-            let v = v
-                .iter()
-                .map(|p| str_arg(*p).ok_or_else(|| inst.error(F, "a value is null or not UTF-8")))
-                .collect::<Result<Vec<_>, _>>()?;
-            Ok(inst.set_string(vrs, &v))
-        })
-    }
-}
-
-/// The get and set functions of the types this FMU has no variable of.
-macro_rules! absent_types {
-    ($($get:ident, $set:ident: $cty:ty, $name:literal;)*) => {$(
+/// The get and set functions of the four types the FMU has, one row each:
+/// `fmi3Get..., fmi3Set...: C type as the instance's element type => getter,
+/// setter(the conversion of the C input array)`. Every variable is a scalar,
+/// so `nValues` must equal `nValueReferences`. Only the String setter
+/// converts into a new array: strings are parameters, never set in a step.
+macro_rules! get_set {
+    ($($get:ident, $set:ident: $cty:ty as $ety:ty => $getter:ident, $setter:ident($conv:expr);)*) => {$(
         pub unsafe extern "C" fn $get<M: Model>(
             instance: fmi3Instance,
             valueReferences: *const fmi3ValueReference,
             nValueReferences: usize,
-            _values: *mut $cty,
-            _nValues: usize,
+            values: *mut $cty,
+            nValues: usize,
         ) -> fmi3Status {
             const F: &str = stringify!($get);
             unsafe {
                 call::<M>(instance, F, |inst| {
+                    check_n_values(inst, F, nValueReferences, nValues)?;
                     let vrs = slice(inst, F, "valueReferences", valueReferences, nValueReferences)?;
-                    Ok(inst.refuse_absent_type(F, allowed::GET, vrs, $name))
+                    // SAFETY (the cast): the element type is the C type or its repr(transparent) wrapper.
+                    let out = slice_mut(inst, F, "values", values.cast::<$ety>(), nValues)?;
+                    Ok(inst.$getter(vrs, out))
                 })
             }
         }
@@ -500,14 +309,55 @@ macro_rules! absent_types {
             instance: fmi3Instance,
             valueReferences: *const fmi3ValueReference,
             nValueReferences: usize,
-            _values: *const $cty,
-            _nValues: usize,
+            values: *const $cty,
+            nValues: usize,
         ) -> fmi3Status {
             const F: &str = stringify!($set);
             unsafe {
                 call::<M>(instance, F, |inst| {
+                    check_n_values(inst, F, nValueReferences, nValues)?;
                     let vrs = slice(inst, F, "valueReferences", valueReferences, nValueReferences)?;
-                    Ok(inst.refuse_absent_type(F, allowed::SET, vrs, $name))
+                    let v = slice(inst, F, "values", values.cast::<$ety>(), nValues)?;
+                    #[allow(clippy::redundant_closure_call)]
+                    let v = ($conv)(&*inst, v)?;
+                    Ok(inst.$setter(vrs, &v))
+                })
+            }
+        }
+    )*};
+}
+
+get_set! {
+    fmi3GetFloat64, fmi3SetFloat64: fmi3Float64 as f64 =>
+        get_real, set_real(|_, v| Ok::<_, Status>(v));
+    fmi3GetInt32, fmi3SetInt32: fmi3Int32 as i32 =>
+        get_integer, set_integer(|_, v| Ok::<_, Status>(v));
+    fmi3GetBoolean, fmi3SetBoolean: fmi3Boolean as CBool =>
+        get_boolean, set_boolean(|_, v| Ok::<_, Status>(v));
+    fmi3GetString, fmi3SetString: fmi3String as fmi3String =>
+        get_string, set_string(|inst: &Instance<M>, v: &[fmi3String]| {
+            v.iter()
+                .map(|p| str_arg(*p).ok_or_else(|| inst.error("fmi3SetString", "a value is null or not UTF-8")))
+                .collect::<Result<Vec<_>, _>>()
+        });
+}
+
+/// The get and set functions of the types this FMU has no variable of, one row
+/// each: `name(the arguments after the references) in allowed states => type`.
+macro_rules! absent_types {
+    ($($name:ident($($arg:ident: $ty:ty),*) in $allowed:expr => $type_name:literal;)*) => {$(
+        pub unsafe extern "C" fn $name<M: Model>(
+            instance: fmi3Instance,
+            valueReferences: *const fmi3ValueReference,
+            nValueReferences: usize,
+            $($arg: $ty),*
+        ) -> fmi3Status {
+            const F: &str = stringify!($name);
+            $(let _ = $arg;)*
+            unsafe {
+                call::<M>(instance, F, |inst| {
+                    let vrs = slice(inst, F, "valueReferences", valueReferences, nValueReferences)?;
+                    Ok(inst.refuse_absent_type(F, $allowed, vrs, $type_name))
                 })
             }
         }
@@ -515,102 +365,30 @@ macro_rules! absent_types {
 }
 
 absent_types! {
-    fmi3GetFloat32, fmi3SetFloat32: fmi3Float32, "Float32";
-    fmi3GetInt8, fmi3SetInt8: fmi3Int8, "Int8";
-    fmi3GetUInt8, fmi3SetUInt8: fmi3UInt8, "UInt8";
-    fmi3GetInt16, fmi3SetInt16: fmi3Int16, "Int16";
-    fmi3GetUInt16, fmi3SetUInt16: fmi3UInt16, "UInt16";
-    fmi3GetUInt32, fmi3SetUInt32: fmi3UInt32, "UInt32";
-    fmi3GetInt64, fmi3SetInt64: fmi3Int64, "Int64";
-    fmi3GetUInt64, fmi3SetUInt64: fmi3UInt64, "UInt64";
-}
-
-pub unsafe extern "C" fn fmi3GetBinary<M: Model>(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    _valueSizes: *mut usize,
-    _values: *mut fmi3Binary,
-    _nValues: usize,
-) -> fmi3Status {
-    const F: &str = "fmi3GetBinary";
-    unsafe {
-        call::<M>(instance, F, |inst| {
-            let vrs = slice(
-                inst,
-                F,
-                "valueReferences",
-                valueReferences,
-                nValueReferences,
-            )?;
-            Ok(inst.refuse_absent_type(F, allowed::GET, vrs, "Binary"))
-        })
-    }
-}
-
-pub unsafe extern "C" fn fmi3SetBinary<M: Model>(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    _valueSizes: *const usize,
-    _values: *const fmi3Binary,
-    _nValues: usize,
-) -> fmi3Status {
-    const F: &str = "fmi3SetBinary";
-    unsafe {
-        call::<M>(instance, F, |inst| {
-            let vrs = slice(
-                inst,
-                F,
-                "valueReferences",
-                valueReferences,
-                nValueReferences,
-            )?;
-            Ok(inst.refuse_absent_type(F, allowed::SET, vrs, "Binary"))
-        })
-    }
-}
-
-pub unsafe extern "C" fn fmi3GetClock<M: Model>(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    _values: *mut fmi3Clock,
-) -> fmi3Status {
-    const F: &str = "fmi3GetClock";
-    unsafe {
-        call::<M>(instance, F, |inst| {
-            let vrs = slice(
-                inst,
-                F,
-                "valueReferences",
-                valueReferences,
-                nValueReferences,
-            )?;
-            Ok(inst.refuse_absent_type(F, allowed::GET, vrs, "Clock"))
-        })
-    }
-}
-
-pub unsafe extern "C" fn fmi3SetClock<M: Model>(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    _values: *const fmi3Clock,
-) -> fmi3Status {
-    const F: &str = "fmi3SetClock";
-    unsafe {
-        call::<M>(instance, F, |inst| {
-            let vrs = slice(
-                inst,
-                F,
-                "valueReferences",
-                valueReferences,
-                nValueReferences,
-            )?;
-            Ok(inst.refuse_absent_type(F, allowed::SET, vrs, "Clock"))
-        })
-    }
+    fmi3GetFloat32(_values: *mut fmi3Float32, _nValues: usize) in allowed::GET => "Float32";
+    fmi3GetInt8(_values: *mut fmi3Int8, _nValues: usize) in allowed::GET => "Int8";
+    fmi3GetUInt8(_values: *mut fmi3UInt8, _nValues: usize) in allowed::GET => "UInt8";
+    fmi3GetInt16(_values: *mut fmi3Int16, _nValues: usize) in allowed::GET => "Int16";
+    fmi3GetUInt16(_values: *mut fmi3UInt16, _nValues: usize) in allowed::GET => "UInt16";
+    fmi3GetUInt32(_values: *mut fmi3UInt32, _nValues: usize) in allowed::GET => "UInt32";
+    fmi3GetInt64(_values: *mut fmi3Int64, _nValues: usize) in allowed::GET => "Int64";
+    fmi3GetUInt64(_values: *mut fmi3UInt64, _nValues: usize) in allowed::GET => "UInt64";
+    fmi3GetBinary(
+        _valueSizes: *mut usize, _values: *mut fmi3Binary, _nValues: usize
+    ) in allowed::GET => "Binary";
+    fmi3GetClock(_values: *mut fmi3Clock) in allowed::GET => "Clock";
+    fmi3SetFloat32(_values: *const fmi3Float32, _nValues: usize) in allowed::SET => "Float32";
+    fmi3SetInt8(_values: *const fmi3Int8, _nValues: usize) in allowed::SET => "Int8";
+    fmi3SetUInt8(_values: *const fmi3UInt8, _nValues: usize) in allowed::SET => "UInt8";
+    fmi3SetInt16(_values: *const fmi3Int16, _nValues: usize) in allowed::SET => "Int16";
+    fmi3SetUInt16(_values: *const fmi3UInt16, _nValues: usize) in allowed::SET => "UInt16";
+    fmi3SetUInt32(_values: *const fmi3UInt32, _nValues: usize) in allowed::SET => "UInt32";
+    fmi3SetInt64(_values: *const fmi3Int64, _nValues: usize) in allowed::SET => "Int64";
+    fmi3SetUInt64(_values: *const fmi3UInt64, _nValues: usize) in allowed::SET => "UInt64";
+    fmi3SetBinary(
+        _valueSizes: *const usize, _values: *const fmi3Binary, _nValues: usize
+    ) in allowed::SET => "Binary";
+    fmi3SetClock(_values: *const fmi3Clock) in allowed::SET => "Clock";
 }
 
 /// Functions the FMU does not provide, each with its reason, refused after
