@@ -593,21 +593,7 @@ impl Checker<'_> {
         root: &Element,
     ) -> Result<ModelDescription, String> {
         self.attrs(root, ROOT_ATTRS)?;
-        self.only_children(root, ROOT_CHILDREN)?;
-        let mut last = None;
-        for c in &root.children {
-            let pos = ROOT_CHILDREN.iter().position(|n| *n == c.name);
-            if pos <= last {
-                return Err(self.error(
-                    c,
-                    format!(
-                        "out of order or repeated (the schema's order is {})",
-                        ROOT_CHILDREN.join(", ")
-                    ),
-                ));
-            }
-            last = pos;
-        }
+        self.root_children(root, ROOT_CHILDREN)?;
         let child = |name: &str| root.children.iter().find(|c| c.name == name);
         let flag = |el: &Element, key: &str| el.get(key).and_then(parse_bool).unwrap_or(false);
         let mut md = ModelDescription {

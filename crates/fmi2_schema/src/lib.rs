@@ -718,6 +718,26 @@ impl Checker<'_> {
         )
     }
 
+    /// The children of the root: only `order`'s, each at most once, in that order.
+    fn root_children(&self, root: &Element, order: &[&str]) -> Result<(), String> {
+        self.only_children(root, order)?;
+        let mut last = None;
+        for c in &root.children {
+            let pos = order.iter().position(|n| *n == c.name);
+            if pos <= last {
+                return Err(self.error(
+                    c,
+                    format!(
+                        "out of order or repeated (the schema's order is {})",
+                        order.join(", ")
+                    ),
+                ));
+            }
+            last = pos;
+        }
+        Ok(())
+    }
+
     /// Check the attributes of `el` against `allowed`.
     fn attrs(&self, el: &Element, allowed: &[Attr]) -> Result<(), String> {
         for (key, value) in &el.attrs {
@@ -1147,21 +1167,7 @@ impl Checker<'_> {
             ));
         }
         self.attrs(root, ROOT_ATTRS)?;
-        self.only_children(root, ROOT_CHILDREN)?;
-        let mut last = None;
-        for c in &root.children {
-            let pos = ROOT_CHILDREN.iter().position(|n| *n == c.name);
-            if pos <= last {
-                return Err(self.error(
-                    c,
-                    format!(
-                        "out of order or repeated (the schema's order is {})",
-                        ROOT_CHILDREN.join(", ")
-                    ),
-                ));
-            }
-            last = pos;
-        }
+        self.root_children(root, ROOT_CHILDREN)?;
         let child = |name: &str| root.children.iter().find(|c| c.name == name);
         let mut md = ModelDescription {
             fmi_version: version.to_owned(),
