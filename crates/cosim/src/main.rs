@@ -516,6 +516,9 @@ fn print_info(md: &ModelDescription, full: bool) {
             "\n(descriptions shortened: `cosim info --full` prints them whole)"
         );
     }
+    for u in &md.unsupported {
+        let _ = writeln!(s, "not exchanged: {}: {}", esc(&u.name), esc(&u.why));
+    }
     // Ignore a closed pipe (`cosim info x.fmu | head`).
     let _ = std::io::stdout().lock().write_all(s.as_bytes());
 }

@@ -54,7 +54,15 @@ impl fmt::Display for Error {
                 call,
                 time,
                 status,
-            } => write!(f, "FMU \"{fmu}\": {call} at t = {time} returned {status}"),
+            } => {
+                // The status in the call's standard: fmi3Error for an fmi3 function.
+                let status = status.to_string();
+                let status = match call.starts_with("fmi3") {
+                    true => status.replacen("fmi2", "fmi3", 1),
+                    false => status,
+                };
+                write!(f, "FMU \"{fmu}\": {call} at t = {time} returned {status}")
+            }
             Error::Io { path, error } => write!(f, "{}: {error}", path.display()),
             Error::Interrupted { time } => write!(f, "interrupted at t = {time}"),
             Error::OutOfMemory { bytes } => {
@@ -522,9 +530,13 @@ pub struct System {
     row: Vec<f64>,
 }
 
-fn fmi_err<'a>(fmu: &'a str, call: &'static str, time: f64) -> impl Fn(Status) -> Error + 'a {
+/// The error of `fmu`'s `call` (named as FMI 2.0 does; an FMI 3.0 FMU's error names the
+/// FMI 3.0 function).
+fn fmi_err(fmu: &Fmu, call: &'static str, time: f64) -> impl Fn(Status) -> Error {
+    let name = fmu.name.clone();
+    let call = fmu.instance.call_name(call);
     move |status| Error::Fmi {
-        fmu: fmu.to_owned(),
+        fmu: name.clone(),
         call,
         time,
         status,
@@ -730,11 +742,9 @@ impl System {
     /// fmi2Reset every FMU: back to the state right after instantiation.
     pub fn reset(&mut self) -> Result<(), Error> {
         for f in &mut self.fmus {
-            f.instance.reset().map_err(fmi_err(
-                &f.name,
-                "fmi2Reset",
-                self.plan.experiment.start,
-            ))?;
+            f.instance
+                .reset()
+                .map_err(fmi_err(f, "fmi2Reset", self.plan.experiment.start))?;
         }
         self.used = false;
         Ok(())
@@ -755,7 +765,7 @@ impl System {
                         Err(_) => Err(Status::Invalid(-1)),
                     },
                 };
-                r.map_err(fmi_err(&f.name, "fmi2Set* (parameter)", t0))?;
+                r.map_err(fmi_err(f, "fmi2Set* (parameter)", t0))?;
             }
         }
         Ok(())
@@ -784,17 +794,17 @@ impl System {
         if !io.in_real_vr.is_empty() {
             f.instance
                 .set_real(&io.in_real_vr, &io.in_real)
-                .map_err(fmi_err(&f.name, "fmi2SetReal", t))?;
+                .map_err(fmi_err(f, "fmi2SetReal", t))?;
         }
         if !io.in_int_vr.is_empty() {
             f.instance
                 .set_integer(&io.in_int_vr, &io.in_int)
-                .map_err(fmi_err(&f.name, "fmi2SetInteger", t))?;
+                .map_err(fmi_err(f, "fmi2SetInteger", t))?;
         }
         if !io.in_bool_vr.is_empty() {
             f.instance
                 .set_boolean(&io.in_bool_vr, &io.in_bool)
-                .map_err(fmi_err(&f.name, "fmi2SetBoolean", t))?;
+                .map_err(fmi_err(f, "fmi2SetBoolean", t))?;
         }
         Ok(())
     }
@@ -804,17 +814,17 @@ impl System {
         if !io.out_real_vr.is_empty() {
             f.instance
                 .get_real(&io.out_real_vr, &mut io.out_real)
-                .map_err(fmi_err(&f.name, "fmi2GetReal", t))?;
+                .map_err(fmi_err(f, "fmi2GetReal", t))?;
         }
         if !io.out_int_vr.is_empty() {
             f.instance
                 .get_integer(&io.out_int_vr, &mut io.out_int)
-                .map_err(fmi_err(&f.name, "fmi2GetInteger", t))?;
+                .map_err(fmi_err(f, "fmi2GetInteger", t))?;
         }
         if !io.out_bool_vr.is_empty() {
             f.instance
                 .get_boolean(&io.out_bool_vr, &mut io.out_bool)
-                .map_err(fmi_err(&f.name, "fmi2GetBoolean", t))?;
+                .map_err(fmi_err(f, "fmi2GetBoolean", t))?;
         }
         Ok(())
     }
@@ -934,9 +944,9 @@ impl System {
         for f in &mut self.fmus {
             f.instance
                 .setup_experiment(e.tolerance, e.start, Some(stop))
-                .map_err(fmi_err(&f.name, "fmi2SetupExperiment", e.start))?;
+                .map_err(fmi_err(f, "fmi2SetupExperiment", e.start))?;
             f.instance.enter_initialization_mode().map_err(fmi_err(
-                &f.name,
+                f,
                 "fmi2EnterInitializationMode",
                 e.start,
             ))?;
@@ -971,14 +981,14 @@ impl System {
                             .instance
                             .set_boolean(&io.in_bool_vr[to..=to], &io.in_bool[to..=to]),
                     };
-                    r.map_err(fmi_err(&f.name, "fmi2Set* (initialization)", e.start))?;
+                    r.map_err(fmi_err(f, "fmi2Set* (initialization)", e.start))?;
                 }
             }
             Self::get_outputs(&mut self.fmus[i], &mut self.io[i], e.start)?;
         }
         for f in &mut self.fmus {
             f.instance.exit_initialization_mode().map_err(fmi_err(
-                &f.name,
+                f,
                 "fmi2ExitInitializationMode",
                 e.start,
             ))?;
@@ -992,6 +1002,7 @@ impl System {
 
         let report_every = (n_steps / 1000).clamp(1, 10_000);
         let mut fmu_times = vec![Duration::ZERO; if self.timing { n } else { 0 }];
+        let mut steps_done = n_steps;
         for k in 0..n_steps {
             let t = e.start + k as f64 * e.step;
             if interrupt.is_some_and(|flag| flag.load(Ordering::Relaxed)) {
@@ -1007,7 +1018,7 @@ impl System {
                 Self::set_inputs(f, &self.io[i], t)?;
                 f.instance
                     .do_step(t, e.step, true)
-                    .map_err(fmi_err(&f.name, "fmi2DoStep", t))?;
+                    .map_err(fmi_err(f, "fmi2DoStep", t))?;
                 Self::get_outputs(f, &mut self.io[i], t + e.step)?;
                 if let Some(started) = started {
                     fmu_times[i] += started.elapsed();
@@ -1017,15 +1028,27 @@ impl System {
             if (k + 1) % report_every == 0 {
                 progress((k + 1) as f64 / n_steps as f64);
             }
+            // An FMI 3.0 FMU asked to end the simulation: the run ends after this step.
+            if let Some(f) = self.fmus.iter().find(|f| f.instance.terminate_requested()) {
+                log::info!(
+                    target: "cosim",
+                    "FMU \"{}\" asked to terminate the simulation: the run ends at t = {}",
+                    f.name,
+                    e.start + (k + 1) as f64 * e.step
+                );
+                steps_done = k + 1;
+                break;
+            }
         }
+        let stop = e.start + steps_done as f64 * e.step;
         // Every FMU is terminated; the first failure is returned.
         *initialized = false;
         let mut terminated = Ok(());
         for f in &mut self.fmus {
-            if let Err(error) =
-                f.instance
-                    .terminate()
-                    .map_err(fmi_err(&f.name, "fmi2Terminate", stop))
+            if let Err(error) = f
+                .instance
+                .terminate()
+                .map_err(fmi_err(f, "fmi2Terminate", stop))
             {
                 if terminated.is_ok() {
                     terminated = Err(error);
@@ -1039,9 +1062,9 @@ impl System {
             data: Vec::new(),
         };
         let secs = wall_time.as_secs_f64().max(1e-12);
-        let do_steps = n_steps * n as u64;
+        let do_steps = steps_done * n as u64;
         Ok(RunSummary {
-            steps: n_steps,
+            steps: steps_done,
             do_steps,
             wall_time,
             do_steps_per_second: do_steps as f64 / secs,

@@ -350,9 +350,9 @@ impl Stepper {
         for f in &mut sys.fmus {
             f.instance
                 .setup_experiment(e.tolerance, e.start, Some(stop))
-                .map_err(fmi_err(&f.name, "fmi2SetupExperiment", e.start))?;
+                .map_err(fmi_err(f, "fmi2SetupExperiment", e.start))?;
             f.instance.enter_initialization_mode().map_err(fmi_err(
-                &f.name,
+                f,
                 "fmi2EnterInitializationMode",
                 e.start,
             ))?;
@@ -397,7 +397,7 @@ impl Stepper {
                             .instance
                             .set_boolean(&io.in_bool_vr[to..=to], &io.in_bool[to..=to]),
                     };
-                    r.map_err(fmi_err(&f.name, "fmi2Set* (initialization)", e.start))?;
+                    r.map_err(fmi_err(f, "fmi2Set* (initialization)", e.start))?;
                 }
             }
             set_held_now(sys, &self.held, i, e.start)?;
@@ -405,7 +405,7 @@ impl Stepper {
         }
         for f in &mut sys.fmus {
             f.instance.exit_initialization_mode().map_err(fmi_err(
-                &f.name,
+                f,
                 "fmi2ExitInitializationMode",
                 e.start,
             ))?;
@@ -481,7 +481,7 @@ impl Stepper {
             set_held_free(f, &self.held, i, t)?;
             f.instance
                 .do_step(t, h, true)
-                .map_err(fmi_err(&f.name, "fmi2DoStep", t))?;
+                .map_err(fmi_err(f, "fmi2DoStep", t))?;
             System::get_outputs(f, &mut sys.io[i], next)?;
         }
         let running = self.running.as_mut().expect("stepping a running system");
@@ -552,10 +552,10 @@ impl Stepper {
         let stop = self.time().unwrap_or(self.system.plan.experiment.start);
         let mut terminated = Ok(());
         for f in &mut self.system.fmus {
-            if let Err(error) =
-                f.instance
-                    .terminate()
-                    .map_err(fmi_err(&f.name, "fmi2Terminate", stop))
+            if let Err(error) = f
+                .instance
+                .terminate()
+                .map_err(fmi_err(f, "fmi2Terminate", stop))
             {
                 if terminated.is_ok() {
                     terminated = Err(StepError::Fmi(error));
@@ -641,5 +641,5 @@ fn set_one(
             Err(_) => Err(Status::Invalid(-1)),
         },
     };
-    r.map_err(fmi_err(&f.name, call, t))
+    r.map_err(fmi_err(f, call, t))
 }
