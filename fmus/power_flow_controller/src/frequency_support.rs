@@ -14,10 +14,11 @@
 //!
 //! The inertial response is a small state machine ([`Phase`]), in the manner
 //! of GE's WindINERTIA (Miller, Clark, Shao, "Frequency responsive wind plant
-//! controls", IEEE PES GM 2011): while the frequency falls the power command
-//! is held at the power before the event plus ΔP_in (the speed-tracking law is
-//! set aside, or it would take the extra torque back as the rotor slows), for
-//! at most `t_support_max`; then the power ramps down at `recovery_rate` to
+//! controls", IEEE PES GM 2011): from when the frequency falls until it is
+//! back within the droop's dead band the power command is held at the power
+//! before the event plus ΔP_in ≥ 0 (the speed-tracking law is set aside, or it
+//! would take the extra torque back as the rotor slows), for at most
+//! `t_support_max`; then the power ramps down at `recovery_rate` to
 //! the speed-tracking law's, never below the pre-event power less
 //! `recovery_dip_max`, so that the rotor re-accelerates without a second
 //! frequency dip larger than that step.
@@ -374,6 +375,10 @@ impl SupportState {
         let dp_inertia = inertia_power(s, x.p_rated, self.rocof);
         let threshold = INERTIA_THRESHOLD * x.p_rated;
         let can_support = x.omega > s.omega_min;
+        // The support holds while the frequency stays below the droop's dead
+        // band, not only while it falls: ending it at the nadir would start the
+        // speed recovery (a dip in power) while the grid is still short.
+        let below_band = x.f < s.f_n - s.f_deadband;
         match self.phase {
             Phase::Idle if dp_inertia > threshold && can_support && s.t_support_max > 0.0 => {
                 self.phase = Phase::Inertia;
@@ -381,7 +386,7 @@ impl SupportState {
                 self.p_before = x.p_delivered;
             }
             Phase::Inertia
-                if dp_inertia <= threshold
+                if (dp_inertia <= threshold && !below_band)
                     || !can_support
                     // (relative slack for the sum of the step lengths)
                     || self.phase_time >= s.t_support_max * (1.0 - 1e-9) =>
@@ -412,7 +417,7 @@ impl SupportState {
                 self.p_support = dp;
             }
             Phase::Inertia => {
-                let p = self.p_before + dp_inertia;
+                let p = self.p_before + dp_inertia.max(0.0);
                 self.command = TorqueCommand::Hold(p);
                 self.p_support = p - p_law;
             }
@@ -560,6 +565,36 @@ mod tests {
         st.sample_command(&s, &x, 280e3, h);
         assert_eq!(st.phase, Phase::Idle);
         assert_eq!(st.command, TorqueCommand::Add(0.0));
+    }
+
+    #[test]
+    fn the_support_holds_while_the_frequency_stays_low_and_ends_back_in_the_band() {
+        let s = params();
+        let p_rated = 600e3;
+        let mut st = SupportState::new(0.0, 50.0, p_rated, p_rated);
+        let mut x = SampleInputs {
+            t: 0.0,
+            f: 49.8,
+            p_ref: p_rated,
+            p_rated,
+            omega: 3.0,
+            p_delivered: 300e3,
+        };
+        st.rocof = -0.5;
+        st.sample_command(&s, &x, 300e3, 0.1);
+        assert_eq!(st.phase, Phase::Inertia);
+        // The frequency stops falling at 49.8 Hz (below the 36 mHz band): held,
+        // at the pre-event power, not below it.
+        st.rocof = 0.0;
+        for _ in 0..20 {
+            st.sample_command(&s, &x, 280e3, 0.1);
+        }
+        assert_eq!(st.phase, Phase::Inertia);
+        assert_eq!(st.command, TorqueCommand::Hold(300e3));
+        // Back within the band: the speed recovery begins.
+        x.f = 49.99;
+        st.sample_command(&s, &x, 280e3, 0.1);
+        assert_eq!(st.phase, Phase::Recovery);
     }
 
     #[test]
