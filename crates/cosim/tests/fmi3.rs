@@ -195,15 +195,17 @@ fn an_fmi3_fmus_failure_names_the_fmi3_call_and_status() {
     std::fs::write(
         &desc,
         format!(
-            "[experiment]\nstart = 0.0\nstop = 1.0\nstep = 0.01\n\n[[fmu]]\nname = \"g\"\npath = {:?}\nparameters = {{ T = -1.0 }}\n",
+            "[experiment]\nstart = 0.0\nstop = 1.0\nstep = 0.01\n\n[[fmu]]\nname = \"g\"\npath = {:?}\nparameters = {{ T = 0.0 }}\n",
             fmu.display().to_string()
         ),
     )
     .unwrap();
+    // T = 0 is within the XML's range (min 0, so the description passes), but the
+    // model refuses it when initialization ends.
     let mut system = System::from_file(&desc).unwrap();
     let e = system.run(&mut |_| {}).unwrap_err().to_string();
     assert_eq!(
         e,
-        "FMU \"g\": fmi3Set* (parameter) at t = 0 returned fmi3Error"
+        "FMU \"g\": fmi3ExitInitializationMode at t = 0 returned fmi3Error"
     );
 }
