@@ -137,9 +137,8 @@ pub const RECOVERY_TIME_MAX: f64 = 120.0;
 pub enum TorqueCommand {
     /// `u_sat + dp/ω`: the law's torque plus `dp` [W] (0 when idle).
     Add(f64),
-    /// `p/ω`: a held power command `p` [W] (inertial support).
-    Hold(f64),
-    /// `max(u_sat, p/ω)`: the law's torque, not below the power `p` [W] (recovery).
+    /// `max(u_sat, p/ω)`: the law's torque, not below the power `p` [W]
+    /// (inertial support and recovery).
     Floor(f64),
 }
 
@@ -150,7 +149,6 @@ impl TorqueCommand {
     pub fn torque(self, u_sat: f64, omega: f64) -> f64 {
         match self {
             Self::Add(dp) => u_sat + dp / omega,
-            Self::Hold(p) => p / omega,
             Self::Floor(p) => u_sat.max(p / omega),
         }
     }
@@ -219,7 +217,6 @@ impl SupportState {
     pub fn to_array(&self) -> [f64; 15] {
         let (kind, value) = match self.command {
             TorqueCommand::Add(x) => (0.0, x),
-            TorqueCommand::Hold(x) => (1.0, x),
             TorqueCommand::Floor(x) => (2.0, x),
         };
         [
@@ -247,9 +244,8 @@ impl SupportState {
             .ok_or_else(|| format!("saved support phase {} is not 0, 1 or 2", a[4]))?;
         let command = match a[10] {
             0.0 => TorqueCommand::Add(a[11]),
-            1.0 => TorqueCommand::Hold(a[11]),
             2.0 => TorqueCommand::Floor(a[11]),
-            k => return Err(format!("saved torque command kind {k} is not 0, 1 or 2")),
+            k => return Err(format!("saved torque command kind {k} is not 0 or 2")),
         };
         let finite = a
             .iter()
@@ -417,9 +413,12 @@ impl SupportState {
                 self.p_support = dp;
             }
             Phase::Inertia => {
+                // Not below the pre-event power plus the inertia, nor below what
+                // the law gives under the ceiling (the droop's release of a
+                // reserve acts meanwhile).
                 let p = self.p_before + dp_inertia.max(0.0);
-                self.command = TorqueCommand::Hold(p);
-                self.p_support = p - p_law;
+                self.command = TorqueCommand::Floor(p);
+                self.p_support = (p - p_law).max(0.0);
             }
             Phase::Recovery => {}
         }
@@ -545,7 +544,7 @@ mod tests {
         st.sample_command(&s, &x, 300e3, h);
         assert_eq!(st.phase, Phase::Inertia);
         // 10 s x 0.5 Hz/s / 50 Hz: 10 % of P_rated on top of 300 kW.
-        assert_eq!(st.command, TorqueCommand::Hold(360e3));
+        assert_eq!(st.command, TorqueCommand::Floor(360e3));
         let mut steps = 1;
         while st.phase == Phase::Inertia {
             x.p_delivered = 360e3;
@@ -590,7 +589,7 @@ mod tests {
             st.sample_command(&s, &x, 280e3, 0.1);
         }
         assert_eq!(st.phase, Phase::Inertia);
-        assert_eq!(st.command, TorqueCommand::Hold(300e3));
+        assert_eq!(st.command, TorqueCommand::Floor(300e3));
         // Back within the band: the speed recovery begins.
         x.f = 49.99;
         st.sample_command(&s, &x, 280e3, 0.1);
