@@ -491,17 +491,6 @@ impl Stepper {
     /// Steps of the plan's size until `t` (the last one shorter if `t` is not a
     /// communication point of the plan's grid).
     pub fn step_until(&mut self, t: f64) -> Result<(), StepError> {
-        let Some(running) = &self.running else {
-            return Err(StepError::State(
-                "step_until(): not initialized (call initialize() first)".into(),
-            ));
-        };
-        if !t.is_finite() || t < running.time {
-            return Err(StepError::State(format!(
-                "step_until({t}): the time must be finite and not before the current time {}",
-                running.time
-            )));
-        }
         self.step_until_at_most(t, usize::MAX).map(|_| ())
     }
 
