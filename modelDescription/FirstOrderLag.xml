@@ -34,7 +34,7 @@
   <DefaultExperiment startTime="0" stopTime="5" stepSize="0.01"/>
   <ModelVariables>
     <!-- 1 --><ScalarVariable name="u" valueReference="0" causality="input" variability="continuous" description="Input, held over each communication step; the unit is the caller's"><Real unit="1" start="1"/></ScalarVariable>
-    <!-- 2 --><ScalarVariable name="T" valueReference="1" causality="parameter" variability="fixed" description="Time constant; must be &gt; 0. Default 0.5 s"><Real unit="s" start="0.5" min="0"/></ScalarVariable>
+    <!-- 2 --><ScalarVariable name="T" valueReference="1" causality="parameter" variability="fixed" description="Time constant"><Real unit="s" start="0.5" min="0"/><Annotations><Tool name="fmu_export"><Bounds minExclusive="true"/></Tool></Annotations></ScalarVariable>
     <!-- 3 --><ScalarVariable name="y_start" valueReference="2" causality="parameter" variability="fixed" description="Output at the start time"><Real unit="1" start="0"/></ScalarVariable>
     <!-- 4 --><ScalarVariable name="y" valueReference="3" causality="output" variability="continuous" initial="calculated" description="Lagged output: y(t + h) = u + (y(t) - u) exp(-h/T), exact for u held over the step"><Real unit="1"/></ScalarVariable>
   </ModelVariables>

@@ -160,14 +160,22 @@ class Var:
         self.start = t.get("start")
         self.min = float(t.get("min")) if t.get("min") is not None else None
         self.max = float(t.get("max")) if t.get("max") is not None else None
+        # The project's convention for strict bounds (the export layer enforces it).
+        b = sv.find("Annotations/Tool[@name='fmu_export']/Bounds")
+        self.min_exclusive = b is not None and b.get("minExclusive") == "true"
+        self.max_exclusive = b is not None and b.get("maxExclusive") == "true"
 
     def refused_when_set(self, x):
-        """A parameter's value outside its min and max (or NaN with either) is refused by
-        fmi2SetReal and fmi2SetInteger themselves; inputs are checked by the model."""
-        if self.causality != "parameter" or (self.min is None and self.max is None):
+        """What fmi2SetReal and fmi2SetInteger refuse themselves for a parameter or an
+        input: a Real that is not finite, a value outside min and max (strict where the
+        XML's Bounds annotation says so)."""
+        if self.causality not in ("parameter", "input"):
             return False
-        return (math.isnan(x) or (self.min is not None and x < self.min)
-                or (self.max is not None and x > self.max))
+        if self.type == "Real" and not math.isfinite(x):
+            return True
+        lo, hi = self.min, self.max
+        return ((lo is not None and (x < lo or (self.min_exclusive and x == lo)))
+                or (hi is not None and (x > hi or (self.max_exclusive and x == hi))))
 
     def start_value(self):
         if self.type == "Real":
@@ -211,6 +219,41 @@ class Library:
 
     def of(self, typ, pred=lambda v: True):
         return [v for v in self.vars if v.type == typ and pred(v)]
+
+    def error_path(self):
+        """A parameter value the XML allows and the model refuses at
+        fmi2ExitInitializationMode (a relation between parameters), found by trying
+        values at and beyond the ranges: (var, value), or None when every value the
+        layer accepts is one the model runs with (then no call reaches Error)."""
+        if not hasattr(self, "_error_path"):
+            self._error_path = None
+            candidates = []
+            for v in self.vars:
+                if v.causality != "parameter" or v.variability == "constant" or v.type not in ("Real", "Integer"):
+                    continue
+                xs = [v.min, v.max, 0.0, 1.0, -1.0, 1e9, -1e9, 1e300, -1e300]
+                if v.type == "Integer":
+                    xs = [int(x) for x in xs if x is not None and abs(x) < 2**31]
+                candidates += [(v, x) for x in xs if x is not None and not v.refused_when_set(x)]
+            for v, x in candidates:
+                i = Inst(self)
+                try:
+                    if v.type == "Real":
+                        ok = i.SetReal(uints(v.vr), 1, (C.c_double * 1)(x)) == OK
+                    else:
+                        ok = i.SetInteger(uints(v.vr), 1, (C.c_int * 1)(x)) == OK
+                    if ok and i.SetupExperiment(0, 0.0, 0.0, 0, 0.0) == OK \
+                            and i.EnterInitializationMode() == OK \
+                            and i.ExitInitializationMode() == ERROR:
+                        self._error_path = (v, x)
+                        break
+                finally:
+                    i.free_instance()
+        return self._error_path
+
+
+class NoErrorPath(Exception):
+    """The FMU has no input or parameter value that brings it into the Error state."""
 
 
 class Inst:
@@ -267,21 +310,18 @@ class Inst:
         return self
 
     def into_error(self):
-        """A NaN into a Real input, then fmi2DoStep; without Real inputs, a non-finite Real
-        parameter that fmi2SetReal accepts (within its min and max) refused at
-        fmi2ExitInitializationMode. Both must end in Error."""
-        inputs = self.lib.of("Real", lambda v: v.causality == "input")
-        if inputs:
-            self.run_to_step_complete()
-            assert self.SetReal(uints(inputs[0].vr), 1, (C.c_double * 1)(math.nan)) == OK
-            assert self.DoStep(self.time, self.lib.step, 1) == ERROR
+        """The library's error path: a parameter value the layer accepts and the model
+        refuses at fmi2ExitInitializationMode, which must end in Error."""
+        path = self.lib.error_path()
+        if path is None:
+            raise NoErrorPath(self.lib.model)
+        v, x = path
+        if v.type == "Real":
+            assert self.SetReal(uints(v.vr), 1, (C.c_double * 1)(x)) == OK
         else:
-            par, x = next((v, x) for x in (math.nan, math.inf, -math.inf)
-                          for v in self.lib.of("Real", lambda v: v.causality == "parameter")
-                          if not v.refused_when_set(x))
-            assert self.SetReal(uints(par.vr), 1, (C.c_double * 1)(x)) == OK
-            self.init()
-            assert self.ExitInitializationMode() == ERROR
+            assert self.SetInteger(uints(v.vr), 1, (C.c_int * 1)(x)) == OK
+        self.init()
+        assert self.ExitInitializationMode() == ERROR
 
 
 class Battery:
@@ -339,6 +379,12 @@ class Battery:
         own = inst is None
         try:
             inst = inst or Inst(self.lib).reach(state)
+        except NoErrorPath:
+            self.cases -= 1
+            note = f"{self.lib.model} has no parameter value that ends in Error: Error-state cases skipped"
+            if note not in self.notes:
+                self.notes.append(note)
+            return None
         except AssertionError as e:
             self.failures.append(f"[{state}] {label}: could not reach the state: {e}")
             return None
@@ -827,14 +873,20 @@ class Battery:
         for x in (math.nan, math.inf, -math.inf):
             for v in inputs:
                 def bad_input(i, v=v, x=x):
-                    assert i.SetReal(uints(v.vr), 1, (C.c_double * 1)(x)) == OK
-                    return i.DoStep(i.time, h, 1)
-                self.case(SC, f"fmi2DoStep with input {v.name} = {x}", ERROR, bad_input, (v.name,))
+                    before, after = (C.c_double * 1)(), (C.c_double * 1)()
+                    i.GetReal(uints(v.vr), 1, before)
+                    status = i.SetReal(uints(v.vr), 1, (C.c_double * 1)(x))
+                    i.GetReal(uints(v.vr), 1, after)
+                    assert after[0] == before[0], f"{v.name} changed to {after[0]}"
+                    assert i.DoStep(i.time, h, 1) <= WARNING, "the step after the refusal"
+                    return status
+                self.case(SC, f"fmi2SetReal with input {v.name} = {x}", ERROR, bad_input, (v.name,))
             for v in inputs:
                 def bad_input_init(i, v=v, x=x):
-                    assert i.SetReal(uints(v.vr), 1, (C.c_double * 1)(x)) == OK
-                    return i.ExitInitializationMode()
-                self.case(INIT, f"fmi2ExitInitializationMode with input {v.name} = {x}", ERROR,
+                    status = i.SetReal(uints(v.vr), 1, (C.c_double * 1)(x))
+                    assert i.ExitInitializationMode() <= WARNING, "exit after the refusal"
+                    return status
+                self.case(INIT, f"fmi2SetReal with input {v.name} = {x} in InitializationMode", ERROR,
                           bad_input_init, (v.name,))
             for v in params:
                 if v.refused_when_set(x):
@@ -901,8 +953,8 @@ class Battery:
         i.SetDebugLogging(1, 1, (C.c_char_p * 1)(b"bogus"))
         inputs = self.lib.of("Real", lambda v: v.causality == "input")
         if inputs:
-            i.SetReal(uints(inputs[0].vr), 1, (C.c_double * 1)(math.nan))
-            i.DoStep(i.time, self.lib.step, 1)  # -> Error
+            i.SetReal(uints(inputs[0].vr), 1, (C.c_double * 1)(math.nan))  # refused
+            i.DoStep(i.time, self.lib.step, 1)
         i.Terminate()
         i.Reset()
         i.SetReal(uints(987654), 1, buf)

@@ -19,7 +19,7 @@ fresh instance does.
 
 It runs as a separate process so that the calling test can tell a crash (signal,
 abort) from a failed expectation. The result file is JSON:
-{"cases": n, "failures": [...]}.
+{"cases": n, "failures": [...], "error_state": bool} (whether a parameter value reaches Error).
 """
 
 import ctypes as C
@@ -101,6 +101,10 @@ class Var:
         self.start = el.get("start")
         self.min = el.get("min")
         self.max = el.get("max")
+        # The project's convention for strict bounds, as FMI 3.0 carries it.
+        b = el.find("Annotations/Annotation[@type='fmu_export']/Bounds")
+        self.min_exclusive = b is not None and b.get("minExclusive") == "true"
+        self.max_exclusive = b is not None and b.get("maxExclusive") == "true"
 
 
 class Library:
@@ -174,23 +178,18 @@ class Instance:
         self.into_error()
 
     def into_error(self):
-        """A NaN into a Float64 input, then fmi3DoStep; without Float64 inputs, a
-        non-finite parameter that fmi3SetFloat64 accepts (within its min and max),
-        refused at fmi3ExitInitializationMode. Both end in Error."""
-        inputs = self.lib.of("Float64", lambda v: v.causality == "input")
-        if inputs:
-            assert self.call("fmi3SetFloat64", vrs(inputs[0].vr), C.c_size_t(1),
-                             (C.c_double * 1)(math.nan), C.c_size_t(1)) == OK
-            assert self.do_step()[0] == ERROR
-            return
-        par, x = next(((v, x) for x in (math.nan, math.inf, -math.inf)
-                       for v in self.lib.of("Float64", lambda v: v.causality == "parameter")
-                       if not refused_when_set(v, x)), (None, None))
-        assert par is not None, "no Float64 input or parameter to drive the instance into Error"
+        """The library's error path: a parameter value the layer accepts and the model
+        refuses at fmi3ExitInitializationMode, which ends in Error."""
+        path = error_path(self.lib)
+        if path is None:
+            raise NoErrorPath(self.lib.model)
+        v, x = path
         self.call("fmi3Reset")
         self.time = 0.0
-        assert self.call("fmi3SetFloat64", vrs(par.vr), C.c_size_t(1),
-                         (C.c_double * 1)(x), C.c_size_t(1)) == OK
+        if v.type == "Float64":
+            assert self.call("fmi3SetFloat64", vrs(v.vr), C.c_size_t(1), (C.c_double * 1)(x), C.c_size_t(1)) == OK
+        else:
+            assert self.call("fmi3SetInt32", vrs(v.vr), C.c_size_t(1), (C.c_int32 * 1)(x), C.c_size_t(1)) == OK
         assert self.enter_init() == OK
         assert self.call("fmi3ExitInitializationMode") == ERROR
 
@@ -287,7 +286,11 @@ class Battery:
         for name in sorted(FMI3_FUNCTIONS - NOT_IN_STATE_LOOP):
             for state in STATES:
                 inst = Instance(self.lib)
-                inst.into(state)
+                try:
+                    inst.into(state)
+                except NoErrorPath:
+                    inst.free()
+                    continue
                 LOG.clear()
                 if name in NOT_PROVIDED:
                     args = not_provided_args(name)
@@ -462,12 +465,48 @@ class Battery:
 
 
 def refused_when_set(v, x):
-    """Whether the layer refuses `x` for `v` at once: outside its min or max, or NaN with either."""
+    """Whether the layer refuses `x` for `v` at once: for a parameter or an input, a
+    Float64 that is not finite or a value outside min and max (strict where marked)."""
+    if v.causality not in ("parameter", "input"):
+        return False
+    if v.type == "Float64" and not math.isfinite(x):
+        return True
     lo = None if v.min is None else float(v.min)
     hi = None if v.max is None else float(v.max)
-    if math.isnan(x):
-        return lo is not None or hi is not None
-    return (lo is not None and x < lo) or (hi is not None and x > hi)
+    return ((lo is not None and (x < lo or (v.min_exclusive and x == lo)))
+            or (hi is not None and (x > hi or (v.max_exclusive and x == hi))))
+
+
+def error_path(lib):
+    """A parameter value the layer accepts and the model refuses at
+    fmi3ExitInitializationMode: (var, value), or None (then nothing reaches Error)."""
+    if hasattr(lib, "_error_path"):
+        return lib._error_path
+    lib._error_path = None
+    for v in lib.vars:
+        if v.causality != "parameter" or v.variability == "constant" or v.type not in ("Float64", "Int32"):
+            continue
+        xs = [None if v.min is None else float(v.min), None if v.max is None else float(v.max),
+              0.0, 1.0, -1.0, 1e9, -1e9, 1e300, -1e300]
+        if v.type == "Int32":
+            xs = [int(x) for x in xs if x is not None and abs(x) < 2**31]
+        for x in (x for x in xs if x is not None and not refused_when_set(v, x)):
+            i = Instance(lib)
+            try:
+                if v.type == "Float64":
+                    ok = i.call("fmi3SetFloat64", vrs(v.vr), C.c_size_t(1), (C.c_double * 1)(x), C.c_size_t(1)) == OK
+                else:
+                    ok = i.call("fmi3SetInt32", vrs(v.vr), C.c_size_t(1), (C.c_int32 * 1)(x), C.c_size_t(1)) == OK
+                if ok and i.enter_init() == OK and i.call("fmi3ExitInitializationMode") == ERROR:
+                    lib._error_path = (v, x)
+                    return lib._error_path
+            finally:
+                i.free()
+    return None
+
+
+class NoErrorPath(Exception):
+    """The FMU has no parameter value that brings it into the Error state."""
 
 
 def settable(v, state):
@@ -535,7 +574,8 @@ def main():
     sys.path.insert(0, str(Path(__file__).parent))
     battery = Battery(Library(model, unzipped))
     battery.run()
-    Path(out).write_text(json.dumps({"cases": battery.cases, "failures": battery.failures}))
+    Path(out).write_text(json.dumps({"cases": battery.cases, "failures": battery.failures,
+                                      "error_state": error_path(battery.lib) is not None}))
 
 
 if __name__ == "__main__":

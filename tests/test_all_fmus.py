@@ -175,22 +175,25 @@ def test_illegal_calls_are_refused_with_a_reason(model, unzipped):
     inst.free()
 
 
-def test_nan_into_any_input_fails_the_step_and_keeps_the_state(model, unzipped):
+def test_a_non_finite_input_is_refused_when_set_and_the_run_goes_on(model, unzipped):
     inst0 = Instance(model, unzipped(model))
     inputs = [v.name for v in inst0.md.modelVariables if v.causality == "input" and v.type == "Real"]
     inst0.free()
     for name in inputs:
-        for bad in (math.nan, math.inf):
+        for bad in (math.nan, math.inf, -math.inf):
             inst = Instance(model, unzipped(model))
             h = step_size(inst)
             inst.start()
             steps(inst, 3, h)
+            vr = inst.vr[name]
             before = list(inst.fmu.getReal([inst.vr[n] for n in outputs(inst)]))
-            inst.set(**{name: bad})
+            held = inst.fmu.getReal([vr])
             with pytest.raises(FMICallException):
-                inst.fmu.doStep(3 * h, h)
-            assert any(name in m for m in inst.errors()), (name, inst.errors())
+                inst.set(**{name: bad})
+            assert any(name in m and "modelDescription" in m for m in inst.errors()), (name, inst.errors())
+            assert inst.fmu.getReal([vr]) == held, "the refused value was not taken"
             after = list(inst.fmu.getReal([inst.vr[n] for n in outputs(inst)]))
-            # the state and the outputs are left as they were before the refused step
             assert before == after, name
+            # The instance is not in Error: the run goes on with the held input.
+            inst.fmu.doStep(3 * h, h)
             inst.free()

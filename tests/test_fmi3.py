@@ -162,6 +162,8 @@ def test_the_fmi3_misuse_battery_finds_nothing(model, tmp_path):
         f"the FMI 3.0 misuse battery ended with {proc.returncode}:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
     data = json.loads(result.read_text())
     print(f"{model}: {data['cases']} FMI 3.0 misuse cases, {len(data['failures'])} failures")
-    assert data["cases"] > 350
+    # Without a parameter value that ends in Error (Gain, FirstOrderLag) the cases in
+    # the Error state are not run.
+    assert data["cases"] > (350 if data["error_state"] else 300)
     assert not data["failures"], f"{len(data['failures'])} of {data['cases']} cases failed:\n" + "\n".join(
         data["failures"][:40])

@@ -153,16 +153,15 @@ def test_illegal_calls_return_errors_with_a_logged_reason(unzipped):
     inst.free()
 
 
-def test_nan_input_fails_the_step_and_keeps_the_state(unzipped):
+def test_nan_input_is_refused_and_keeps_the_state(unzipped):
     inst = Instance("OmibUpfc", unzipped("OmibUpfc"))
     inst.start()
     run_steps(inst, 10)
-    before = inst.real("delta", "ddelta")
-    inst.set(P_m=float("nan"))
+    before = inst.real("delta", "ddelta", "P_m")
     with pytest.raises(FMICallException):
-        inst.fmu.doStep(0.1, 0.01)
-    assert inst.real("delta", "ddelta") == before
-    assert any("P_m" in m for m in inst.errors())
+        inst.set(P_m=float("nan"))
+    assert inst.real("delta", "ddelta", "P_m") == before, "nothing changed"
+    assert any("P_m = NaN is not a number" in m for m in inst.errors()), inst.errors()
     inst.free()
 
 

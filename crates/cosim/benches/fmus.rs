@@ -10,6 +10,11 @@
 //! Each figure is the best of several repetitions. Results go to stdout and to
 //! `target/bench/rust.json`, which `examples/bench_scipy.py` reads to put the SciPy
 //! run of the same OMIB + UPFC equations side by side.
+//!
+//! With `BENCH_BASELINE=<folder of .fmu files>` (for example a copy of
+//! `target/fmu` from an earlier build), each FMU alone and the coupled scenario
+//! are also run from that folder, interleaved with the current ones run by run,
+//! and the bench prints the ratio current / baseline of the best times.
 
 use cosim::{Plan, Problem, System, Value};
 use std::path::{Path, PathBuf};
@@ -35,7 +40,11 @@ const RECORDED: [&str; 5] = [
 ];
 
 fn fmu(id: &str) -> String {
-    let p = root().join("target/fmu").join(format!("{id}.fmu"));
+    fmu_in(&root().join("target/fmu"), id)
+}
+
+fn fmu_in(dir: &Path, id: &str) -> String {
+    let p = dir.join(format!("{id}.fmu"));
     if !p.exists() {
         eprintln!("{} is missing: run `cargo xtask bundle` first", p.display());
         std::process::exit(2);
@@ -92,15 +101,67 @@ const STOP: f64 = 600.0;
 const STEP: f64 = 0.01;
 
 fn single(id: &str) -> String {
+    single_from(&fmu(id))
+}
+
+fn single_from(path: &str) -> String {
     format!(
-        "[experiment]\nstop = {STOP:?}\nstep = {STEP:?}\n[[fmu]]\nname = \"m\"\npath = {:?}\n",
-        fmu(id)
+        "[experiment]\nstop = {STOP:?}\nstep = {STEP:?}\n[[fmu]]\nname = \"m\"\npath = {path:?}\n"
     )
+}
+
+/// Best wall times of `a` and `b` over `reps` runs each, run alternately.
+fn interleaved(a: &mut System, b: &mut System, reps: usize) -> (Duration, Duration) {
+    let (mut best_a, mut best_b) = (Duration::MAX, Duration::MAX);
+    for _ in 0..reps {
+        best_a = best_a.min(a.run(&mut |_| {}).expect("run").wall_time);
+        best_b = best_b.min(b.run(&mut |_| {}).expect("run").wall_time);
+    }
+    (best_a, best_b)
+}
+
+/// The ratios current / baseline, per FMU alone and for the coupled scenario.
+fn compare_with(baseline: &Path, reps: usize) {
+    println!(
+        "current / baseline ({}), best of {reps} interleaved runs each:",
+        baseline.display()
+    );
+    for id in models() {
+        let old = baseline.join(format!("{id}.fmu"));
+        if !old.exists() {
+            println!("  {id:<20} (not in the baseline)");
+            continue;
+        }
+        let mut now = system(&single(&id));
+        let mut before = system(&single_from(&fmu_in(baseline, &id)));
+        let (a, b) = interleaved(&mut now, &mut before, reps);
+        println!(
+            "  {id:<20} {:>6.3}   ({:.1} ms vs {:.1} ms)",
+            a.as_secs_f64() / b.as_secs_f64(),
+            a.as_secs_f64() * 1e3,
+            b.as_secs_f64() * 1e3
+        );
+    }
+    let mut now = coupled(STEP);
+    let mut before = coupled_from(STEP, Some(baseline));
+    let (a, b) = interleaved(&mut now, &mut before, reps);
+    println!(
+        "  {:<20} {:>6.3}   ({:.1} ms vs {:.1} ms)",
+        "coupled 600 s",
+        a.as_secs_f64() / b.as_secs_f64(),
+        a.as_secs_f64() * 1e3,
+        b.as_secs_f64() * 1e3
+    );
 }
 
 /// The coupled system of [`COUPLED`] with the UPFC on feedback only, at a communication
 /// step of `step`, recording [`RECORDED`].
 fn coupled(step: f64) -> System {
+    coupled_from(step, None)
+}
+
+/// [`coupled`], with the FMUs taken from `fmus` when given.
+fn coupled_from(step: f64, fmus: Option<&Path>) -> System {
     let path = root().join(COUPLED);
     let plan = or_exit(Plan::from_file(&path));
     let mut plan = or_exit(plan.with_overrides(
@@ -119,11 +180,21 @@ fn coupled(step: f64) -> System {
         })
         .collect();
     plan.record = record;
+    if let Some(dir) = fmus {
+        for spec in &mut plan.fmus {
+            let file = spec.path.file_name().expect("an .fmu file").to_owned();
+            spec.path = dir.join(file);
+        }
+    }
     or_exit(System::from_plan(plan))
 }
 
 fn main() {
     let reps = 5;
+    if let Some(dir) = std::env::var_os("BENCH_BASELINE") {
+        compare_with(Path::new(&dir), 2 * reps);
+        return;
+    }
     let mut per_step = Vec::new();
     println!("per-doStep cost, each FMU alone, {STOP} s at {STEP} s steps, best of {reps}:");
     for id in models() {

@@ -585,6 +585,7 @@ impl Checker<'_> {
             min: bound("min"),
             max: bound("max"),
             description: el.get("description").map(str::to_owned),
+            annotations: Vec::new(),
         }))
     }
 

@@ -167,6 +167,30 @@ pub struct Variable {
     pub min: Option<f64>,
     pub max: Option<f64>,
     pub description: Option<String>,
+    /// The elements inside the variable's `<Annotations><Tool>` entries, as written.
+    pub annotations: Vec<ToolAnnotation>,
+}
+
+/// One element inside a `<Tool name="...">` annotation of a variable: the tool's
+/// name, the element's name and its attributes (what a tool reads of its own
+/// annotations; nested content is not kept).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct ToolAnnotation {
+    pub tool: String,
+    pub element: String,
+    pub attributes: Vec<(String, String)>,
+}
+
+impl Variable {
+    /// The value of `attribute` on an element `element` of tool `tool`'s annotations.
+    pub fn annotation(&self, tool: &str, element: &str, attribute: &str) -> Option<&str> {
+        self.annotations
+            .iter()
+            .filter(|a| a.tool == tool && a.element == element)
+            .flat_map(|a| &a.attributes)
+            .find(|(k, _)| k == attribute)
+            .map(|(_, v)| v.as_str())
+    }
 }
 
 /// The model description of an FMI 2.0 FMU (the subset a co-simulation master uses).
@@ -603,6 +627,13 @@ fn parse_tree(xml: &str) -> Result<Element, (usize, String)> {
             _ => continue,
         };
         if skipping > 0 {
+            // A tool's own elements directly inside <Tool> are kept with their
+            // attributes (for `Variable::annotations`); deeper content is not.
+            if skipping == 1 {
+                if let (Some(tool), Ok(el)) = (stack.last_mut(), element_of(start, offset)) {
+                    tool.children.push(el);
+                }
+            }
             if !is_empty {
                 skipping += 1;
             }
@@ -1011,10 +1042,20 @@ impl Checker<'_> {
             ));
         };
         let var_type = self.type_element(type_el, true)?;
+        let mut tool_annotations = Vec::new();
         match &sv.children[1..] {
             [] => {}
             [annotations] if annotations.name == "Annotations" => {
-                self.annotations(annotations, 1)?
+                self.annotations(annotations, 1)?;
+                for tool in &annotations.children {
+                    for el in &tool.children {
+                        tool_annotations.push(ToolAnnotation {
+                            tool: tool.get("name").unwrap_or_default().to_owned(),
+                            element: el.name.clone(),
+                            attributes: el.attrs.clone(),
+                        });
+                    }
+                }
             }
             [other, ..] => {
                 return Err(self.error(
@@ -1083,6 +1124,7 @@ impl Checker<'_> {
             min: bound(type_el, "min").or_else(|| declared.and_then(|t| t.min)),
             max: bound(type_el, "max").or_else(|| declared.and_then(|t| t.max)),
             description: sv.get("description").map(str::to_owned),
+            annotations: tool_annotations,
         })
     }
 }

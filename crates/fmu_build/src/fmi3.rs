@@ -349,8 +349,14 @@ fn unit_definitions(
 fn variable(out: &mut String, sv: &Element, vrs: &[u32]) -> Result<(), String> {
     let name = sv.attr("name").unwrap_or("?");
     check_known(sv, VAR_ATTRS, &[])?;
-    let [ty] = sv.children.as_slice() else {
-        return Err(format!("variable {name}: one type element expected"));
+    let (ty, annotations) = match sv.children.as_slice() {
+        [ty] => (ty, String::new()),
+        [ty, a] if a.name == "Annotations" => (ty, annotations(name, a)?),
+        _ => {
+            return Err(format!(
+                "variable {name}: one type element (and at most one <Annotations>) expected"
+            ))
+        }
     };
     let (tag, keep) = match ty.name.as_str() {
         "Real" => ("Float64", REAL_ATTRS),
@@ -380,20 +386,47 @@ fn variable(out: &mut String, sv: &Element, vrs: &[u32]) -> Result<(), String> {
         }
         None => String::new(),
     };
-    match (tag, ty.attr("start")) {
-        ("String", Some(start)) => {
-            let _ = writeln!(
-                out,
-                "    <String{}>\n      <Start value=\"{}\"/>\n    </String>",
-                attrs(pairs),
-                escape(start)
-            );
-        }
-        _ => {
-            let _ = writeln!(out, "    <{tag}{}{derivative}/>", attrs(pairs));
-        }
+    let start = match (tag, ty.attr("start")) {
+        ("String", Some(start)) => format!("      <Start value=\"{}\"/>\n", escape(start)),
+        _ => String::new(),
+    };
+    if annotations.is_empty() && start.is_empty() {
+        let _ = writeln!(out, "    <{tag}{}{derivative}/>", attrs(pairs));
+    } else {
+        let _ = writeln!(
+            out,
+            "    <{tag}{}{derivative}>\n{annotations}{start}    </{tag}>",
+            attrs(pairs)
+        );
     }
     Ok(())
+}
+
+/// A variable's `<Annotations>`: FMI 2.0's `<Tool name="t">` becomes FMI 3.0's
+/// `<Annotation type="t">`, holding the same (attribute-only) elements.
+fn annotations(name: &str, a: &Element) -> Result<String, String> {
+    let mut out = String::from("      <Annotations>\n");
+    for tool in &a.children {
+        let Some(t) = tool.attr("name").filter(|_| tool.name == "Tool") else {
+            return Err(format!(
+                "variable {name}: <Annotations> holds <Tool name=..> elements only"
+            ));
+        };
+        let _ = writeln!(out, "        <Annotation type=\"{}\">", escape(t));
+        for el in &tool.children {
+            if !el.children.is_empty() {
+                return Err(format!(
+                    "variable {name}: nested content in <{}> is not translated to FMI 3.0",
+                    el.name
+                ));
+            }
+            let pairs = el.attrs.iter().map(|(k, v)| (k.as_str(), v.as_str()));
+            let _ = writeln!(out, "          <{}{}/>", el.name, attrs(pairs));
+        }
+        out.push_str("        </Annotation>\n");
+    }
+    out.push_str("      </Annotations>\n");
+    Ok(out)
 }
 
 /// The value reference of the variable a 1-based `<ModelVariables>` index names.

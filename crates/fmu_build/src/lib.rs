@@ -55,6 +55,12 @@ pub struct ScalarVariable {
     /// `min` and `max` of a Real or Integer (an Integer's as the exact f64).
     pub min: Option<f64>,
     pub max: Option<f64>,
+    /// Whether `min` and `max` are strict bounds: the project's one convention for
+    /// them is the annotation
+    /// `<Annotations><Tool name="fmu_export"><Bounds minExclusive="true"/></Tool></Annotations>`
+    /// (and `maxExclusive`), which generic tools ignore and the export layer enforces.
+    pub min_exclusive: bool,
+    pub max_exclusive: bool,
     pub unit: Option<String>,
     pub description: Option<String>,
 }
@@ -95,7 +101,10 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
                 return Err(format!("{}: {what} is not a finite number", v.name));
             }
         }
+        let (min_exclusive, max_exclusive) = exclusive_bounds(v)?;
         variables.push(ScalarVariable {
+            min_exclusive,
+            max_exclusive,
             name: v.name.clone(),
             value_reference: v.value_reference,
             causality: v.causality.to_string(),
@@ -121,6 +130,51 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
     };
     check(&md)?;
     Ok(md)
+}
+
+/// The tool name of the project's own variable annotations.
+pub const ANNOTATION_TOOL: &str = "fmu_export";
+
+/// Reads the `Bounds` annotation of `v` (see [`ScalarVariable::min_exclusive`]).
+fn exclusive_bounds(v: &fmi2_schema::Variable) -> Result<(bool, bool), String> {
+    let mut flags = (false, false);
+    for a in v.annotations.iter().filter(|a| a.tool == ANNOTATION_TOOL) {
+        if a.element != "Bounds" {
+            return Err(format!(
+                "{}: <Tool name=\"{ANNOTATION_TOOL}\"> knows only <Bounds>, not <{}>",
+                v.name, a.element
+            ));
+        }
+        for (key, value) in &a.attributes {
+            let flag = match value.as_str() {
+                "true" => true,
+                "false" => false,
+                other => {
+                    return Err(format!(
+                        "{}: <Bounds {key}=\"{other}\">: use \"true\" or \"false\"",
+                        v.name
+                    ))
+                }
+            };
+            match key.as_str() {
+                "minExclusive" if v.min.is_some() => flags.0 = flag,
+                "maxExclusive" if v.max.is_some() => flags.1 = flag,
+                "minExclusive" | "maxExclusive" => {
+                    return Err(format!(
+                        "{}: <Bounds {key}> needs the bound it makes strict",
+                        v.name
+                    ))
+                }
+                other => {
+                    return Err(format!(
+                        "{}: <Bounds> knows minExclusive and maxExclusive, not {other}",
+                        v.name
+                    ))
+                }
+            }
+        }
+    }
+    Ok(flags)
 }
 
 fn check(md: &ModelDescription) -> Result<(), String> {
@@ -172,7 +226,13 @@ fn check(md: &ModelDescription) -> Result<(), String> {
                 let x: f64 = start
                     .parse()
                     .map_err(|e| format!("{}: start: {e}", v.name))?;
-                if v.min.is_some_and(|min| !(x >= min)) || v.max.is_some_and(|max| !(x <= max)) {
+                let below = v
+                    .min
+                    .is_some_and(|min| !(x > min || (x == min && !v.min_exclusive)));
+                let above = v
+                    .max
+                    .is_some_and(|max| !(x < max || (x == max && !v.max_exclusive)));
+                if below || above {
                     return Err(format!(
                         "{}: start {start} lies outside [min, max] = [{}, {}]",
                         v.name,
@@ -264,6 +324,59 @@ fn default_expr(v: &ScalarVariable) -> Result<String, String> {
         },
         Ty::String => format!("String::from({:?})", s.unwrap_or("")),
     })
+}
+
+/// The typed view of the parameters: `Params`, every variable of causality
+/// `parameter` under its XML name, read from `Vars` by `Params::of` (what a
+/// model's derived data keeps instead of a hand-written mirror). `Copy` when
+/// no parameter is a String.
+fn render_params(w: &mut String, md: &ModelDescription) {
+    let params: Vec<&ScalarVariable> = md
+        .variables
+        .iter()
+        .filter(|v| v.causality == "parameter")
+        .collect();
+    let copy = if params.iter().any(|v| v.ty == Ty::String) {
+        ""
+    } else {
+        ", Copy"
+    };
+    writeln!(
+        w,
+        "/// The parameters of the FMU, named exactly as in the XML.\n#[derive(Clone{copy}, Debug, PartialEq)]\n#[allow(non_snake_case, dead_code)]\npub struct Params {{"
+    )
+    .unwrap();
+    for v in &params {
+        let doc = format!(
+            "{} [{}] ({})",
+            v.description.as_deref().unwrap_or(""),
+            v.unit.as_deref().unwrap_or("-"),
+            v.variability
+        );
+        writeln!(
+            w,
+            "    #[doc = {doc:?}]\n    pub {}: {},",
+            v.name,
+            rust_type(v.ty)
+        )
+        .unwrap();
+    }
+    writeln!(w, "}}").unwrap();
+    writeln!(
+        w,
+        "#[allow(dead_code)]\nimpl Params {{\n    /// The parameters' present values.\n    pub fn of(v: &Vars) -> Self {{\n        Self {{"
+    )
+    .unwrap();
+    for v in &params {
+        let clone = if v.ty == Ty::String { ".clone()" } else { "" };
+        writeln!(w, "            {0}: v.{0}{clone},", v.name).unwrap();
+    }
+    writeln!(w, "        }}\n    }}\n}}").unwrap();
+    writeln!(
+        w,
+        "impl Default for Params {{\n    /// The start values of the XML.\n    fn default() -> Self {{\n        Self::of(&Vars::default())\n    }}\n}}"
+    )
+    .unwrap();
 }
 
 /// FNV-1a 64 of the variable layout: for every variable in the order of the
@@ -389,6 +502,7 @@ pub fn render(md: &ModelDescription) -> Result<String, String> {
         writeln!(w, "            {}: {},", v.name, default_expr(v)?).unwrap();
     }
     writeln!(w, "        }}\n    }}\n}}").unwrap();
+    render_params(w, md);
     writeln!(
         w,
         "pub static VARIABLES: [fmu_export::VarInfo; {}] = [",
@@ -416,12 +530,14 @@ pub fn render(md: &ModelDescription) -> Result<String, String> {
         };
         writeln!(
             w,
-            "    fmu_export::VarInfo {{ name: {:?}, vr: {}, ty: fmu_export::VarType::{ty}, causality: fmu_export::Causality::{caus}, variability: fmu_export::Variability::{var}, unit: {:?}, min: {:?}, max: {:?} }},",
+            "    fmu_export::VarInfo {{ name: {:?}, vr: {}, ty: fmu_export::VarType::{ty}, causality: fmu_export::Causality::{caus}, variability: fmu_export::Variability::{var}, unit: {:?}, min: {:?}, max: {:?}, min_exclusive: {}, max_exclusive: {} }},",
             v.name,
             v.value_reference,
             v.unit.as_deref().unwrap_or(""),
             v.min,
-            v.max
+            v.max,
+            v.min_exclusive,
+            v.max_exclusive
         )
         .unwrap();
     }

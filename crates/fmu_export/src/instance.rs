@@ -79,11 +79,34 @@ pub mod allowed {
 /// Everything a saved FMU state must restore.
 #[derive(Clone)]
 pub struct Core<M: Model> {
+    /// The FMU's variables, owned by the layer.
+    pub vars: M::Vars,
+    /// What the model derived from the parameters, and its dynamic state.
     pub model: M,
+    /// Whether `model` was prepared from `vars` (at the last initialization).
+    pub prepared: bool,
     pub time: f64,
     pub state: MachineState,
     pub outputs_stale: bool,
     pub env: Environment,
+}
+
+/// Whether the model was prepared and started in `state` (an error state may
+/// come from either side of initialization).
+fn past_initialization(state: MachineState) -> bool {
+    use MachineState::*;
+    matches!(state, StepComplete | StepFailed | StepCanceled | Terminated)
+}
+
+impl<M: Model> Core<M> {
+    /// Prepares the model from the variables and starts it.
+    fn initialize(&mut self, report: &mut dyn Report) -> Result<(), String> {
+        self.prepared = false;
+        self.model.prepare(&self.vars, &self.env)?;
+        self.model.start(&mut self.vars, &self.env, report)?;
+        self.prepared = true;
+        Ok(())
+    }
 }
 
 /// An FMU state handed to the master by fmi2GetFMUstate. `repr(C)` with the tag
@@ -150,21 +173,7 @@ pub fn independent_value_reference<V: VarTable>() -> u32 {
         .unwrap_or(0)
 }
 
-/// Why a parameter of `vars` lies outside the `min` and `max` of its XML, for
-/// the first that does.
-fn parameter_out_of_range<V: VarTable>(vars: &V) -> Option<String> {
-    V::variables()
-        .iter()
-        .filter(|i| i.causality == Causality::Parameter)
-        .find_map(|i| {
-            let value = match i.ty {
-                VarType::Real => vars.get_real(i.vr),
-                VarType::Integer => vars.get_integer(i.vr).map(f64::from),
-                VarType::Boolean | VarType::String => None,
-            };
-            value.and_then(|x| i.out_of_range(x))
-        })
-}
+pub use crate::model::parameter_out_of_range;
 
 /// Which standard's functions drive an instance: the names its messages give.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -254,10 +263,11 @@ impl<M: Model> Instance<M> {
 
     /// An instance driven through `api`'s functions.
     pub fn with_api(env: Environment, logger: Logger, api: Api) -> Self {
-        let model = M::new(M::Vars::default(), &env);
         Self {
             core: Core {
-                model,
+                vars: M::Vars::default(),
+                model: M::default(),
+                prepared: false,
                 time: env.start_time,
                 state: MachineState::Instantiated,
                 outputs_stale: true,
@@ -276,8 +286,13 @@ impl<M: Model> Instance<M> {
     pub fn time(&self) -> f64 {
         self.core.time
     }
+    /// The model, as last prepared (its default before initialization).
     pub fn model(&self) -> &M {
         &self.core.model
+    }
+    /// The FMU's variables as the master sees them.
+    pub fn vars(&self) -> &M::Vars {
+        &self.core.vars
     }
     pub fn api(&self) -> Api {
         self.api
@@ -388,7 +403,7 @@ impl<M: Model> Instance<M> {
             logger: &self.logger,
             status: Status::Ok,
         };
-        match self.core.model.initialize(&self.core.env, &mut rep) {
+        match self.core.initialize(&mut rep) {
             Ok(()) => {
                 let status = rep.status;
                 self.core.state = MachineState::StepComplete;
@@ -424,7 +439,9 @@ impl<M: Model> Instance<M> {
             ..Environment::default()
         };
         self.core = Core {
-            model: M::new(M::Vars::default(), &env),
+            vars: M::Vars::default(),
+            model: M::default(),
+            prepared: false,
             time: env.start_time,
             state: MachineState::Instantiated,
             outputs_stale: true,
@@ -443,12 +460,13 @@ impl<M: Model> Instance<M> {
             status: Status::Ok,
         };
         if self.core.state == MachineState::InitializationMode {
-            if let Err(e) = self.core.model.initialize(&self.core.env, &mut rep) {
+            if let Err(e) = self.core.initialize(&mut rep) {
                 let e = format!("outputs cannot be computed from the current parameters: {e}");
                 return Err(self.error(func, &e));
             }
         } else if self.core.state == MachineState::StepComplete {
-            self.core.model.update_outputs(&mut rep);
+            let Core { vars, model, .. } = &mut self.core;
+            model.update_outputs(vars, &mut rep);
         }
         self.core.outputs_stale = false;
         Ok(rep.status)
@@ -522,7 +540,7 @@ impl<M: Model> Instance<M> {
             }
         }
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
-            match read(self.core.model.vars(), *vr) {
+            match read(&self.core.vars, *vr) {
                 Some(v) => *o = v,
                 None => {
                     return self.error(func, &format!("value reference {vr} has no {ty:?} value"))
@@ -532,11 +550,10 @@ impl<M: Model> Instance<M> {
         status
     }
 
-    /// Checks every value reference first, and every parameter's value against
-    /// the `min` and `max` of its XML (`number` gives a Real's or Integer's
-    /// value, `None` for other types), so that a refused call changes nothing.
-    /// Inputs are not range-checked here: a master may pass transient values;
-    /// the model checks its inputs itself.
+    /// Checks every value reference first, and every parameter's and input's
+    /// value against its XML (finite for a Real, within `min` and `max`;
+    /// `number` gives a Real's or Integer's value, `None` for other types), so
+    /// that a refused call changes nothing.
     fn set<T: Copy + std::fmt::Debug>(
         &mut self,
         func: &str,
@@ -566,15 +583,13 @@ impl<M: Model> Instance<M> {
                     ),
                 );
             }
-            if info.causality == Causality::Parameter {
-                if let Some(why) = number(*value).and_then(|x| info.out_of_range(x)) {
-                    return self.error(func, &why);
-                }
+            if let Some(why) = number(*value).and_then(|x| info.out_of_range(x)) {
+                return self.error(func, &why);
             }
         }
         self.calls(|| format!("{func}(vr={vrs:?}, value={values:?})"));
         for (vr, v) in vrs.iter().zip(values) {
-            write(self.core.model.vars_mut(), *vr, *v);
+            write(&mut self.core.vars, *vr, *v);
         }
         self.core.outputs_stale = true;
         Status::Ok
@@ -699,7 +714,8 @@ impl<M: Model> Instance<M> {
             logger: &self.logger,
             status: Status::Ok,
         };
-        match self.core.model.do_step(t, h, &mut rep) {
+        let Core { vars, model, .. } = &mut self.core;
+        match model.do_step(vars, t, h, &mut rep) {
             Ok(()) => {
                 let status = rep.status;
                 self.core.time = t + h;
@@ -774,8 +790,15 @@ impl<M: Model> Instance<M> {
         w.f64(&c.env.stop_time.unwrap_or(0.0));
         w.bool(&c.env.tolerance.is_some());
         w.f64(&c.env.tolerance.unwrap_or(0.0));
-        c.model.vars().save(&mut w);
-        c.model.save_state(&mut w);
+        c.vars.save(&mut w);
+        // Before initialization ends the model is prepared again anyway (at the
+        // next read of an output or at fmi2ExitInitializationMode), and the
+        // variables may meanwhile hold parameters it would refuse.
+        let prepared = c.prepared && past_initialization(c.state);
+        w.bool(&prepared);
+        if prepared {
+            crate::model::ModelState::save(&c.model.state(), &mut w);
+        }
         state::frame(
             <M::Vars as VarTable>::GUID,
             <M::Vars as VarTable>::LAYOUT_HASH,
@@ -819,18 +842,26 @@ impl<M: Model> Instance<M> {
             vars.load(&mut r)?;
             // fmi2SetReal and fmi2SetInteger keep every parameter within its range.
             parameter_out_of_range(&vars).map_or(Ok(()), |why| Err(StateError::Invalid(why)))?;
-            let mut model = M::new(vars, &env);
-            model.load_state(&mut r)?;
-            // Past initialization the variables were accepted by `initialize`.
-            use MachineState::*;
-            if matches!(state, StepComplete | StepFailed | StepCanceled | Terminated) {
-                model.check_restored(&env).map_err(|e| {
+            let prepared = r.bool()?;
+            // Past initialization the model was prepared from these variables.
+            let past_init = past_initialization(state);
+            if past_init && !prepared {
+                return Err(StateError::Invalid(format!(
+                    "a state past initialization ({}) must carry the model's state",
+                    state.name()
+                )));
+            }
+            let mut model = M::default();
+            if prepared {
+                let saved = <M::State as crate::model::ModelState>::load(&mut r)?;
+                model.prepare(&vars, &env).map_err(|e| {
                     StateError::Invalid(format!(
                         "a state past initialization ({}) must hold variables that \
                          initialization accepts: {e}",
                         state.name()
                     ))
                 })?;
+                model.set_state(&vars, saved).map_err(StateError::Invalid)?;
             }
             if !r.is_empty() {
                 return Err(StateError::Invalid(
@@ -838,7 +869,9 @@ impl<M: Model> Instance<M> {
                 ));
             }
             Ok(Core {
+                vars,
                 model,
+                prepared,
                 time,
                 state,
                 outputs_stale,
@@ -897,6 +930,8 @@ mod tests {
             unit,
             min: None,
             max: None,
+            min_exclusive: false,
+            max_exclusive: false,
         }
     }
 
@@ -997,31 +1032,12 @@ mod tests {
         }
     }
 
-    #[derive(Clone)]
-    struct Plain(Bounded);
+    #[derive(Clone, Default)]
+    struct Plain;
 
     impl Model for Plain {
         type Vars = Bounded;
-        fn new(v: Bounded, _: &Environment) -> Self {
-            Self(v)
-        }
-        fn vars(&self) -> &Bounded {
-            &self.0
-        }
-        fn vars_mut(&mut self) -> &mut Bounded {
-            &mut self.0
-        }
-        fn initialize(&mut self, _: &Environment, _: &mut dyn Report) -> Result<(), String> {
-            Ok(())
-        }
-        fn update_outputs(&mut self, _: &mut dyn Report) {}
-        fn do_step(&mut self, _: f64, _: f64, _: &mut dyn Report) -> Result<(), String> {
-            Ok(())
-        }
-        fn save_state(&self, _: &mut StateWriter) {}
-        fn load_state(&mut self, _: &mut StateReader) -> Result<(), StateError> {
-            Ok(())
-        }
+        type State = ();
     }
 
     fn instance() -> Instance<Plain> {
@@ -1030,7 +1046,7 @@ mod tests {
     }
 
     fn vars(i: &Instance<Plain>) -> &Bounded {
-        i.model().vars()
+        i.vars()
     }
 
     #[test]
@@ -1098,13 +1114,60 @@ mod tests {
         let mut i = instance();
         assert_eq!(i.set_real(&[0, 1], &[1e6, 0.5]), Status::Ok);
         assert_eq!((vars(&i).k_d, vars(&i).fraction), (1e6, 0.5));
-        // No min or max: the model checks it.
-        assert_eq!(i.set_real(&[3], &[f64::NAN]), Status::Ok);
-        assert!(vars(&i).free.is_nan());
-        // An input below its minimum: a master's transient value.
-        assert_eq!(i.set_real(&[4], &[-3.0]), Status::Ok);
-        assert_eq!(vars(&i).u, -3.0);
-        assert_eq!(VARIABLES[3].out_of_range(f64::NAN), None);
+        assert_eq!(i.set_real(&[3], &[-1e300]), Status::Ok);
+        assert_eq!(vars(&i).free, -1e300);
+        assert_eq!(i.set_real(&[4], &[0.0]), Status::Ok);
+        assert_eq!(vars(&i).u, 0.0);
+    }
+
+    #[test]
+    fn every_real_parameter_and_input_must_be_finite() {
+        let mut i = instance();
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(i.set_real(&[3], &[bad]), Status::Error, "{bad}");
+            assert_eq!(i.set_real(&[4], &[bad]), Status::Error, "{bad}");
+        }
+        assert_eq!(vars(&i), &Bounded::default());
+        assert_eq!(
+            VARIABLES[3].out_of_range(f64::INFINITY).unwrap(),
+            "free = inf is not a finite number (modelDescription)"
+        );
+        assert_eq!(
+            VARIABLES[4].out_of_range(f64::NAN).unwrap(),
+            "u = NaN is not a number; it must be at least 0 m/s (modelDescription)"
+        );
+        // An input outside its range is refused like a parameter.
+        assert_eq!(i.set_real(&[4], &[-3.0]), Status::Error);
+        assert_eq!(vars(&i).u, 7.0);
+    }
+
+    #[test]
+    fn a_strict_bound_refuses_the_bound_itself() {
+        let strict = VarInfo {
+            min: Some(0.0),
+            max: Some(1.0),
+            min_exclusive: true,
+            ..real("T", 9, Causality::Parameter, "s")
+        };
+        assert_eq!(
+            strict.out_of_range(0.0).unwrap(),
+            "T = 0 is at its minimum 0 s, which it must exceed (modelDescription)"
+        );
+        assert_eq!(strict.out_of_range(1e-300), None);
+        assert_eq!(strict.out_of_range(1.0), None);
+        assert_eq!(
+            strict.out_of_range(f64::NAN).unwrap(),
+            "T = NaN is not a number; it must be in (0, 1] s (modelDescription)"
+        );
+        let below = VarInfo {
+            max_exclusive: true,
+            min: None,
+            ..strict
+        };
+        assert_eq!(
+            below.out_of_range(1.0).unwrap(),
+            "T = 1 is at its maximum 1 s, which it must stay below (modelDescription)"
+        );
     }
 
     #[test]
@@ -1128,11 +1191,11 @@ mod tests {
         let mut snap = i.get_fmu_state().unwrap();
         let good = Instance::<Plain>::serialize(&snap);
         assert!(i.deserialize(&good).is_ok());
-        snap.core.model.0.law = 9;
+        snap.core.vars.law = 9;
         let forged = Instance::<Plain>::serialize(&snap);
         assert!(i.deserialize(&forged).is_err());
         assert_eq!(
-            parameter_out_of_range(&snap.core.model.0).unwrap(),
+            parameter_out_of_range(&snap.core.vars).unwrap(),
             "law = 9 is above its maximum 4 (modelDescription)"
         );
     }

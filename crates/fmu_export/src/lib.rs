@@ -17,6 +17,7 @@
 pub mod api;
 pub mod api3;
 pub mod ffi;
+pub mod file_backed;
 pub mod file_param;
 pub mod instance;
 pub mod logger;
@@ -26,14 +27,15 @@ pub mod state;
 #[cfg(any(feature = "testing", fmu_export_count_allocations))]
 pub mod testing;
 
+pub use file_backed::{FileBacked, FileStamp};
 pub use file_param::{excerpt, read_text_file, shown_path, FileError};
 /// The FMI 3.0 C types and function table (for `export_fmi2!`'s FMI 3.0 half).
 pub use fmi3_abi;
 pub use instance::{Api, Instance, MachineState};
 pub use logger::Logger;
 pub use model::{
-    resolve_resource_file, Causality, Environment, Model, Report, VarInfo, VarTable, VarType,
-    Variability,
+    resolve_resource_file, Causality, Environment, Model, ModelState, Report, Standalone, VarInfo,
+    VarTable, VarType, Variability,
 };
 pub use state::{fnv1a, Fnv1a, StateError, StateReader, StateWriter};
 
@@ -63,6 +65,20 @@ impl Report for SilentReport {
     fn events_enabled(&self) -> bool {
         false
     }
+}
+
+/// The FMU's generated variables (`Vars`, the value references `vr`, the log
+/// categories), from `modelDescription/<Name>.xml` through `fmu_build` in the
+/// crate's `build.rs`.
+#[macro_export]
+macro_rules! variables {
+    () => {
+        #[allow(dead_code)]
+        mod variables {
+            include!(concat!(env!("OUT_DIR"), "/variables.rs"));
+        }
+        pub use variables::{vr, Params, Vars};
+    };
 }
 
 /// Exports the FMI 2.0 and the FMI 3.0 Co-Simulation C API for the model

@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{vr, Tiny, PANIC_INPUT};
+use common::{vr, Tiny, FAIL_INPUT, PANIC_INPUT};
 use fmu_export::ffi::*;
 use fmu_export::{api, Instance, MachineState, VarTable};
 use std::ffi::CString;
@@ -57,7 +57,7 @@ fn instance_in(state: MachineState) -> fmi2Component {
             Terminated => ok(api::fmi2Terminate::<M>(c)),
             Error | Fatal => {
                 let u = if state == Error {
-                    f64::NAN
+                    FAIL_INPUT
                 } else {
                     PANIC_INPUT
                 };
@@ -379,7 +379,7 @@ fn reset_restores_the_start_values_and_the_start_time() {
         let i = &*(c as *const Instance<M>);
         assert_eq!(i.machine_state(), Instantiated);
         assert_eq!(i.time(), 0.0);
-        assert_eq!(i.model().v, common::Vars::default());
+        assert_eq!(*i.vars(), common::Vars::default());
         api::fmi2FreeInstance::<M>(c);
     }
 }

@@ -2,12 +2,9 @@
 
 #![forbid(unsafe_code)]
 
-use fmu_export::{Environment, Model, Report, StateError, StateReader, StateWriter};
+use fmu_export::{Environment, Model, Report};
 
-mod variables {
-    include!(concat!(env!("OUT_DIR"), "/variables.rs"));
-}
-pub use variables::{vr, Vars};
+fmu_export::variables!();
 
 /// The output after `h` [s] of the lag with time constant `t` [s] from `y`
 /// toward the held input `u`: the exact solution, for any step.
@@ -15,54 +12,22 @@ pub fn lag_step(y: f64, u: f64, t: f64, h: f64) -> f64 {
     u + (y - u) * (-h / t).exp()
 }
 
-#[derive(Clone, Debug)]
-pub struct FirstOrderLag {
-    v: Vars,
-}
+#[derive(Clone, Debug, Default)]
+pub struct FirstOrderLag;
 
 impl Model for FirstOrderLag {
     type Vars = Vars;
+    /// The output y is the state, and the variables are saved by the export layer.
+    type State = ();
 
-    fn new(v: Vars, _env: &Environment) -> Self {
-        Self { v }
-    }
-    fn vars(&self) -> &Vars {
-        &self.v
-    }
-    fn vars_mut(&mut self) -> &mut Vars {
-        &mut self.v
-    }
-    fn initialize(&mut self, _env: &Environment, _report: &mut dyn Report) -> Result<(), String> {
-        if !(self.v.T > 0.0 && self.v.T.is_finite()) {
-            return Err(format!(
-                "parameter T = {} s must be positive and finite",
-                self.v.T
-            ));
-        }
-        if !self.v.y_start.is_finite() {
-            return Err(format!(
-                "parameter y_start = {} must be finite",
-                self.v.y_start
-            ));
-        }
-        if !self.v.u.is_finite() {
-            return Err(format!("input u = {} must be finite", self.v.u));
-        }
-        self.v.y = self.v.y_start;
+    fn start(&mut self, v: &mut Vars, _: &Environment, _: &mut dyn Report) -> Result<(), String> {
+        v.y = v.y_start;
         Ok(())
     }
     /// The output has no direct feedthrough: a new input acts over the next step.
-    fn update_outputs(&mut self, _report: &mut dyn Report) {}
-    fn do_step(&mut self, _t: f64, h: f64, _report: &mut dyn Report) -> Result<(), String> {
-        if !self.v.u.is_finite() {
-            return Err(format!("input u = {} is not finite", self.v.u));
-        }
-        self.v.y = lag_step(self.v.y, self.v.u, self.v.T, h);
-        Ok(())
-    }
-    /// The output y is the state, and the variables are saved by the export layer.
-    fn save_state(&self, _w: &mut StateWriter) {}
-    fn load_state(&mut self, _r: &mut StateReader) -> Result<(), StateError> {
+    fn update_outputs(&mut self, _: &mut Vars, _: &mut dyn Report) {}
+    fn do_step(&mut self, v: &mut Vars, _t: f64, h: f64, _: &mut dyn Report) -> Result<(), String> {
+        v.y = lag_step(v.y, v.u, v.T, h);
         Ok(())
     }
 }
@@ -92,13 +57,19 @@ mod init_tests {
     use fmu_export::{Instance, Logger, Status};
 
     #[test]
-    fn a_non_finite_input_is_refused_at_the_end_of_initialization() {
+    fn a_non_finite_input_and_a_zero_time_constant_are_refused_when_set() {
         let mut i = Instance::<FirstOrderLag>::new(
             Environment::default(),
             Logger::new(None, "t", variables::LOG_CATEGORIES, false),
         );
         i.enter_initialization_mode();
-        assert_eq!(i.set_real(&[vr::u], &[f64::NAN]), Status::Ok);
-        assert_eq!(i.exit_initialization_mode(), Status::Error);
+        assert_eq!(i.set_real(&[vr::u], &[f64::NAN]), Status::Error);
+        assert_eq!(
+            i.set_real(&[vr::T], &[0.0]),
+            Status::Error,
+            "T > 0 is strict"
+        );
+        assert_eq!(i.set_real(&[vr::T], &[1e-9]), Status::Ok);
+        assert_eq!(i.exit_initialization_mode(), Status::Ok);
     }
 }

@@ -4,53 +4,16 @@
 
 #![forbid(unsafe_code)]
 
-use fmu_export::{Environment, Model, Report, StateError, StateReader, StateWriter};
+fmu_export::variables!();
 
-mod variables {
-    include!(concat!(env!("OUT_DIR"), "/variables.rs"));
-}
-pub use variables::{vr, Vars};
+#[derive(Clone, Debug, Default)]
+pub struct Gain;
 
-#[derive(Clone, Debug)]
-pub struct Gain {
-    v: Vars,
-}
-
-impl Model for Gain {
+impl fmu_export::Model for Gain {
     type Vars = Vars;
-
-    fn new(v: Vars, _env: &Environment) -> Self {
-        Self { v }
-    }
-    fn vars(&self) -> &Vars {
-        &self.v
-    }
-    fn vars_mut(&mut self) -> &mut Vars {
-        &mut self.v
-    }
-    fn initialize(&mut self, _env: &Environment, _report: &mut dyn Report) -> Result<(), String> {
-        if !self.v.k.is_finite() {
-            return Err(format!("parameter k = {} must be finite", self.v.k));
-        }
-        if !self.v.u.is_finite() {
-            return Err(format!("input u = {} must be finite", self.v.u));
-        }
-        self.update_outputs(_report);
-        Ok(())
-    }
-    fn update_outputs(&mut self, _report: &mut dyn Report) {
-        self.v.y = self.v.k * self.v.u;
-    }
-    fn do_step(&mut self, _t: f64, _h: f64, report: &mut dyn Report) -> Result<(), String> {
-        if !self.v.u.is_finite() {
-            return Err(format!("input u = {} is not finite", self.v.u));
-        }
-        self.update_outputs(report);
-        Ok(())
-    }
-    fn save_state(&self, _w: &mut StateWriter) {}
-    fn load_state(&mut self, _r: &mut StateReader) -> Result<(), StateError> {
-        Ok(())
+    type State = ();
+    fn update_outputs(&mut self, v: &mut Vars, _: &mut dyn fmu_export::Report) {
+        v.y = v.k * v.u;
     }
 }
 
@@ -59,7 +22,7 @@ fmu_export::export_fmi2!(Gain);
 #[cfg(test)]
 mod tests {
     use super::*;
-    use fmu_export::{Instance, Logger, Status};
+    use fmu_export::{Environment, Instance, Logger, Status};
 
     #[test]
     fn output_is_k_times_u_and_follows_the_input_directly() {

@@ -21,12 +21,9 @@
 
 #![forbid(unsafe_code)]
 
-use fmu_export::{Environment, Model, Report, StateError, StateReader, StateWriter};
+use fmu_export::{Environment, Model, Report};
 
-mod variables {
-    include!(concat!(env!("OUT_DIR"), "/variables.rs"));
-}
-pub use variables::{vr, Vars};
+fmu_export::variables!();
 
 /// Voltage [pu] below which currents are computed as at this voltage: the
 /// power command divided by a vanishing voltage would ask infinite current.
@@ -66,9 +63,9 @@ pub fn currents(p_cmd: f64, q_cmd: f64, v: f64, i_max: f64, dip: Option<f64>) ->
     }
 }
 
-/// The model's state beyond the variables.
+/// The converter's state beyond the variables.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct State {
+pub struct State {
     /// Active-power limit after a dip [pu of the rating]; infinite when none applies.
     p_limit: f64,
     /// Voltage [pu] and reactive current [pu] at the last step before the dip.
@@ -78,196 +75,130 @@ struct State {
     in_dip: bool,
 }
 
-#[derive(Clone, Debug)]
+impl Default for State {
+    fn default() -> Self {
+        Self {
+            p_limit: f64::INFINITY,
+            v_pre: 1.0,
+            i_q_pre: 0.0,
+            in_dip: false,
+        }
+    }
+}
+
+fmu_export::model_state!(State {
+    p_limit,
+    v_pre,
+    i_q_pre,
+    in_dip
+});
+
+#[derive(Clone, Debug, Default)]
 pub struct GridConverter {
-    v: Vars,
     s: State,
 }
 
-impl GridConverter {
-    fn plant_rating(&self) -> f64 {
-        f64::from(self.v.N_turbines) * self.v.S_n
-    }
+fn plant_rating(v: &Vars) -> f64 {
+    f64::from(v.N_turbines) * v.S_n
+}
 
-    /// The outputs from the held inputs and the state.
-    fn compute(&mut self) {
-        let v = &self.v;
-        let rating = self.plant_rating();
-        let p_avail = v.P_e.max(0.0) / v.S_n;
-        let p_cmd = p_avail.min(self.s.p_limit);
-        let dip = v.V_t < v.V_frt;
-        let q_cmd = reactive_command(v, p_cmd, rating);
-        let extra = dip.then_some(self.s.i_q_pre + v.k_frt * (self.s.v_pre - v.V_t));
-        let (i_p, i_q) = currents(p_cmd, q_cmd, v.V_t, v.I_max, extra);
-        let (p, q) = (v.V_t * i_p, v.V_t * i_q);
-        let v = &mut self.v;
-        v.I_p = i_p;
-        v.I_q = i_q;
-        v.P_plant = p * rating;
-        v.Q_plant = q * rating;
-        v.P_inj = v.P_plant / v.S_base;
-        v.Q_inj = v.Q_plant / v.S_base;
-        v.P_chopper = (f64::from(v.N_turbines) * v.P_e.max(0.0) - v.P_plant).max(0.0);
-        v.P_limit = self.s.p_limit.min(v.V_t * v.I_max) * v.S_n;
-        v.frt_active = dip;
-    }
-
-    fn check_inputs(&self) -> Result<(), String> {
-        let v = &self.v;
-        for (name, value, unit) in [
-            ("P_e", v.P_e, "W"),
-            ("V_t", v.V_t, "pu"),
-            ("f_grid", v.f_grid, "Hz"),
-            ("Q_ref", v.Q_ref, "pu"),
-        ] {
-            if !value.is_finite() {
-                return Err(format!("input {name} = {value} {unit} must be finite"));
-            }
-        }
-        if v.V_t < 0.0 {
-            return Err(format!(
-                "input V_t = {} pu is negative: a voltage magnitude is at least 0",
-                v.V_t
-            ));
-        }
-        if v.f_grid <= 0.0 {
-            return Err(format!(
-                "input f_grid = {} Hz must be a positive frequency",
-                v.f_grid
-            ));
-        }
-        Ok(())
-    }
+/// The outputs from the held inputs and the state.
+fn compute(v: &mut Vars, s: &State) {
+    let rating = plant_rating(v);
+    let p_avail = v.P_e.max(0.0) / v.S_n;
+    let p_cmd = p_avail.min(s.p_limit);
+    let dip = v.V_t < v.V_frt;
+    let q_cmd = reactive_command(v, p_cmd, rating);
+    let extra = dip.then_some(s.i_q_pre + v.k_frt * (s.v_pre - v.V_t));
+    let (i_p, i_q) = currents(p_cmd, q_cmd, v.V_t, v.I_max, extra);
+    let (p, q) = (v.V_t * i_p, v.V_t * i_q);
+    v.I_p = i_p;
+    v.I_q = i_q;
+    v.P_plant = p * rating;
+    v.Q_plant = q * rating;
+    v.P_inj = v.P_plant / v.S_base;
+    v.Q_inj = v.Q_plant / v.S_base;
+    v.P_chopper = (f64::from(v.N_turbines) * v.P_e.max(0.0) - v.P_plant).max(0.0);
+    v.P_limit = s.p_limit.min(v.V_t * v.I_max) * v.S_n;
+    v.frt_active = dip;
 }
 
 impl Model for GridConverter {
     type Vars = Vars;
+    type State = State;
 
-    fn new(v: Vars, _env: &Environment) -> Self {
-        Self {
-            v,
-            s: State {
-                p_limit: f64::INFINITY,
-                v_pre: 1.0,
-                i_q_pre: 0.0,
-                in_dip: false,
-            },
-        }
-    }
-    fn vars(&self) -> &Vars {
-        &self.v
-    }
-    fn vars_mut(&mut self) -> &mut Vars {
-        &mut self.v
-    }
-
-    fn initialize(&mut self, _env: &Environment, _report: &mut dyn Report) -> Result<(), String> {
-        let v = &self.v;
-        for (name, value) in [
-            ("S_n", v.S_n),
-            ("S_base", v.S_base),
-            ("f_n", v.f_n),
-            ("power_factor", v.power_factor),
-            ("V_ref", v.V_ref),
-            ("V_frt", v.V_frt),
-            ("k_frt", v.k_frt),
-        ] {
-            if !value.is_finite() {
-                return Err(format!("parameter {name} = {value} must be finite"));
-            }
-        }
-        for (name, value) in [
-            ("Q_V_droop", v.Q_V_droop),
-            ("I_max", v.I_max),
-            ("P_recovery_rate", v.P_recovery_rate),
-            ("T_pll", v.T_pll),
-        ] {
-            if !(value > 0.0 && value.is_finite()) {
-                return Err(format!(
-                    "parameter {name} = {value} must be positive and finite"
-                ));
-            }
-        }
+    fn prepare(&mut self, v: &Vars, _env: &Environment) -> Result<(), String> {
         if v.q_mode == 1 && v.power_factor.abs() < 0.1 {
             return Err(format!(
                 "parameter power_factor = {} is too small for q_mode 1: |power_factor| must be at least 0.1",
                 v.power_factor
             ));
         }
-        self.check_inputs()?;
-        self.s = State {
-            p_limit: f64::INFINITY,
-            v_pre: self.v.V_t.max(self.v.V_frt),
-            i_q_pre: 0.0,
-            in_dip: false,
-        };
-        self.v.f_meas = self.v.f_grid;
-        self.v.E_chopper = 0.0;
-        self.compute();
-        self.s.i_q_pre = self.v.I_q;
         Ok(())
     }
 
-    fn update_outputs(&mut self, report: &mut dyn Report) {
-        if let Err(e) = self.check_inputs() {
-            report.warning(&format!("{e}; the next step will fail"));
-            return;
-        }
-        self.compute();
+    fn start(&mut self, v: &mut Vars, _: &Environment, _: &mut dyn Report) -> Result<(), String> {
+        self.s = State {
+            v_pre: v.V_t.max(v.V_frt),
+            ..State::default()
+        };
+        v.f_meas = v.f_grid;
+        v.E_chopper = 0.0;
+        compute(v, &self.s);
+        self.s.i_q_pre = v.I_q;
+        Ok(())
     }
 
-    fn do_step(&mut self, t: f64, h: f64, report: &mut dyn Report) -> Result<(), String> {
-        self.check_inputs()?;
-        self.compute();
-        let v = &mut self.v;
+    fn update_outputs(&mut self, v: &mut Vars, _: &mut dyn Report) {
+        compute(v, &self.s);
+    }
+
+    fn do_step(
+        &mut self,
+        v: &mut Vars,
+        t: f64,
+        h: f64,
+        report: &mut dyn Report,
+    ) -> Result<(), String> {
+        compute(v, &self.s);
         v.E_chopper += v.P_chopper * h;
         v.f_meas = v.f_grid + (v.f_meas - v.f_grid) * (-h / v.T_pll).exp();
         let dip = v.frt_active;
+        let s = &mut self.s;
         if dip {
             // Recovery starts from the power delivered in the dip.
-            self.s.p_limit = v.V_t * v.I_p;
+            s.p_limit = v.V_t * v.I_p;
         } else {
-            if self.s.p_limit.is_finite() {
-                self.s.p_limit += v.P_recovery_rate * h;
-                if self.s.p_limit >= v.V_t * v.I_max {
-                    self.s.p_limit = f64::INFINITY;
+            if s.p_limit.is_finite() {
+                s.p_limit += v.P_recovery_rate * h;
+                if s.p_limit >= v.V_t * v.I_max {
+                    s.p_limit = f64::INFINITY;
                     if report.events_enabled() {
                         report.event(&format!("t = {:.6} s: active power recovered", t + h));
                     }
                 }
             }
-            self.s.v_pre = v.V_t;
-            self.s.i_q_pre = v.I_q;
+            s.v_pre = v.V_t;
+            s.i_q_pre = v.I_q;
         }
-        if dip != self.s.in_dip && report.events_enabled() {
+        if dip != s.in_dip && report.events_enabled() {
             report.event(&format!(
                 "t = {t:.6} s: voltage dip {} (V_t = {:.4} pu)",
                 if dip { "begins" } else { "ends" },
                 v.V_t
             ));
         }
-        self.s.in_dip = dip;
-        self.compute();
+        s.in_dip = dip;
+        compute(v, &self.s);
         Ok(())
     }
 
-    fn save_state(&self, w: &mut StateWriter) {
-        w.f64(&self.s.p_limit);
-        w.f64(&self.s.v_pre);
-        w.f64(&self.s.i_q_pre);
-        w.bool(&self.s.in_dip);
+    fn state(&self) -> State {
+        self.s
     }
-    fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
-        let s = State {
-            p_limit: r.f64()?,
-            v_pre: r.f64()?,
-            i_q_pre: r.f64()?,
-            in_dip: r.bool()?,
-        };
+    fn set_state(&mut self, _: &Vars, s: State) -> Result<(), String> {
         if s.p_limit.is_nan() || !s.v_pre.is_finite() || !s.i_q_pre.is_finite() {
-            return Err(StateError::Invalid(format!(
-                "saved converter state is not finite: {s:?}"
-            )));
+            return Err(format!("saved converter state is not finite: {s:?}"));
         }
         self.s = s;
         Ok(())
@@ -362,12 +293,27 @@ mod tests {
 
     #[test]
     fn bad_inputs_are_refused_with_their_name() {
-        for (input, value) in [(vr::V_t, f64::NAN), (vr::V_t, -0.1), (vr::f_grid, -50.0)] {
+        let bad = [
+            (vr::V_t, f64::NAN),
+            (vr::V_t, -0.1),
+            (vr::f_grid, -50.0),
+            (vr::f_grid, 0.0),
+            (vr::P_e, f64::INFINITY),
+        ];
+        for (input, value) in bad {
             let mut i = instance();
             i.enter_initialization_mode();
             assert_eq!(i.exit_initialization_mode(), Status::Ok);
-            assert_eq!(i.set_real(&[input], &[value]), Status::Ok);
-            assert_eq!(i.do_step(0.0, 0.01), Status::Error);
+            assert_eq!(
+                i.set_real(&[input], &[value]),
+                Status::Error,
+                "{input} = {value}"
+            );
+            assert_eq!(
+                i.do_step(0.0, 0.01),
+                Status::Ok,
+                "the refused value was not taken"
+            );
         }
         let mut j = instance();
         assert_eq!(j.set_integer(&[vr::N_turbines], &[0]), Status::Error);

@@ -8,7 +8,7 @@
 //! tight-tolerance run.
 
 use super::*;
-use fmu_export::SilentReport;
+use fmu_export::{SilentReport, Standalone};
 use std::time::Instant;
 
 const H: f64 = 0.01;
@@ -62,28 +62,28 @@ fn vars_at(tolerance: f64) -> Vars {
 
 fn run(p_m: &[f64], tolerance: f64) -> (Vec<f64>, f64) {
     let v = vars_at(tolerance);
-    let mut m = OmibUpfc::new(v, &Environment::default());
+    let mut m = Standalone::<OmibUpfc>::new(v, &Environment::default());
     let mut rep = SilentReport::default();
     m.initialize(&Environment::default(), &mut rep).unwrap();
     let n = N.min(p_m.len() - 1);
     let mut delta = Vec::with_capacity(n);
     let start = Instant::now();
     for (k, &p) in p_m.iter().enumerate().take(n) {
-        m.v.P_m = p;
+        m.vars.P_m = p;
         m.do_step(k as f64 * H, H, &mut rep).unwrap();
-        delta.push(m.v.delta);
+        delta.push(m.vars.delta);
     }
     (delta, start.elapsed().as_secs_f64() * 1e9 / n as f64)
 }
 
 fn internal_steps(p_m: &[f64], tolerance: f64) -> (f64, f64, f64) {
     let v = vars_at(tolerance);
-    let mut m = OmibUpfc::new(v, &Environment::default());
+    let mut m = Standalone::<OmibUpfc>::new(v, &Environment::default());
     m.initialize(&Environment::default(), &mut SilentReport::default())
         .unwrap();
-    let p = m.params.unwrap();
+    let p = m.model.params.unwrap();
     let tol = numerics::Tolerances::new(tolerance, p.state_scales().map(|s| s * tolerance));
-    let (mut y, mut h_int) = (m.y, 0.0);
+    let (mut y, mut h_int) = (m.model.s.y, 0.0);
     let (mut acc, mut rej, mut rhs) = (0u64, 0u64, 0u64);
     let n = N.min(p_m.len() - 1);
     for (k, &pm) in p_m.iter().take(n).enumerate() {

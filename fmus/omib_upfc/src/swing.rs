@@ -68,39 +68,13 @@ pub struct OmibParams {
     pub feedforward: bool,
 }
 
-fn positive(name: &str, x: f64) -> Result<f64, String> {
-    if x.is_finite() && x > 0.0 {
-        Ok(x)
-    } else {
-        Err(format!(
-            "parameter {name} = {x} must be positive and finite"
-        ))
-    }
-}
-
-fn non_negative(name: &str, x: f64) -> Result<f64, String> {
-    if x.is_finite() && x >= 0.0 {
-        Ok(x)
-    } else {
-        Err(format!(
-            "parameter {name} = {x} must be non-negative and finite"
-        ))
-    }
-}
-
 impl OmibParams {
     pub fn new(i: OmibInputs) -> Result<Self, String> {
-        let h = positive("H_inertia", i.h_inertia)?;
-        let f0 = positive("f_0", i.f_0)?;
-        let x_l = positive("x_L", i.x_l)?;
-        let e = positive("E_prime", i.e_prime)?;
-        let v = positive("V_inf", i.v_inf)?;
-        let b = non_negative("B_damping", i.b_damping)?;
+        // The XML's ranges hold (the export layer refuses anything else): H, f_0,
+        // x_L, E', V > 0, B >= 0, all finite. Only the relations are checked here.
+        let (h, f0, x_l, e, v, b) = (i.h_inertia, i.f_0, i.x_l, i.e_prime, i.v_inf, i.b_damping);
         let omega_0 = 2.0 * PI * f0;
         let p_max = e * v / x_l;
-        if !i.p_mref.is_finite() {
-            return Err(format!("parameter P_mref = {} must be finite", i.p_mref));
-        }
         if i.p_mref.abs() >= p_max {
             return Err(format!(
                 "P_mref = {} pu is not below P_max = E'V/x_L = {p_max:.6} pu: the machine has no equilibrium",
@@ -133,9 +107,8 @@ impl OmibParams {
         if (k_pe, k_de, k_ie) == (self.k_pe, self.k_de, self.k_ie) && self.delta_u != 0.0 {
             return Ok(()); // unchanged: skip the bisection for delta_u (called before every step)
         }
-        self.k_pe = non_negative("K_Pe", k_pe)?;
-        self.k_de = non_negative("K_De", k_de)?;
-        self.k_ie = non_negative("K_Ie", k_ie)?;
+        // Finite and >= 0 by the XML's ranges.
+        (self.k_pe, self.k_de, self.k_ie) = (k_pe, k_de, k_ie);
         self.delta_u = self.unstable_equilibrium();
         self.eigenvalue_bound = self.spectral_radius_bound();
         Ok(())

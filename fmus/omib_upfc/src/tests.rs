@@ -1,19 +1,19 @@
 //! Physics and layer tests of OmibUpfc, run on the Rust model without FFI.
 
 use super::*;
-use fmu_export::{Instance, Logger, SilentReport, Status};
+use fmu_export::{Instance, Logger, SilentReport, Standalone, Status};
 use std::f64::consts::PI;
 
-fn model(f: impl FnOnce(&mut Vars)) -> OmibUpfc {
+fn model(f: impl FnOnce(&mut Vars)) -> Standalone<OmibUpfc> {
     let mut v = Vars::default();
     f(&mut v);
-    let mut m = OmibUpfc::new(v, &Environment::default());
+    let mut m = Standalone::<OmibUpfc>::new(v, &Environment::default());
     m.initialize(&Environment::default(), &mut SilentReport::default())
         .expect("valid parameters");
     m
 }
 
-fn run(m: &mut OmibUpfc, t_end: f64, h: f64, mut each: impl FnMut(f64, &Vars)) {
+fn run(m: &mut Standalone<OmibUpfc>, t_end: f64, h: f64, mut each: impl FnMut(f64, &Vars)) {
     let mut rep = SilentReport::default();
     let n = (t_end / h).round() as usize;
     for k in 0..n {
@@ -29,14 +29,14 @@ const P_MAX: f64 = 1.075 * 1.0 / 0.85;
 fn stable_equilibrium_is_asin_of_the_power_ratio() {
     let m = model(|_| {});
     let ds = (1.1f64 / P_MAX).asin();
-    assert!((m.v.delta_s - ds).abs() < 1e-15);
-    assert!((m.v.delta_s - 1.0547).abs() < 1e-4, "{}", m.v.delta_s);
-    assert!((m.v.P_max - 1.2647).abs() < 1e-4);
+    assert!((m.vars.delta_s - ds).abs() < 1e-15);
+    assert!((m.vars.delta_s - 1.0547).abs() < 1e-4, "{}", m.vars.delta_s);
+    assert!((m.vars.P_max - 1.2647).abs() < 1e-4);
     // Without feedback the unstable equilibrium is pi - delta_s.
     let m0 = model(|v| v.feedback = false);
-    assert!((m0.v.delta_u - (PI - ds)).abs() < 1e-9);
+    assert!((m0.vars.delta_u - (PI - ds)).abs() < 1e-9);
     // The PID law widens the stable region.
-    assert!(m.v.delta_u > m0.v.delta_u);
+    assert!(m.vars.delta_u > m0.vars.delta_u);
 }
 
 /// Frequency and decay of a small oscillation against the linearised
@@ -47,13 +47,13 @@ fn check_small_signal(feedback: bool) {
         v.K_Ie = 0.0;
         v.delta_start = (1.1f64 / P_MAX).asin() + 0.01;
     });
-    let p = m.params.unwrap();
+    let p = m.model.params.unwrap();
     let (j, c, k) = (p.j, p.total_damping(), p.synchronizing_coefficient());
     let sigma = c / (2.0 * j);
     let omega_d = (k / j - sigma * sigma).sqrt();
     let ds = p.delta_s;
     let (mut crossings, mut peaks) = (Vec::new(), Vec::new());
-    let mut prev = (0.0, m.v.delta - ds, m.v.ddelta);
+    let mut prev = (0.0, m.vars.delta - ds, m.vars.ddelta);
     run(&mut m, 3.0, 1e-4, |t, v| {
         let x = v.delta - ds;
         if prev.1 < -1e-12 && x >= 0.0 {
@@ -97,7 +97,7 @@ fn small_signal_mode_with_pid_feedback_matches_linearisation() {
 #[test]
 fn documented_closed_loop_poles_at_the_default_gains() {
     let mut m = model(|v| v.delta_start = (1.1f64 / P_MAX).asin() + 1e-3);
-    let p = m.params.unwrap();
+    let p = m.model.params.unwrap();
     let coefficients = [
         p.j,
         p.total_damping(),
@@ -141,8 +141,8 @@ fn energy_function_is_non_increasing_under_pd_feedback() {
         v.delta_start = 2.2;
         v.ddelta_start = 3.0;
     });
-    let mut h_prev = m.v.H_total;
-    let h0 = m.v.H;
+    let mut h_prev = m.vars.H_total;
+    let h0 = m.vars.H;
     run(&mut m, 5.0, 1e-3, |t, v| {
         assert!(
             v.H_total <= h_prev + 1e-9,
@@ -152,32 +152,36 @@ fn energy_function_is_non_increasing_under_pd_feedback() {
         // dH/dt = -P_diss: the decrease equals the dissipated work.
         h_prev = v.H_total;
     });
-    let p = m.params.unwrap();
+    let p = m.model.params.unwrap();
     let initial_total = 0.5 * p.j * 9.0 + p.p_max * (p.delta_s.cos() - 2.2f64.cos())
         - p.p_mref * (2.2 - p.delta_s)
         + p.p_max * p.k_pe * (1.0 - (2.2 - p.delta_s).cos());
     assert!(
-        ((initial_total - m.v.H_total) - m.v.W_diss).abs() < 1e-5 * m.v.W_diss,
+        ((initial_total - m.vars.H_total) - m.vars.W_diss).abs() < 1e-5 * m.vars.W_diss,
         "energy balance"
     );
     assert!(
-        m.v.H < 1e-6 * h0,
+        m.vars.H < 1e-6 * h0,
         "the Hamiltonian (14) decays to zero: {} of {h0}",
-        m.v.H
+        m.vars.H
     );
 }
 
 #[test]
 fn returns_to_delta_s_from_a_faulted_start() {
     let mut m = model(|_| {});
-    let ds = m.v.delta_s;
+    let ds = m.vars.delta_s;
     run(&mut m, 10.0, 1e-2, |_, _| {});
-    assert!((m.v.delta - ds).abs() < 1e-4, "delta {} vs {ds}", m.v.delta);
-    assert!(m.v.ddelta.abs() < 1e-3);
-    assert!(!m.v.synchronism_lost);
-    assert!(m.v.dynamic_condition);
+    assert!(
+        (m.vars.delta - ds).abs() < 1e-4,
+        "delta {} vs {ds}",
+        m.vars.delta
+    );
+    assert!(m.vars.ddelta.abs() < 1e-3);
+    assert!(!m.vars.synchronism_lost);
+    assert!(m.vars.dynamic_condition);
     // The integral action brings the steady-state UPFC power back to zero.
-    assert!(m.v.P_upfc.abs() < 1e-3, "P_upfc {}", m.v.P_upfc);
+    assert!(m.vars.P_upfc.abs() < 1e-3, "P_upfc {}", m.vars.P_upfc);
 }
 
 #[test]
@@ -187,24 +191,24 @@ fn feedforward_cancels_a_varying_input() {
         v.delta_start = (1.1f64 / P_MAX).asin();
     });
     let mut rep = SilentReport::default();
-    let ds = m.v.delta_s;
+    let ds = m.vars.delta_s;
     let h = 0.01;
     for k in 0..500 {
         let t = k as f64 * h;
-        m.v.P_m = 1.1 + 0.2 * (1.3 * t).sin();
+        m.vars.P_m = 1.1 + 0.2 * (1.3 * t).sin();
         m.do_step(t, h, &mut rep).unwrap();
         assert!(
-            (m.v.delta - ds).abs() < 1e-9,
+            (m.vars.delta - ds).abs() < 1e-9,
             "delta moved: {}",
-            m.v.delta - ds
+            m.vars.delta - ds
         );
-        assert!((m.v.P_e - 1.1).abs() < 1e-8, "the bus sees P_mref");
+        assert!((m.vars.P_e - 1.1).abs() < 1e-8, "the bus sees P_mref");
         // The storage takes the wind's excess: P_gen = P_m, P_upfc = P_mref - P_m.
-        let expected = 1.1 - m.v.P_m;
+        let expected = 1.1 - m.vars.P_m;
         assert!(
-            (m.v.P_upfc - expected).abs() < 1e-9,
+            (m.vars.P_upfc - expected).abs() < 1e-9,
             "{} vs {expected}",
-            m.v.P_upfc
+            m.vars.P_upfc
         );
     }
 }
@@ -212,9 +216,9 @@ fn feedforward_cancels_a_varying_input() {
 #[test]
 fn outputs_follow_equation_10_and_13() {
     let mut m = model(|v| v.feedforward = true);
-    m.v.P_m = 0.9;
+    m.vars.P_m = 0.9;
     run(&mut m, 0.3, 0.01, |_, _| {});
-    let v = &m.v;
+    let v = &m.vars;
     let (s, c) = v.delta.sin_cos();
     let ds = v.delta_s;
     let u1 = v.K_Pe * ds.cos() + v.K_De * s * v.ddelta + v.K_Ie * s * v.int_delta
@@ -232,13 +236,13 @@ fn power_balance_closes_over_a_transient() {
     // d/dt (J ddelta^2 / 2) = ddelta (P_m - P_gen) - B ddelta^2, and E_upfc is the
     // integral of P_upfc: both checked against a trapezoid on a fine grid.
     let mut m = model(|v| v.feedforward = true);
-    m.v.P_m = 1.0;
-    let p = m.params.unwrap();
+    m.vars.P_m = 1.0;
+    let p = m.model.params.unwrap();
     let rate = |v: &Vars| v.ddelta * (v.P_m - v.P_gen) - p.b * v.ddelta.powi(2);
     m.update_outputs(&mut SilentReport::default());
-    let mut prev = (rate(&m.v), m.v.P_upfc);
+    let mut prev = (rate(&m.vars), m.vars.P_upfc);
     let (mut work, mut e_upfc) = (0.0, 0.0);
-    let ke0 = 0.5 * p.j * m.v.ddelta.powi(2);
+    let ke0 = 0.5 * p.j * m.vars.ddelta.powi(2);
     let h = 1e-4;
     run(&mut m, 2.0, h, |_, v| {
         let now = (rate(v), v.P_upfc);
@@ -246,21 +250,21 @@ fn power_balance_closes_over_a_transient() {
         e_upfc += 0.5 * h * (now.1 + prev.1);
         prev = now;
     });
-    let dke = 0.5 * p.j * m.v.ddelta.powi(2) - ke0;
+    let dke = 0.5 * p.j * m.vars.ddelta.powi(2) - ke0;
     let scale = work.abs().max(dke.abs()).max(1e-3);
     // Kinetic energy goes from 0 up and back: compare against the work over the run.
     assert!((dke - work).abs() < 1e-3 * scale + 1e-6, "{dke} vs {work}");
     assert!(
-        (e_upfc - m.v.E_upfc).abs() < 1e-4 * m.v.E_upfc.abs().max(1e-3),
+        (e_upfc - m.vars.E_upfc).abs() < 1e-4 * m.vars.E_upfc.abs().max(1e-3),
         "{e_upfc} vs {}",
-        m.v.E_upfc
+        m.vars.E_upfc
     );
 }
 
 #[test]
 fn stiff_gain_is_stable_and_accurate_at_every_communication_step() {
     let stiff = |v: &mut Vars| v.K_De = 1.0;
-    let p = model(stiff).params.unwrap();
+    let p = model(stiff).model.params.unwrap();
     let pole = p.total_damping() / p.j;
     assert!(
         (pole - 880.0).abs() < 5.0,
@@ -273,7 +277,7 @@ fn stiff_gain_is_stable_and_accurate_at_every_communication_step() {
         run(&mut m, 4.0, h, |_, v| {
             assert!(v.delta.is_finite() && v.ddelta.is_finite())
         });
-        let err = (m.v.delta - reference.v.delta).abs();
+        let err = (m.vars.delta - reference.vars.delta).abs();
         assert!(err < 1e-4, "h = {h}: delta differs by {err}");
     }
 }
@@ -292,7 +296,7 @@ fn invalid_parameters_are_refused_with_a_reason() {
     for (needle, f) in cases {
         let mut v = Vars::default();
         f(&mut v);
-        let mut m = OmibUpfc::new(v, &Environment::default());
+        let mut m = Standalone::<OmibUpfc>::new(v, &Environment::default());
         let e = m
             .initialize(&Environment::default(), &mut SilentReport::default())
             .unwrap_err();
@@ -306,10 +310,10 @@ fn non_finite_input_is_an_error_and_leaves_the_state() {
     run(&mut m, 0.1, 0.01, |_, _| {});
     let before = m.clone();
     for bad in [f64::NAN, f64::INFINITY] {
-        m.v.P_m = bad;
+        m.vars.P_m = bad;
         assert!(m.do_step(0.1, 0.01, &mut SilentReport::default()).is_err());
-        assert_eq!(m.y, before.y);
-        assert_eq!(m.v.delta, before.v.delta);
+        assert_eq!(m.model.s.y, before.model.s.y);
+        assert_eq!(m.vars.delta, before.vars.delta);
     }
 }
 
@@ -324,9 +328,9 @@ fn a_fault_beyond_the_boundary_reports_loss_of_synchronism() {
     for k in 0..2000 {
         m.do_step(k as f64 * 0.01, 0.01, &mut rep).unwrap();
     }
-    assert!(m.v.synchronism_lost);
+    assert!(m.vars.synchronism_lost);
     assert_eq!(rep.warnings.len(), 1, "warned once: {:?}", rep.warnings);
-    assert!(m.v.delta.is_finite());
+    assert!(m.vars.delta.is_finite());
 }
 
 fn instance() -> Instance<OmibUpfc> {
@@ -346,16 +350,16 @@ fn a_state_with_a_refused_tunable_value_still_restores() {
     i.exit_initialization_mode();
     assert_eq!(i.do_step(0.0, 0.01), Status::Ok);
     assert_eq!(i.set_real(&[vr::K_De], &[f64::NAN]), Status::Error);
-    assert_eq!(i.set_real(&[vr::K_De], &[f64::INFINITY]), Status::Ok);
+    assert_eq!(i.set_real(&[vr::K_De], &[f64::INFINITY]), Status::Error);
+    assert_eq!(i.set_real(&[vr::K_De], &[0.07]), Status::Ok);
     let snap = i.get_fmu_state().unwrap();
     let bytes = Instance::<OmibUpfc>::serialize(&snap);
     let restored = i.deserialize(&bytes).expect("restores");
     assert_eq!(i.set_fmu_state(&restored), Status::Ok);
-    assert_eq!(
-        i.do_step(0.01, 0.01),
-        Status::Error,
-        "the infinite gain is still refused at the step"
-    );
+    assert_eq!(i.do_step(0.01, 0.01), Status::Ok, "the new gain is used");
+    let mut k = [0.0];
+    assert_eq!(i.get_real(&[vr::K_De], &mut k), Status::Ok);
+    assert_eq!(k[0], 0.07);
 }
 
 #[test]
@@ -369,7 +373,13 @@ fn a_state_taken_after_an_invalid_parameter_in_initialization_mode_restores() {
     let mut out = [0.0];
     assert_eq!(i.get_real(&[vr::delta_s], &mut out), Status::Ok);
     assert_eq!(i.set_real(&[vr::H_inertia], &[-1.0]), Status::Error);
-    assert_eq!(i.set_real(&[vr::H_inertia], &[0.0]), Status::Ok);
+    assert_eq!(
+        i.set_real(&[vr::H_inertia], &[0.0]),
+        Status::Error,
+        "H > 0 is strict"
+    );
+    // A value the XML allows and the model refuses (no equilibrium).
+    assert_eq!(i.set_real(&[vr::P_mref], &[5.0]), Status::Ok);
     let snap = i.get_fmu_state().unwrap();
     let restored = i
         .deserialize(&Instance::<OmibUpfc>::serialize(&snap))
@@ -378,7 +388,7 @@ fn a_state_taken_after_an_invalid_parameter_in_initialization_mode_restores() {
     assert_eq!(
         i.exit_initialization_mode(),
         Status::Error,
-        "the invalid inertia is refused"
+        "the P_mref without an equilibrium is refused"
     );
 }
 
@@ -393,7 +403,7 @@ fn spectral_radius_bound_holds_and_is_not_loose() {
             v.K_De = k_de;
             v.K_Ie = k_ie;
         });
-        let p = m.params.unwrap();
+        let p = m.model.params.unwrap();
         let bound = p.spectral_radius_bound();
         let mut worst: f64 = 0.0;
         for delta in [0.0, 0.5, p.delta_s, 2.0, 3.0] {
@@ -453,7 +463,7 @@ fn analytic_jacobian_matches_central_differences() {
         });
         m.initialize(&Environment::default(), &mut SilentReport::default())
             .unwrap();
-        let p = m.params.unwrap();
+        let p = m.model.params.unwrap();
         for y in [
             [1.8, 0.3, -0.2, 0.1, 0.0, 0.0],
             [0.4, -2.0, 0.5, 0.0, 1.0, -1.0],

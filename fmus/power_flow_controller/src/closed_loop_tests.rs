@@ -602,23 +602,13 @@ fn validate_refuses_bad_parameters() {
     let good = paper_literal();
     assert!(good.validate().is_ok());
     type Edit = fn(&mut ControllerParams);
-    let bad: [(&str, Edit); 16] = [
-        ("tau_v", |p| p.tau_v = 0.0),
-        ("tau_d", |p| p.tau_d = -1.0),
-        ("tau_g", |p| p.tau_g = 0.0),
-        ("T_g_max", |p| p.t_g_max = 0.0),
-        ("T_g_rate_max", |p| p.t_g_rate_max = -5.0),
-        ("K_D", |p| p.k_d = f64::NAN),
-        ("gamma_1", |p| p.gamma_1 = -1.0),
-        ("gamma_2", |p| p.gamma_2 = f64::INFINITY),
-        ("rho", |p| p.rho = 0.0),
-        ("R", |p| p.radius = -21.65),
-        ("J_T", |p| p.j_t = 0.0),
-        ("C_p_max", |p| p.cp_max = 0.7),
-        ("K_opt", |p| p.k_opt = -1.0),
+    // The ranges of single parameters are the XML's, enforced by the export
+    // layer (tests::invalid_parameters_are_refused_by_name); these are relations.
+    let bad: [(&str, Edit); 4] = [
         ("J_T_hat", |p| p.j_t_hat_start = 10.0 * J_T),
         ("K_T_hat", |p| p.k_t_hat_min = 2.0 * p.k_t_hat_max),
-        ("lambda_opt", |p| p.lambda_opt = f64::NAN),
+        ("beta_min", |p| p.beta_min = p.beta_max),
+        ("beta_min", |p| p.beta_min = p.beta_max + 0.1),
     ];
     for (name, edit) in bad {
         let mut p = good;

@@ -64,40 +64,6 @@ pub struct SupportParams {
     pub recovery_dip_max: f64,
 }
 
-impl SupportParams {
-    /// Checks what the XML's ranges cannot: positive time constants, rates
-    /// and frequencies.
-    pub fn validate(&self) -> Result<(), String> {
-        let positive = [
-            ("f_n", self.f_n),
-            ("tau_rocof", self.tau_rocof),
-            ("droop", self.droop),
-            ("droop_lfsm_o", self.droop_lfsm_o),
-            ("recovery_rate", self.recovery_rate),
-        ];
-        for (name, value) in positive {
-            if !(value > 0.0 && value.is_finite()) {
-                return Err(format!("parameter {name} = {value} must be positive"));
-            }
-        }
-        let non_negative = [
-            ("K_inertia", self.k_inertia),
-            ("f_deadband", self.f_deadband),
-            ("f_lfsm_o", self.f_lfsm_o),
-            ("dP_support_max", self.dp_max),
-            ("t_support_max", self.t_support_max),
-            ("omega_support_min", self.omega_min),
-            ("recovery_dip_max", self.recovery_dip_max),
-        ];
-        for (name, value) in non_negative {
-            if !(value >= 0.0 && value.is_finite()) {
-                return Err(format!("parameter {name} = {value} must be non-negative"));
-            }
-        }
-        Ok(())
-    }
-}
-
 /// The inertial response's phase (FMI output `support_phase`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Phase {

@@ -28,13 +28,10 @@ use controller::{
     default_power_coefficient, AdaptationLaw, AeroTorqueModel, ControlLaw, Controller,
     ControllerParams,
 };
-use fmu_export::{Environment, Model, Report, StateError, StateReader, StateWriter, VarTable};
+use fmu_export::{Environment, Model, Report};
 use frequency_support::{SupportParams, SupportState};
 
-mod variables {
-    include!(concat!(env!("OUT_DIR"), "/variables.rs"));
-}
-pub use variables::{vr, Vars};
+fmu_export::variables!();
 
 impl ControllerParams {
     /// The parameters of the XML's start values, the defaults: the FMU's
@@ -47,16 +44,41 @@ impl ControllerParams {
     }
 }
 
-/// The FMU model: its variables and, once initialized, the controller.
-#[derive(Clone, Debug)]
+/// The FMU model: once prepared, the controller.
+#[derive(Clone, Debug, Default)]
 pub struct PowerFlowController {
-    v: Vars,
     controller: Option<Controller>,
-    /// The variables the controller was built from (at the last successful
-    /// initialization): a saved state rebuilds from these, since the fixed
-    /// parameters may have been changed since in initialization mode.
-    built_from: Option<Box<Vars>>,
 }
+
+/// The controller's dynamic state in an FMU state: its continuous and sampled
+/// states, time, integrator step guess, held inputs, the frequency support's
+/// and the wind estimator's states.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct State {
+    x: controller::ControllerState,
+    discrete: controller::DiscreteState,
+    time: f64,
+    h_guess: f64,
+    omega: f64,
+    v_meas: f64,
+    f_grid: f64,
+    p_ref: f64,
+    support: [f64; 15],
+    estimate: (f64, f64),
+}
+
+fmu_export::model_state!(State {
+    x,
+    discrete,
+    time,
+    h_guess,
+    omega,
+    v_meas,
+    f_grid,
+    p_ref,
+    support,
+    estimate
+});
 
 impl PowerFlowController {
     /// The controller's parameters from the FMU variables, with the relative
@@ -162,12 +184,11 @@ impl PowerFlowController {
         c.set_tunables(law, v.K_D, v.gamma_1, v.gamma_2)
     }
 
-    fn write_outputs(&mut self) {
+    fn write_outputs(&self, v: &mut Vars) {
         let Some(c) = self.controller.as_ref() else {
             return;
         };
         let o = c.outputs();
-        let v = &mut self.v;
         v.T_g = o.t_g;
         v.omega_ref = o.omega_ref;
         v.domega_ref_dt = o.domega_ref_dt;
@@ -210,45 +231,46 @@ impl PowerFlowController {
 
 impl Model for PowerFlowController {
     type Vars = Vars;
-
-    fn new(v: Vars, _env: &Environment) -> Self {
-        Self {
-            v,
-            controller: None,
-            built_from: None,
-        }
-    }
-    fn vars(&self) -> &Vars {
-        &self.v
-    }
-    fn vars_mut(&mut self) -> &mut Vars {
-        &mut self.v
-    }
+    type State = State;
 
     /// Builds the parameters from the variables (a tolerance from
-    /// fmi2SetupExperiment overrides `tolerance`), validates them and starts
-    /// the controller in equilibrium with the current inputs: v_hat = v_meas,
-    /// zero reference derivative, estimates at their start values, T_g at the
-    /// law's saturated command.
-    fn initialize(&mut self, env: &Environment, report: &mut dyn Report) -> Result<(), String> {
-        let rtol = env.tolerance.unwrap_or(self.v.tolerance);
-        let p = Self::params_from_vars(&self.v, rtol)?;
-        if p.support.enabled && (self.v.f_grid - p.support.f_n).abs() > 0.1 * p.support.f_n {
+    /// fmi2SetupExperiment overrides `tolerance`), validates them and builds
+    /// the controller for the current inputs.
+    fn prepare(&mut self, v: &Vars, env: &Environment) -> Result<(), String> {
+        let rtol = env.relative_tolerance(v.tolerance)?;
+        let p = Self::params_from_vars(v, rtol)?;
+        let mut c = Controller::new(p, v.omega_r, v.v_meas)?;
+        c.set_grid_inputs(v.f_grid, v.P_ref)?;
+        self.controller = Some(c);
+        Ok(())
+    }
+
+    /// Starts the controller in equilibrium with the current inputs: v_hat =
+    /// v_meas, zero reference derivative, estimates at their start values,
+    /// T_g at the law's saturated command.
+    fn start(
+        &mut self,
+        v: &mut Vars,
+        env: &Environment,
+        report: &mut dyn Report,
+    ) -> Result<(), String> {
+        let c = self
+            .controller
+            .as_mut()
+            .ok_or("the controller is not prepared")?;
+        let f_n = c.params().support.f_n;
+        if c.params().support.enabled && (v.f_grid - f_n).abs() > 0.1 * f_n {
             return Err(format!(
-                "f_grid = {} Hz is more than 10 % from f_n = {} Hz with frequency_support on: connect f_grid to the grid's frequency (or set its start)",
-                self.v.f_grid, p.support.f_n
+                "f_grid = {} Hz is more than 10 % from f_n = {f_n} Hz with frequency_support on: connect f_grid to the grid's frequency (or set its start)",
+                v.f_grid
             ));
         }
-        let mut c = Controller::new(p, self.v.omega_r, self.v.v_meas)?;
-        c.set_grid_inputs(self.v.f_grid, self.v.P_ref)?;
-        c.reinitialize(env.start_time, self.v.omega_r, self.v.v_meas)?;
-        self.controller = Some(c);
-        self.built_from = Some(Box::new(self.v.clone()));
-        self.write_outputs();
+        c.reinitialize(env.start_time, v.omega_r, v.v_meas)?;
+        self.write_outputs(v);
         if report.events_enabled() {
             report.event(&format!(
                 "law {}, K_opt = {:.6e} N.m.s2/rad2, initial T_g = {:.1} N.m, omega_ref = {:.5} rad/s",
-                self.v.law, self.v.K_opt_used, self.v.T_g, self.v.omega_ref
+                v.law, v.K_opt_used, v.T_g, v.omega_ref
             ));
         }
         Ok(())
@@ -257,109 +279,93 @@ impl Model for PowerFlowController {
     /// Applies changed tunables and the current inputs, so that the outputs
     /// with direct feedthrough (H, dH_dt, passivity_rate, omega_error, u,
     /// T_a_hat, saturated) follow them; T_g and the filter outputs are states.
-    fn update_outputs(&mut self, report: &mut dyn Report) {
+    fn update_outputs(&mut self, v: &mut Vars, report: &mut dyn Report) {
         if let Some(c) = self.controller.as_mut() {
-            if let Err(e) = Self::apply_tunables(&self.v, c) {
+            if let Err(e) = Self::apply_tunables(v, c) {
                 report.warning(&format!("{e}; the previous values stay in use"));
             }
-            let grid = c.set_grid_inputs(self.v.f_grid, self.v.P_ref);
-            if let Err(e) = grid.and_then(|()| c.set_inputs(self.v.omega_r, self.v.v_meas)) {
+            let grid = c.set_grid_inputs(v.f_grid, v.P_ref);
+            if let Err(e) = grid.and_then(|()| c.set_inputs(v.omega_r, v.v_meas)) {
                 report.warning(&format!(
                     "{e}; the outputs keep the previous inputs (the next step will fail)"
                 ));
             }
         }
-        self.write_outputs();
+        self.write_outputs(v);
     }
 
     /// Integrates the controller over `[t, t + h]` with the inputs held.
-    /// Works on a copy: on any error (non-finite input, refused tunable,
-    /// integration failure) the state is left as it was.
-    fn do_step(&mut self, t: f64, h: f64, report: &mut dyn Report) -> Result<(), String> {
+    /// Works on a copy: on any error (refused tunable, integration failure)
+    /// the state is left as it was.
+    fn do_step(
+        &mut self,
+        v: &mut Vars,
+        t: f64,
+        h: f64,
+        report: &mut dyn Report,
+    ) -> Result<(), String> {
         let mut c = self.controller.ok_or("the controller is not initialized")?;
-        Self::apply_tunables(&self.v, &mut c)?;
-        c.set_grid_inputs(self.v.f_grid, self.v.P_ref)?;
-        c.step(t, h, self.v.omega_r, self.v.v_meas)?;
+        Self::apply_tunables(v, &mut c)?;
+        c.set_grid_inputs(v.f_grid, v.P_ref)?;
+        c.step(t, h, v.omega_r, v.v_meas)?;
         self.controller = Some(c);
-        let was_saturated = self.v.saturated;
-        self.write_outputs();
-        if was_saturated != self.v.saturated && report.events_enabled() {
+        let was_saturated = v.saturated;
+        self.write_outputs(v);
+        if was_saturated != v.saturated && report.events_enabled() {
             report.event(&format!(
                 "t = {:.6} s: torque saturation {} (u = {:.1} N.m, T_g = {:.1} N.m)",
                 t + h,
-                if self.v.saturated { "begins" } else { "ends" },
-                self.v.u,
-                self.v.T_g
+                if v.saturated { "begins" } else { "ends" },
+                v.u,
+                v.T_g
             ));
         }
         Ok(())
     }
 
-    /// The controller's states, time, integrator step guess, held inputs and
-    /// the tunables and tolerance in use (the variables are saved by the layer).
-    fn save_state(&self, w: &mut StateWriter) {
-        w.bool(&self.controller.is_some());
-        if let Some(c) = &self.controller {
-            let p = c.params();
-            let (omega, v_meas) = c.inputs();
-            w.f64s(c.state());
-            w.f64s(c.discrete_state());
-            w.f64(&c.time());
-            w.f64(&c.step_size_guess());
-            w.f64(&omega);
-            w.f64(&v_meas);
-            let (f_grid, p_ref) = c.grid_inputs();
-            w.f64(&f_grid);
-            w.f64(&p_ref);
-            w.f64s(&c.support_state().to_array());
-            w.f64(&c.wind_estimate().xi);
-            w.f64(&c.wind_estimate().v);
-            w.i32(&p.law.code());
-            w.f64(&p.k_d);
-            w.f64(&p.gamma_1);
-            w.f64(&p.gamma_2);
-            w.f64(&p.rtol);
-            if let Some(v) = &self.built_from {
-                v.save(w);
-            }
+    fn state(&self) -> State {
+        let Some(c) = &self.controller else {
+            return State::default();
+        };
+        let (omega, v_meas) = c.inputs();
+        let (f_grid, p_ref) = c.grid_inputs();
+        State {
+            x: *c.state(),
+            discrete: *c.discrete_state(),
+            time: c.time(),
+            h_guess: c.step_size_guess(),
+            omega,
+            v_meas,
+            f_grid,
+            p_ref,
+            support: c.support_state().to_array(),
+            estimate: (c.wind_estimate().xi, c.wind_estimate().v),
         }
     }
 
-    fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
-        self.controller = if r.bool()? {
-            let state = r.f64s()?;
-            let discrete = r.f64s()?;
-            let time = r.f64()?;
-            let h_guess = r.f64()?;
-            let omega = r.f64()?;
-            let v_meas = r.f64()?;
-            let grid = (r.f64()?, r.f64()?);
-            let support = SupportState::from_array(r.f64s()?).map_err(StateError::Invalid)?;
-            let estimate = wind_estimator::WindEstimate {
-                xi: r.f64()?,
-                v: r.f64()?,
-            };
-            // The fixed parameters come from the variables the controller was
-            // built from, the tunables from what the controller was using.
-            let (law, k_d, gamma_1, gamma_2, rtol) =
-                (r.i32()?, r.f64()?, r.f64()?, r.f64()?, r.f64()?);
-            let mut v = Vars::default();
-            v.load(r)?;
-            self.built_from = Some(Box::new(v.clone()));
-            v.law = law;
-            v.K_D = k_d;
-            v.gamma_1 = gamma_1;
-            v.gamma_2 = gamma_2;
-            let p = Self::params_from_vars(&v, rtol).map_err(StateError::Invalid)?;
-            Some(
-                Controller::restore(
-                    p, state, discrete, time, h_guess, omega, v_meas, grid, support, estimate,
-                )
-                .map_err(StateError::Invalid)?,
-            )
-        } else {
-            None
+    /// The saved state on the controller prepared from the saved variables
+    /// (whose tunables the next step applies, as it would have).
+    fn set_state(&mut self, _v: &Vars, s: State) -> Result<(), String> {
+        let c = self
+            .controller
+            .as_ref()
+            .ok_or("the controller is not prepared")?;
+        let estimate = wind_estimator::WindEstimate {
+            xi: s.estimate.0,
+            v: s.estimate.1,
         };
+        self.controller = Some(Controller::restore(
+            *c.params(),
+            s.x,
+            s.discrete,
+            s.time,
+            s.h_guess,
+            s.omega,
+            s.v_meas,
+            (s.f_grid, s.p_ref),
+            SupportState::from_array(s.support)?,
+            estimate,
+        )?);
         Ok(())
     }
 }

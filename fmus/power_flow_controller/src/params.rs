@@ -246,129 +246,14 @@ pub struct ControllerParams {
 }
 
 impl ControllerParams {
-    /// Checks every parameter; the message names the first bad one.
+    /// Checks the relations between parameters; the XML's ranges (finite,
+    /// `min`, `max`, strict where marked), which the export layer enforces,
+    /// hold already.
     pub fn validate(&self) -> Result<(), String> {
-        let all = [
-            ("rho", self.rho),
-            ("R", self.radius),
-            ("lambda_opt", self.lambda_opt),
-            ("C_p_max", self.cp_max),
-            ("K_opt", self.k_opt),
-            ("J_T", self.j_t),
-            ("K_T", self.k_t),
-            ("J_T_hat_start", self.j_t_hat_start),
-            ("K_T_hat_start", self.k_t_hat_start),
-            ("J_T_hat_min", self.j_t_hat_min),
-            ("J_T_hat_max", self.j_t_hat_max),
-            ("K_T_hat_min", self.k_t_hat_min),
-            ("K_T_hat_max", self.k_t_hat_max),
-            ("K_D", self.k_d),
-            ("gamma_1", self.gamma_1),
-            ("gamma_2", self.gamma_2),
-            ("tau_v", self.tau_v),
-            ("tau_d", self.tau_d),
-            ("tau_g", self.tau_g),
-            ("T_g_max", self.t_g_max),
-            ("T_g_rate_max", self.t_g_rate_max),
-            ("tolerance", self.rtol),
-            ("P_rated", self.p_rated),
-            ("omega_rated", self.omega_rated),
-            ("omega_cut_in", self.omega_cut_in),
-            ("K_reduction", self.k_reduction),
-            ("vs_omega_n", self.vs_omega_n),
-            ("vs_zeta", self.vs_zeta),
-            ("beta_min", self.beta_min),
-            ("beta_max", self.beta_max),
-            ("beta_rate_max", self.beta_rate_max),
-            ("tau_beta", self.tau_beta),
-            ("pitch_omega_n", self.pitch_omega_n),
-            ("pitch_zeta", self.pitch_zeta),
-            ("feedforward_max", self.feedforward_max),
-            ("torque_floor_fraction", self.torque_floor_fraction),
-            ("sigma", self.sigma),
-            ("dead_zone", self.dead_zone),
-            ("pe_time_constant", self.pe_time_constant),
-            ("pe_threshold", self.pe_threshold),
-        ];
-        for (name, value) in all {
-            if !value.is_finite() {
-                return Err(format!("{name} = {value} must be a finite number"));
-            }
-        }
-        self.support.validate()?;
-        if !(self.estimator.gamma.is_finite() && self.estimator.gamma > 0.0) {
-            return Err(format!(
-                "gamma_wse = {} m/rad must be positive and finite",
-                self.estimator.gamma
-            ));
-        }
-        let positive = [
-            ("rho", self.rho, "kg/m3"),
-            ("R", self.radius, "m"),
-            ("lambda_opt", self.lambda_opt, ""),
-            ("C_p_max", self.cp_max, ""),
-            ("J_T", self.j_t, "kg.m2"),
-            ("K_D", self.k_d, "N.m.s/rad"),
-            ("tau_v", self.tau_v, "s"),
-            ("tau_d", self.tau_d, "s"),
-            ("tau_g", self.tau_g, "s"),
-            ("T_g_max", self.t_g_max, "N.m"),
-            ("T_g_rate_max", self.t_g_rate_max, "N.m/s"),
-            ("J_T_hat_min", self.j_t_hat_min, "kg.m2"),
-            ("P_rated", self.p_rated, "W"),
-            ("omega_rated", self.omega_rated, "rad/s"),
-            ("K_reduction", self.k_reduction, ""),
-            ("vs_omega_n", self.vs_omega_n, "rad/s"),
-            ("vs_zeta", self.vs_zeta, ""),
-            ("beta_rate_max", self.beta_rate_max, "rad/s"),
-            ("tau_beta", self.tau_beta, "s"),
-            ("pitch_omega_n", self.pitch_omega_n, "rad/s"),
-            ("pitch_zeta", self.pitch_zeta, ""),
-            ("feedforward_max", self.feedforward_max, "N.m"),
-            ("pe_time_constant", self.pe_time_constant, "s"),
-        ];
-        for (name, value, unit) in positive {
-            if value <= 0.0 {
-                return Err(format!("{name} = {value} {unit} must be positive"));
-            }
-        }
-        let non_negative = [
-            (
-                "K_opt (0 = computed from rho, R, C_p_max, lambda_opt)",
-                self.k_opt,
-            ),
-            ("K_T", self.k_t),
-            ("gamma_1 (0 = no inertia adaptation)", self.gamma_1),
-            ("gamma_2 (0 = no damping adaptation)", self.gamma_2),
-            ("omega_cut_in", self.omega_cut_in),
-            ("sigma (0 = no leakage)", self.sigma),
-            ("dead_zone (0 = none)", self.dead_zone),
-            ("pe_threshold (0 = never frozen)", self.pe_threshold),
-        ];
-        for (name, value) in non_negative {
-            if value < 0.0 {
-                return Err(format!("{name} = {value} must not be negative"));
-            }
-        }
         if self.beta_min >= self.beta_max {
             return Err(format!(
                 "beta_min = {} rad must lie below beta_max = {} rad",
                 self.beta_min, self.beta_max
-            ));
-        }
-        if !(0.0..1.0).contains(&self.torque_floor_fraction) {
-            return Err(format!(
-                "torque_floor_fraction = {} must lie in [0, 1)",
-                self.torque_floor_fraction
-            ));
-        }
-        if !(self.rtol > 0.0 && self.rtol < 0.1) {
-            return Err(format!("tolerance = {} must lie in (0, 0.1)", self.rtol));
-        }
-        if self.cp_max > BETZ_LIMIT {
-            return Err(format!(
-                "C_p_max = {} exceeds the Betz limit 16/27 = {BETZ_LIMIT:.4}",
-                self.cp_max
             ));
         }
         let bounds = [

@@ -4,7 +4,7 @@
 
 use super::*;
 use crate::control_laws::aero_torque;
-use fmu_export::{Instance, Logger, MachineState, SilentReport, Status, VarTable};
+use fmu_export::{Instance, Logger, MachineState, SilentReport, Standalone, Status, VarTable};
 use numerics::{integrate, OdeSystem, Tolerances};
 
 const RHO: f64 = 1.225;
@@ -34,10 +34,10 @@ impl OdeSystem<1> for HeldTurbine {
     }
 }
 
-fn model(f: impl FnOnce(&mut Vars)) -> PowerFlowController {
+fn model(f: impl FnOnce(&mut Vars)) -> Standalone<PowerFlowController> {
     let mut v = Vars::default();
     f(&mut v);
-    let mut m = PowerFlowController::new(v, &Environment::default());
+    let mut m = Standalone::<PowerFlowController>::new(v, &Environment::default());
     m.initialize(&Environment::default(), &mut SilentReport::default())
         .expect("valid parameters");
     m
@@ -379,14 +379,14 @@ fn a_tunable_gain_change_takes_effect_at_the_next_step() {
     assert_eq!(b.set_integer(&[vr::aero_torque_model], &[2]), Status::Error);
     // A tunable below the XML's minimum is refused when set and keeps its value.
     assert_eq!(b.set_real(&[vr::K_D], &[-1.0]), Status::Error);
-    assert_eq!(b.model().vars().K_D, 5e5);
-    // One the model refuses (K_D must be > 0) refuses the step and leaves the
-    // controller as it was.
+    assert_eq!(b.vars().K_D, 5e5);
+    // K_D > 0 is a strict bound of the XML: 0 is refused when set too, and
+    // the controller steps on with the previous gain.
     let before = *b.model().controller().unwrap();
-    assert_eq!(b.set_real(&[vr::K_D], &[0.0]), Status::Ok);
-    assert_eq!(b.do_step(t + h, h), Status::Error);
+    assert_eq!(b.set_real(&[vr::K_D], &[0.0]), Status::Error);
+    assert_eq!(b.vars().K_D, 5e5);
     assert_eq!(b.model().controller().unwrap().state(), before.state());
-    assert_eq!(b.machine_state(), MachineState::Error);
+    assert_eq!(b.do_step(t + h, h), Status::Ok);
 }
 
 #[test]
@@ -414,20 +414,28 @@ fn invalid_parameters_are_refused_by_name() {
     for (needle, edit) in cases {
         let mut v = Vars::default();
         edit(&mut v);
-        let mut m = PowerFlowController::new(v.clone(), &Environment::default());
+        let mut m = Standalone::<PowerFlowController>::new(v.clone(), &Environment::default());
         let e = m
             .initialize(&Environment::default(), &mut SilentReport::default())
             .unwrap_err();
         assert!(e.contains(needle), "{needle}: {e}");
-        assert!(m.controller().is_none());
+        assert!(m.model.controller().is_none());
     }
     // Through the state machine: a law outside the XML's [1, 4] is refused when
     // set; a value the model refuses makes exit refuse, the instance in Error.
     let mut i = instance();
     i.enter_initialization_mode();
     assert_eq!(i.set_integer(&[vr::law], &[5]), Status::Error);
-    assert_eq!(i.model().vars().law, Vars::default().law);
-    assert_eq!(i.set_real(&[vr::tau_beta], &[0.0]), Status::Ok);
+    assert_eq!(i.vars().law, Vars::default().law);
+    assert_eq!(
+        i.set_real(&[vr::tau_beta], &[0.0]),
+        Status::Error,
+        "tau_beta > 0 is strict"
+    );
+    assert_eq!(
+        i.set_real(&[vr::beta_min], &[Vars::default().beta_max]),
+        Status::Ok
+    );
     let mut out = [0.0];
     assert_eq!(i.get_real(&[vr::T_g], &mut out), Status::Error);
     assert_eq!(i.exit_initialization_mode(), Status::Error);
@@ -453,7 +461,10 @@ fn non_finite_input_is_an_error_and_leaves_the_state() {
         edit(m.vars_mut());
         let e = m.do_step(0.1, 0.01, &mut rep).unwrap_err();
         assert!(e.contains(needle), "{e}");
-        let (c, c0) = (m.controller().unwrap(), before.controller().unwrap());
+        let (c, c0) = (
+            m.model.controller().unwrap(),
+            before.model.controller().unwrap(),
+        );
         assert_eq!(c.state(), c0.state());
         assert_eq!(c.time(), c0.time());
         assert_eq!(m.vars().T_g, before.vars().T_g);
@@ -465,9 +476,13 @@ fn non_finite_input_is_an_error_and_leaves_the_state() {
     // Through the state machine.
     let mut i = started(2, &[], omega_opt(7.0), 7.0);
     assert_eq!(i.do_step(0.0, 0.01), Status::Ok);
-    assert_eq!(i.set_real(&[vr::omega_r], &[f64::NAN]), Status::Ok);
-    assert_eq!(i.do_step(0.01, 0.01), Status::Error);
+    assert_eq!(i.set_real(&[vr::omega_r], &[f64::NAN]), Status::Error);
     assert_eq!(i.time(), 0.01);
+    assert_eq!(
+        i.do_step(0.01, 0.01),
+        Status::Ok,
+        "the refused input was not taken"
+    );
 }
 
 /// A deterministic input history.
@@ -621,7 +636,7 @@ fn initialization_mode_outputs_follow_the_start_inputs() {
     // Reset really restores the start values.
     assert_eq!(i.do_step(0.0, 0.1), Status::Ok);
     assert_eq!(i.reset(), Status::Ok);
-    assert_eq!(i.model().vars(), &Vars::default());
+    assert_eq!(i.vars(), &Vars::default());
     assert!(i.model().controller().is_none());
 }
 
@@ -631,7 +646,11 @@ fn a_state_taken_after_an_invalid_parameter_in_initialization_mode_restores() {
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     let mut out = [0.0];
     assert_eq!(i.get_real(&[vr::T_g], &mut out), Status::Ok);
-    assert_eq!(i.set_real(&[vr::tau_v], &[-1.0]), Status::Ok);
+    assert_eq!(i.set_real(&[vr::tau_v], &[-1.0]), Status::Error);
+    assert_eq!(
+        i.set_real(&[vr::beta_min], &[Vars::default().beta_max]),
+        Status::Ok
+    );
     let snap = i.get_fmu_state().unwrap();
     let restored = i
         .deserialize(&Instance::<PowerFlowController>::serialize(&snap))
@@ -640,6 +659,6 @@ fn a_state_taken_after_an_invalid_parameter_in_initialization_mode_restores() {
     assert_eq!(
         i.exit_initialization_mode(),
         Status::Error,
-        "the invalid time constant is refused"
+        "beta_min = beta_max is refused"
     );
 }

@@ -7,7 +7,8 @@
 //! * [`wind_file`]: OpenFAST InflowWind uniform and CSV wind-file loading.
 //!
 //! This file maps them onto the FMU's variables (generated from
-//! `modelDescription/TurbulentWind.xml`): the record is built once at
+//! `modelDescription/TurbulentWind.xml`, which also holds the parameters'
+//! ranges the export layer enforces): the record is built once at
 //! initialization, and every step only evaluates it at the new time.
 
 #![forbid(unsafe_code)]
@@ -16,167 +17,109 @@ pub mod kaimal;
 pub mod record;
 pub mod wind_file;
 
-use fmu_export::{Environment, Model, Report, StateError, StateReader, StateWriter};
+use fmu_export::{Environment, FileBacked, FileStamp, Model, Report};
 use kaimal::NtmParams;
 use record::{Continuation, WindRecord};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-mod variables {
-    include!(concat!(env!("OUT_DIR"), "/variables.rs"));
-}
-pub use variables::{vr, Vars};
+fmu_export::variables!();
 
-/// Where the wind record comes from; two equal sources give the same record.
-#[derive(Clone, Debug, PartialEq)]
+/// A wind file's record and the path it was read from.
+#[derive(Debug)]
+struct Played {
+    record: WindRecord,
+    path: PathBuf,
+}
+
+/// Where the record in use comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 enum Source {
     /// Synthesised from the NTM parameters.
-    Synthesis(NtmParams),
-    /// Played back from a file: `param` is the `wind_file` value as given,
-    /// `path` what it resolved to (against the resources folder if relative).
-    File { param: String, path: PathBuf },
+    #[default]
+    Synthesis,
+    /// Played back from `wind_file`.
+    File,
 }
 
-/// The record in use, shared between clones (FMU states) of an instance.
-#[derive(Clone, Debug)]
-struct Built {
-    source: Source,
-    record: Arc<WindRecord>,
-    /// FNV-1a 64 of the record's node times, speeds and slopes: a restored
-    /// state checks that a reloaded wind file is the one it was saved with.
-    fingerprint: u64,
+/// What an FMU state keeps of the model: the coverage warning was given, and
+/// the stamp of the wind file played back (none for a synthesis, which is
+/// deterministic from the parameters).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct State {
+    pub warned_coverage: bool,
+    pub wind_file: FileStamp,
 }
 
-#[derive(Clone, Debug)]
+fmu_export::model_state!(State {
+    warned_coverage,
+    wind_file
+});
+
+#[derive(Clone, Debug, Default)]
 pub struct TurbulentWind {
-    v: Vars,
-    /// The unpacked `resources/` folder, for relative `wind_file` paths.
-    resource_dir: Option<PathBuf>,
-    built: Option<Built>,
-    /// Communication time \[s\] of the current outputs.
-    time: f64,
+    source: Source,
+    /// The synthesised record with the parameters it was synthesised from,
+    /// shared between clones (FMU states); kept while a file plays, so that
+    /// going back to the same parameters does not synthesise again.
+    synthesis: Option<(NtmParams, Arc<WindRecord>)>,
+    /// The wind file played back, when `wind_file` names one.
+    file: FileBacked<Played>,
+    /// The record was built at the last `prepare` (for the event at `start`).
+    fresh: bool,
     /// The warning on the run outliving the record has been given.
     warned_coverage: bool,
 }
 
-/// Refuses a Real parameter that is not finite and > 0.
-fn positive(name: &str, unit: &str, x: f64) -> Result<(), String> {
-    if x.is_finite() && x > 0.0 {
-        Ok(())
-    } else {
-        Err(format!(
-            "parameter {name} = {x} {unit} must be a finite number > 0"
-        ))
+/// The synthesis the parameters define.
+fn ntm_params(v: &Vars) -> NtmParams {
+    NtmParams {
+        v_hub: v.V_hub,
+        z_hub: v.z_hub,
+        i_ref: v.I_ref,
+        seed: v.seed as u64,
+        t_record: v.T_record,
+        dt: v.dt_synthesis,
+        rotor_diameter: v.rotor_diameter,
     }
 }
 
-fn fingerprint(r: &WindRecord) -> u64 {
-    let mut h = fmu_export::Fnv1a::new();
-    for i in 0..r.len() {
-        h.write_f64(r.node_time(i).unwrap_or(f64::NAN));
-        h.write_f64(r.node_speeds()[i]);
-        h.write_f64(r.node_slopes()[i]);
-    }
-    h.finish()
+fn synthesize(p: &NtmParams) -> Result<WindRecord, String> {
+    p.validate().map_err(|e| {
+        format!(
+            "T_record = {} s with dt_synthesis = {} s: {e}",
+            p.t_record, p.dt
+        )
+    })?;
+    kaimal::synthesize(p).map_err(|e| {
+        format!(
+            "NTM synthesis of T_record = {} s at dt_synthesis = {} s failed: {e}",
+            p.t_record, p.dt
+        )
+    })
+}
+
+fn load_file(text: &str, path: &Path) -> Result<Played, String> {
+    let record =
+        wind_file::parse_wind_file(text, path).map_err(|e| format!("wind_file refused: {e}"))?;
+    Ok(Played {
+        record,
+        path: path.to_path_buf(),
+    })
 }
 
 impl TurbulentWind {
-    /// Checks the parameters (by their FMU names) and returns the source of
-    /// the record they define.
-    fn source(&self) -> Result<Source, String> {
-        let v = &self.v;
-        positive("V_hub", "m/s", v.V_hub)?;
-        positive("z_hub", "m", v.z_hub)?;
-        if !(v.I_ref.is_finite() && v.I_ref >= 0.0) {
-            return Err(format!(
-                "parameter I_ref = {} must be a finite number >= 0 (IEC classes: 0.16 A, 0.14 B, 0.12 C)",
-                v.I_ref
-            ));
+    /// The record in use (none before a successful `prepare`).
+    fn record(&self) -> Option<&WindRecord> {
+        match self.source {
+            Source::Synthesis => self.synthesis.as_ref().map(|(_, r)| &**r),
+            Source::File => self.file.get().map(|f| &f.record),
         }
-        if v.seed < 0 {
-            return Err(format!(
-                "parameter seed = {} must be >= 0 (it seeds the phase generator as an unsigned number)",
-                v.seed
-            ));
-        }
-        positive("T_record", "s", v.T_record)?;
-        positive("dt_synthesis", "s", v.dt_synthesis)?;
-        if !(v.rotor_diameter.is_finite() && v.rotor_diameter >= 0.0) {
-            return Err(format!(
-                "parameter rotor_diameter = {} m must be a finite number >= 0 (0 = the wind at the hub point)",
-                v.rotor_diameter
-            ));
-        }
-        let file = v.wind_file.trim();
-        if file.is_empty() {
-            return Ok(Source::Synthesis(NtmParams {
-                v_hub: v.V_hub,
-                z_hub: v.z_hub,
-                i_ref: v.I_ref,
-                seed: v.seed as u64,
-                t_record: v.T_record,
-                dt: v.dt_synthesis,
-                rotor_diameter: v.rotor_diameter,
-            }));
-        }
-        self.file_source(file)
-    }
-
-    /// The source of a `wind_file` value: resolved as at initialization.
-    fn file_source(&self, file: &str) -> Result<Source, String> {
-        fmu_export::resolve_resource_file("wind_file", file, self.resource_dir.as_deref()).map(
-            |path| Source::File {
-                param: file.to_owned(),
-                path,
-            },
-        )
-    }
-
-    fn build(source: Source) -> Result<Built, String> {
-        let record = match &source {
-            Source::Synthesis(p) => {
-                p.validate().map_err(|e| {
-                    format!(
-                        "T_record = {} s with dt_synthesis = {} s: {e}",
-                        p.t_record, p.dt
-                    )
-                })?;
-                kaimal::synthesize(p).map_err(|e| {
-                    format!(
-                        "NTM synthesis of T_record = {} s at dt_synthesis = {} s failed: {e}",
-                        p.t_record, p.dt
-                    )
-                })?
-            }
-            Source::File { path, .. } => {
-                wind_file::load_wind_file(path).map_err(|e| format!("wind_file refused: {e}"))?
-            }
-        };
-        Ok(Built {
-            fingerprint: fingerprint(&record),
-            record: Arc::new(record),
-            source,
-        })
-    }
-
-    /// Sets the outputs to the record at `t`: allocation-free.
-    fn write_outputs(&mut self, t: f64) {
-        if let Some(b) = &self.built {
-            let (v, dv) = b.record.eval(t);
-            self.v.v = v;
-            self.v.dv_dt = dv;
-        }
-    }
-
-    fn write_calculated(&mut self) {
-        self.v.sigma_1 = kaimal::sigma_1(self.v.V_hub, self.v.I_ref);
-        self.v.L_1 = kaimal::kaimal_length(self.v.z_hub);
     }
 
     /// Warns (once) when the run reaches beyond what the record covers.
-    fn check_coverage(&mut self, env: &Environment, report: &mut dyn Report) {
-        let Some(b) = &self.built else { return };
-        let r = &b.record;
+    fn check_coverage(&mut self, v: &Vars, env: &Environment, report: &mut dyn Report) {
+        let Some(r) = self.record() else { return };
         let (first, last) = (r.start_time(), r.start_time() + r.duration());
         let start = env.start_time;
         let stop = env.stop_time.unwrap_or(start);
@@ -184,191 +127,128 @@ impl TurbulentWind {
         if start >= first - slack && stop <= last + slack {
             return;
         }
-        self.warned_coverage = true;
-        match (&b.source, r.continuation()) {
-            (Source::Synthesis(_), _) | (_, Continuation::Periodic) => report.warning(&format!(
+        let played = match self.source {
+            Source::Synthesis => None,
+            Source::File => self.file.get(),
+        };
+        match (played, r.continuation()) {
+            (None, _) | (_, Continuation::Periodic) => report.warning(&format!(
                 "the run [{start}, {stop}] s is longer than the synthesised record [{first}, {last}] s \
                  (T_record = {} s): the wind repeats periodically; raise T_record for an \
                  aperiodic series",
-                self.v.T_record
+                v.T_record
             )),
-            (Source::File { path, .. }, Continuation::Held) => report.warning(&format!(
+            (Some(f), Continuation::Held) => report.warning(&format!(
                 "the run [{start}, {stop}] s reaches beyond the samples of {} [{first}, {last}] s: \
                  the first / last wind speed is held there with dv_dt = 0",
-                fmu_export::shown_path(path)
+                fmu_export::shown_path(&f.path)
             )),
         }
+        self.warned_coverage = true;
     }
+}
+
+/// Sets the outputs to the record at `t`: allocation-free.
+fn write_outputs(v: &mut Vars, r: &WindRecord, t: f64) {
+    let (speed, slope) = r.eval(t);
+    v.v = speed;
+    v.dv_dt = slope;
 }
 
 impl Model for TurbulentWind {
     type Vars = Vars;
+    type State = State;
 
-    fn new(v: Vars, env: &Environment) -> Self {
-        Self {
-            v,
-            resource_dir: env.resource_dir.clone(),
-            built: None,
-            time: env.start_time,
-            warned_coverage: false,
-        }
-    }
-    fn vars(&self) -> &Vars {
-        &self.v
-    }
-    fn vars_mut(&mut self) -> &mut Vars {
-        &mut self.v
-    }
-
-    fn initialize(&mut self, env: &Environment, report: &mut dyn Report) -> Result<(), String> {
-        if env.resource_dir.is_some() {
-            self.resource_dir.clone_from(&env.resource_dir);
-        }
-        let source = self.source()?;
-        // Initialization may be called several times: rebuild only on a change.
-        if self.built.as_ref().map(|b| &b.source) != Some(&source) {
-            let built = Self::build(source)?;
-            if report.events_enabled() {
-                let r = &built.record;
-                let (mean, std) = r.mean_and_std();
-                let what = match &built.source {
-                    Source::Synthesis(p) => format!("IEC 61400-1 NTM record, seed {}", p.seed),
-                    Source::File { path, .. } => {
-                        format!("wind file {}", fmu_export::shown_path(path))
-                    }
-                };
-                report.event(&format!(
-                    "{what}: {} nodes over [{}, {}] s, mean {mean:.6} m/s, standard deviation {std:.6} m/s",
-                    r.len(),
-                    r.start_time(),
-                    r.start_time() + r.duration()
-                ));
+    /// Builds the record: synthesised again only when the NTM parameters
+    /// changed, a wind file read again only when `wind_file` (or what it
+    /// resolves to) changed.
+    fn prepare(&mut self, v: &Vars, env: &Environment) -> Result<(), String> {
+        let file = v.wind_file.trim();
+        self.fresh = false;
+        if file.is_empty() {
+            self.source = Source::Synthesis;
+            self.file.clear();
+            let p = ntm_params(v);
+            if self.synthesis.as_ref().map(|(q, _)| q) != Some(&p) {
+                self.synthesis = None;
+                let record = synthesize(&p)?;
+                self.synthesis = Some((p, Arc::new(record)));
+                self.fresh = true;
             }
-            self.built = Some(built);
+        } else {
+            self.source = Source::File;
+            let before = self.file.shared().map(Arc::as_ptr);
+            self.file.load(
+                "wind_file",
+                file,
+                env,
+                |e, path| format!("wind_file refused: {}", wind_file::read_error(e, path)),
+                load_file,
+            )?;
+            self.fresh = self.file.shared().map(Arc::as_ptr) != before;
         }
-        self.write_calculated();
+        Ok(())
+    }
+
+    fn start(
+        &mut self,
+        v: &mut Vars,
+        env: &Environment,
+        report: &mut dyn Report,
+    ) -> Result<(), String> {
+        let r = self.record().ok_or("the model is not initialized")?;
+        if self.fresh && report.events_enabled() {
+            let (mean, std) = r.mean_and_std();
+            let what = match self.source {
+                Source::Synthesis => format!("IEC 61400-1 NTM record, seed {}", v.seed),
+                Source::File => format!(
+                    "wind file {}",
+                    self.file
+                        .get()
+                        .map_or_else(String::new, |f| fmu_export::shown_path(&f.path))
+                ),
+            };
+            report.event(&format!(
+                "{what}: {} nodes over [{}, {}] s, mean {mean:.6} m/s, standard deviation {std:.6} m/s",
+                r.len(),
+                r.start_time(),
+                r.start_time() + r.duration()
+            ));
+        }
+        self.fresh = false;
+        v.sigma_1 = kaimal::sigma_1(v.V_hub, v.I_ref);
+        v.L_1 = kaimal::kaimal_length(v.z_hub);
         if !self.warned_coverage {
-            self.check_coverage(env, report);
+            self.check_coverage(v, env, report);
         }
-        self.time = env.start_time;
-        self.write_outputs(self.time);
-        Ok(())
-    }
-
-    fn update_outputs(&mut self, _report: &mut dyn Report) {
-        self.write_outputs(self.time);
-    }
-
-    fn do_step(&mut self, t: f64, h: f64, _report: &mut dyn Report) -> Result<(), String> {
-        if self.built.is_none() {
-            return Err("the model is not initialized".into());
-        }
-        let t_end = t + h;
-        self.write_outputs(t_end);
-        self.time = t_end;
-        Ok(())
-    }
-
-    fn save_state(&self, w: &mut StateWriter) {
-        w.f64(&self.time);
-        w.bool(&self.warned_coverage);
-        w.bool(&self.built.is_some());
-        w.u64(self.built.as_ref().map_or(0, |b| b.fingerprint));
-        // The source the record was built from, not the variables: those may have
-        // been changed (in initialization mode) after the record was built.
-        if let Some(b) = &self.built {
-            match &b.source {
-                Source::Synthesis(p) => {
-                    w.bool(&true);
-                    w.f64s(&[
-                        p.v_hub,
-                        p.z_hub,
-                        p.i_ref,
-                        p.t_record,
-                        p.dt,
-                        p.rotor_diameter,
-                    ]);
-                    w.u64(p.seed);
-                }
-                // The parameter as given: a restored state resolves it against
-                // the resources folder of the instance it is restored into.
-                Source::File { param, .. } => {
-                    w.bool(&false);
-                    w.str(param);
-                }
-            }
-        }
-    }
-
-    /// Past initialization: the parameters as `initialize` checks them, and a
-    /// record built.
-    fn check_restored(&self, _env: &Environment) -> Result<(), String> {
-        self.source()?;
-        if self.built.is_none() {
-            return Err("the model holds no wind record".into());
+        if let Some(r) = self.record() {
+            write_outputs(v, r, env.start_time);
         }
         Ok(())
     }
 
-    /// Rebuilds the record from the saved source, with the checks of
-    /// initialization: the synthesis parameters are validated again (and its
-    /// buffers allocated fallibly), a wind file is resolved against this
-    /// instance's resources folder and read as at initialization (a regular
-    /// file within the size limit; see [`wind_file::load_wind_file`]) and must
-    /// be the one the state was saved with. The restored time must be finite.
-    fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
-        let time = r.f64()?;
-        if !time.is_finite() {
-            return Err(StateError::Invalid(format!(
-                "the model's time {time} s is not finite"
-            )));
+    /// The outputs depend on the time only: they are up to date after every step.
+    fn update_outputs(&mut self, _: &mut Vars, _: &mut dyn Report) {}
+
+    fn do_step(&mut self, v: &mut Vars, t: f64, h: f64, _: &mut dyn Report) -> Result<(), String> {
+        let r = self.record().ok_or("the model is not initialized")?;
+        write_outputs(v, r, t + h);
+        Ok(())
+    }
+
+    fn state(&self) -> State {
+        State {
+            warned_coverage: self.warned_coverage,
+            wind_file: self.file.stamp(),
         }
-        self.time = time;
-        self.warned_coverage = r.bool()?;
-        let initialized = r.bool()?;
-        let saved_fingerprint = r.u64()?;
-        self.built = None;
-        if initialized {
-            let source = if r.bool()? {
-                let [v_hub, z_hub, i_ref, t_record, dt, rotor_diameter] = r.f64s::<6>()?;
-                let seed = r.u64()?;
-                Ok(Source::Synthesis(NtmParams {
-                    v_hub,
-                    z_hub,
-                    i_ref,
-                    seed,
-                    t_record,
-                    dt,
-                    rotor_diameter,
-                }))
-            } else {
-                let file = r.string()?;
-                if file.trim() != file || file.is_empty() {
-                    return Err(StateError::Invalid(format!(
-                        "wind_file {} is not a value the model was built from",
-                        fmu_export::excerpt(&file)
-                    )));
-                }
-                self.file_source(&file)
-            };
-            let rebuild = || -> Result<Built, String> {
-                let built = Self::build(source?)?;
-                // (A synthesis is not compared: its last bits may differ
-                // between machines with different FFT instruction sets.)
-                if let Source::File { path, .. } = &built.source {
-                    if built.fingerprint != saved_fingerprint {
-                        return Err(format!(
-                            "wind file {} differs from the one the state was saved with",
-                            fmu_export::shown_path(path)
-                        ));
-                    }
-                }
-                Ok(built)
-            };
-            let built = rebuild()
-                .map_err(|e| StateError::Invalid(format!("cannot rebuild the wind record: {e}")))?;
-            self.built = Some(built);
-        }
+    }
+
+    /// After `prepare` from the restored variables (which synthesised the
+    /// record again, or read the wind file again as at initialization): the
+    /// wind file must be the one the state was saved with.
+    fn set_state(&mut self, _: &Vars, s: State) -> Result<(), String> {
+        self.file.check("wind_file", s.wind_file)?;
+        self.warned_coverage = s.warned_coverage;
         Ok(())
     }
 }

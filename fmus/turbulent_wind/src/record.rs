@@ -75,7 +75,7 @@ impl WindRecord {
             return Err(format!("start time t0 = {t0} s is not finite"));
         }
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(format!("time step dt = {dt} s must be finite and > 0"));
+            return Err(format!("time step dt = {dt} s is not a finite number > 0"));
         }
         if speeds.len() < 2 {
             return Err(format!(

@@ -5,7 +5,9 @@ use super::*;
 #[cfg(unix)]
 use fmu_export::testing::mkfifo;
 use fmu_export::testing::within_10_s;
-use fmu_export::{Instance, Logger, MachineState, SilentReport, Status, VarTable};
+use fmu_export::{
+    Instance, Logger, MachineState, SilentReport, Standalone, StateError, Status, VarTable,
+};
 
 /// Counts this thread's allocations, to show that a step does not touch the heap.
 #[global_allocator]
@@ -24,15 +26,17 @@ fn env_with(resource_dir: Option<PathBuf>, stop: Option<f64>) -> Environment {
     }
 }
 
-fn try_model(env: &Environment, f: impl FnOnce(&mut Vars)) -> Result<TurbulentWind, String> {
+type Wind = Standalone<TurbulentWind>;
+
+fn try_model(env: &Environment, f: impl FnOnce(&mut Vars)) -> Result<Wind, String> {
     let mut v = Vars::default();
     f(&mut v);
-    let mut m = TurbulentWind::new(v, env);
+    let mut m = Wind::new(v, env);
     m.initialize(env, &mut SilentReport::default())?;
     Ok(m)
 }
 
-fn model(f: impl FnOnce(&mut Vars)) -> TurbulentWind {
+fn model(f: impl FnOnce(&mut Vars)) -> Wind {
     try_model(&Environment::default(), f).expect("valid parameters")
 }
 
@@ -113,8 +117,8 @@ fn interface_names_units_and_defaults() {
     );
     assert_eq!(d.wind_file, "");
     let m = model(|_| {});
-    assert!((m.v.sigma_1 - 1.736).abs() < 1e-12);
-    assert!((m.v.L_1 - 8.1 * 0.7 * 36.6).abs() < 1e-9);
+    assert!((m.vars.sigma_1 - 1.736).abs() < 1e-12);
+    assert!((m.vars.L_1 - 8.1 * 0.7 * 36.6).abs() < 1e-9);
 }
 
 #[test]
@@ -230,7 +234,7 @@ fn plays_back_a_wind_file_resolved_against_the_resources() {
     // Through the Model directly: an absolute path is used as it is, and
     // beyond the file the last speed is held with dv_dt = 0 (with a warning).
     let env = env_with(None, Some(10.0));
-    let mut m = TurbulentWind::new(
+    let mut m = Wind::new(
         Vars {
             wind_file: path.display().to_string(),
             ..Vars::default()
@@ -239,20 +243,20 @@ fn plays_back_a_wind_file_resolved_against_the_resources() {
     );
     let mut rep = SilentReport::default();
     m.initialize(&env, &mut rep).unwrap();
-    assert_eq!((m.v.v, m.v.dv_dt), (6.0, 0.0));
+    assert_eq!((m.vars.v, m.vars.dv_dt), (6.0, 0.0));
     assert_eq!(rep.warnings.len(), 1, "{:?}", rep.warnings);
     assert!(rep.warnings[0].contains("held"), "{:?}", rep.warnings);
     m.do_step(0.0, 1.0, &mut rep).unwrap();
-    assert_eq!(m.v.v, expected.eval(1.0).0);
+    assert_eq!(m.vars.v, expected.eval(1.0).0);
     m.do_step(1.0, 7.0, &mut rep).unwrap();
-    assert_eq!((m.v.v, m.v.dv_dt), (8.0, 0.0));
+    assert_eq!((m.vars.v, m.vars.dv_dt), (8.0, 0.0));
     // The InflowWind format is picked by the extension.
     let wnd = dir.write(
         "hub.wnd",
         "! Time Wind Dir Vert Shear PLExp LinShear Gust\n0 5 0 0 0 0.2 0 0\n10 7 0 0 0 0.2 0 0\n",
     );
     let m = try_model(&env, |v| v.wind_file = wnd.display().to_string()).unwrap();
-    assert_eq!(m.v.v, 5.0);
+    assert_eq!(m.vars.v, 5.0);
 }
 
 #[test]
@@ -322,18 +326,39 @@ fn invalid_parameters_are_refused_with_their_name() {
         let e = try_model(&Environment::default(), f).unwrap_err();
         assert!(e.contains(needle), "{needle}: {e}");
     }
+    // Through the layer, a value out of the XML's range is refused when set
+    // (the strict bounds included), and one the XML allows is accepted.
+    let mut i = instance(Environment::default());
+    for (r, bad) in [
+        (vr::V_hub, 0.0),
+        (vr::V_hub, f64::NAN),
+        (vr::z_hub, 0.0),
+        (vr::I_ref, -0.1),
+        (vr::T_record, 0.0),
+        (vr::T_record, f64::INFINITY),
+        (vr::dt_synthesis, 0.0),
+        (vr::rotor_diameter, -1.0),
+    ] {
+        assert_eq!(i.set_real(&[r], &[bad]), Status::Error, "vr {r} = {bad}");
+    }
+    assert_eq!(i.set_integer(&[vr::seed], &[-1]), Status::Error);
+    assert_eq!(
+        i.set_real(&[vr::I_ref, vr::rotor_diameter], &[0.0, 0.0]),
+        Status::Ok
+    );
+    assert_eq!(i.set_integer(&[vr::seed], &[0]), Status::Ok);
     // Seed 0 and the largest Integer are valid.
     model(|v| v.seed = 0);
     model(|v| v.seed = i32::MAX);
     // I_ref = 0: a constant V_hub.
     let m = model(|v| v.I_ref = 0.0);
-    assert_eq!((m.v.v, m.v.dv_dt), (7.0, 0.0));
+    assert_eq!((m.vars.v, m.vars.dv_dt), (7.0, 0.0));
 }
 
 #[test]
 fn a_run_longer_than_the_record_warns_once() {
     let env = env_with(None, Some(1000.0));
-    let mut m = TurbulentWind::new(Vars::default(), &env);
+    let mut m = Wind::new(Vars::default(), &env);
     let mut rep = SilentReport::default();
     m.initialize(&env, &mut rep).unwrap();
     m.initialize(&env, &mut rep).unwrap();
@@ -341,7 +366,7 @@ fn a_run_longer_than_the_record_warns_once() {
     assert!(rep.warnings[0].contains("periodic"), "{:?}", rep.warnings);
     // The record does repeat with period T_record.
     m.do_step(0.0, 700.0, &mut rep).unwrap();
-    assert_eq!(m.v.v, reference(1).eval(100.0).0);
+    assert_eq!(m.vars.v, reference(1).eval(100.0).0);
     // Through the layer the warning is the status of exitInitializationMode.
     let mut i = instance(env.clone());
     i.setup_experiment(None, 0.0, Some(1000.0));
@@ -350,7 +375,7 @@ fn a_run_longer_than_the_record_warns_once() {
     // Within the record: no warning.
     let mut rep = SilentReport::default();
     let env = env_with(None, Some(600.0));
-    TurbulentWind::new(Vars::default(), &env)
+    Wind::new(Vars::default(), &env)
         .initialize(&env, &mut rep)
         .unwrap();
     assert!(rep.warnings.is_empty(), "{:?}", rep.warnings);
@@ -397,35 +422,62 @@ fn a_state_holds_no_record_and_a_played_wind_file_must_be_unchanged() {
 }
 
 #[test]
-fn load_state_reports_why_the_record_cannot_be_rebuilt() {
+fn a_restore_reports_why_the_record_cannot_be_rebuilt() {
     let dir = TempDir::new("load");
     let path = dir.write("wind.csv", WIND_CSV);
     let env = env_with(None, None);
-    let m = try_model(&env, |v| v.wind_file = path.display().to_string()).unwrap();
-    let mut w = StateWriter::default();
-    m.save_state(&mut w);
-    let bytes = w.into_bytes();
+    let i = initialized(env.clone(), |i| {
+        let file = path.display().to_string();
+        assert_eq!(i.set_string(&[vr::wind_file], &[file.as_str()]), Status::Ok);
+    });
+    let bytes = Instance::<TurbulentWind>::serialize(&i.get_fmu_state().unwrap());
+    assert!(i.deserialize(&bytes).is_ok());
     std::fs::write(&path, "0,7\n1,x\n").unwrap();
-    let mut fresh = TurbulentWind::new(m.v.clone(), &env);
-    match fresh.load_state(&mut StateReader::new(&bytes)) {
-        Err(StateError::Invalid(reason)) => {
-            assert!(reason.contains("wind.csv:2:"), "{reason}")
-        }
-        other => panic!("expected StateError::Invalid, got {other:?}"),
-    }
+    assert!(i.deserialize(&bytes).is_err());
+    // The reason is the one of initialization: the layer restores the
+    // variables and prepares the model from them.
+    let e = TurbulentWind::default()
+        .prepare(i.vars(), &env)
+        .unwrap_err();
+    assert!(e.contains("wind.csv:2:"), "{e}");
+    // A file that still parses but holds other text is refused by its stamp.
+    std::fs::write(&path, "0,5\n1,6\n").unwrap();
+    let mut m = TurbulentWind::default();
+    m.prepare(i.vars(), &env).unwrap();
+    let e = m.set_state(i.vars(), i.model().state()).unwrap_err();
+    assert!(
+        e.contains("wind_file") && e.contains("has changed since the FMU state was saved"),
+        "{e}"
+    );
 }
 
 #[test]
 fn cloning_shares_the_record() {
+    let record = |m: &Wind| Arc::clone(&m.model.synthesis.as_ref().unwrap().1);
     let m = model(|_| {});
     let c = m.clone();
-    let (a, b) = (m.built.as_ref().unwrap(), c.built.as_ref().unwrap());
-    assert!(Arc::ptr_eq(&a.record, &b.record));
+    assert!(Arc::ptr_eq(&record(&m), &record(&c)));
     // Re-initializing with unchanged parameters keeps the record too.
     let mut m2 = m.clone();
     m2.initialize(&Environment::default(), &mut SilentReport::default())
         .unwrap();
-    assert!(Arc::ptr_eq(&a.record, &m2.built.as_ref().unwrap().record));
+    assert!(Arc::ptr_eq(&record(&m), &record(&m2)));
+    // And so does playing a file meanwhile, and a wind file's data is shared.
+    let dir = TempDir::new("share");
+    let path = dir.write("wind.csv", WIND_CSV);
+    m2.vars.wind_file = path.display().to_string();
+    m2.initialize(&Environment::default(), &mut SilentReport::default())
+        .unwrap();
+    let c2 = m2.clone();
+    assert!(Arc::ptr_eq(
+        m2.model.file.shared().unwrap(),
+        c2.model.file.shared().unwrap()
+    ));
+    m2.vars.wind_file.clear();
+    m2.initialize(&Environment::default(), &mut SilentReport::default())
+        .unwrap();
+    assert!(Arc::ptr_eq(&record(&m), &record(&m2)));
+    assert!(m2.model.file.get().is_none());
 }
 
 #[test]
@@ -455,9 +507,10 @@ fn a_state_taken_after_an_invalid_parameter_in_initialization_mode_restores() {
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     let mut out = [0.0];
     assert_eq!(i.get_real(&[vr::v], &mut out), Status::Ok);
-    // Below the XML's min 0 it is refused when set; 0 the model refuses.
-    assert_eq!(i.set_real(&[vr::V_hub], &[-1.0]), Status::Error);
-    assert_eq!(i.set_real(&[vr::V_hub], &[0.0]), Status::Ok);
+    // At the XML's strict min 0 it is refused when set.
+    assert_eq!(i.set_real(&[vr::V_hub], &[0.0]), Status::Error);
+    // A record length the XML allows and the model refuses (too many points).
+    assert_eq!(i.set_real(&[vr::T_record], &[1e9]), Status::Ok);
     let snap = i.get_fmu_state().unwrap();
     let restored = i
         .deserialize(&Instance::<TurbulentWind>::serialize(&snap))
@@ -466,7 +519,7 @@ fn a_state_taken_after_an_invalid_parameter_in_initialization_mode_restores() {
     assert_eq!(
         i.exit_initialization_mode(),
         Status::Error,
-        "the invalid mean wind is refused"
+        "the record of too many points is refused"
     );
 }
 
@@ -580,7 +633,7 @@ fn a_huge_record_is_refused_or_an_error_never_an_abort() {
         v.dt_synthesis = 0.025;
     })
     .unwrap();
-    assert_eq!(m.built.unwrap().record.len(), 4_000_000);
+    assert_eq!(m.model.record().unwrap().len(), 4_000_000);
 }
 
 #[test]
@@ -596,15 +649,8 @@ fn a_long_wind_file_is_an_error_when_memory_is_short() {
         e.contains("long.csv") && e.contains("cannot allocate"),
         "{e}"
     );
-    assert_eq!(
-        try_model(&env, |v| v.wind_file = "long.csv".into())
-            .unwrap()
-            .built
-            .unwrap()
-            .record
-            .len(),
-        200_000
-    );
+    let m = try_model(&env, |v| v.wind_file = "long.csv".into()).unwrap();
+    assert_eq!(m.model.record().unwrap().len(), 200_000);
 }
 
 /// Replaces every occurrence of `from` in the payload of `bytes` by `to` (of
@@ -651,28 +697,28 @@ fn a_forged_state_naming_a_fifo_or_a_device_is_refused_at_once() {
     mkfifo(&dir.0.join("fifox.csv"));
     for target in ["fifox.csv", "/dev/zero"] {
         let forged = forge(&bytes, |p| {
-            assert_eq!(replace_all(p, b"windx.csv", target.as_bytes()), 2);
+            assert_eq!(
+                replace_all(p, b"windx.csv", target.as_bytes()),
+                1,
+                "the variable"
+            );
         });
         let env = env_with(Some(dir.0.clone()), None);
         let refused = within_10_s(move || instance(env).deserialize(&forged).is_err());
         assert!(refused, "{target}");
     }
-    // The reason names the check of initialization.
-    let forged = forge(&bytes, |p| {
-        replace_all(p, b"windx.csv", b"/dev/zero");
-    });
-    let mut fresh = TurbulentWind::new(Vars::default(), &env_with(Some(dir.0.clone()), None));
-    let payload = fmu_export::state::unframe(Vars::GUID, Vars::LAYOUT_HASH, &forged).unwrap();
-    let at = payload.len() - (8 + 1 + 1 + 8 + 1 + 8 + 9);
-    match fresh.load_state(&mut StateReader::new(&payload[at..])) {
-        Err(StateError::Invalid(e)) => {
-            assert!(
-                e.contains("/dev/zero") && e.contains("not a regular file"),
-                "{e}"
-            )
-        }
-        other => panic!("{other:?}"),
-    }
+    // The reason is the check of initialization, which the restore runs.
+    let v = Vars {
+        wind_file: "/dev/zero".into(),
+        ..Vars::default()
+    };
+    let e = TurbulentWind::default()
+        .prepare(&v, &env_with(Some(dir.0.clone()), None))
+        .unwrap_err();
+    assert!(
+        e.contains("/dev/zero") && e.contains("not a regular file"),
+        "{e}"
+    );
     // The genuine state restores, in a fresh instance.
     assert!(instance(env_with(Some(dir.0.clone()), None))
         .deserialize(&bytes)
@@ -690,33 +736,27 @@ fn a_restored_time_that_is_not_finite_is_refused() {
         let forged = forge(&bytes, |p| p[..8].copy_from_slice(&bad.to_le_bytes()));
         assert!(fresh.deserialize(&forged).is_err(), "time {bad}");
     }
-    // The model's own time, as the model reads it.
-    let m = try_model(&Environment::default(), |_| {}).unwrap();
-    let mut w = StateWriter::default();
-    m.save_state(&mut w);
-    let mut b = w.into_bytes();
-    b[..8].copy_from_slice(&f64::NAN.to_le_bytes());
-    let mut fresh = TurbulentWind::new(Vars::default(), &Environment::default());
-    match fresh.load_state(&mut StateReader::new(&b)) {
-        Err(StateError::Invalid(e)) => {
-            assert!(e.contains("NaN") && e.contains("not finite"), "{e}")
-        }
-        other => panic!("{other:?}"),
-    }
-    // Restored synthesis parameters are validated as at initialization.
-    let m = try_model(&Environment::default(), |v| v.T_record = 60.0).unwrap();
-    let mut w = StateWriter::default();
-    m.save_state(&mut w);
-    let mut b = w.into_bytes();
-    assert_eq!(
-        replace_all(&mut b, &60f64.to_le_bytes(), &1e12f64.to_le_bytes()),
-        1
-    );
-    let mut fresh = TurbulentWind::new(Vars::default(), &Environment::default());
-    match fresh.load_state(&mut StateReader::new(&b)) {
-        Err(StateError::Invalid(e)) => assert!(e.contains("too many"), "{e}"),
-        other => panic!("{other:?}"),
-    }
+    // Restored synthesis parameters are checked as at initialization.
+    let i = initialized(env_with(None, None), |i| {
+        assert_eq!(i.set_real(&[vr::T_record], &[60.0]), Status::Ok);
+    });
+    let bytes = Instance::<TurbulentWind>::serialize(&i.get_fmu_state().unwrap());
+    assert!(i.deserialize(&bytes).is_ok());
+    let forged = forge(&bytes, |p| {
+        assert_eq!(
+            replace_all(p, &60f64.to_le_bytes(), &1e12f64.to_le_bytes()),
+            1
+        );
+    });
+    assert!(i.deserialize(&forged).is_err());
+    let v = Vars {
+        T_record: 1e12,
+        ..Vars::default()
+    };
+    let e = TurbulentWind::default()
+        .prepare(&v, &Environment::default())
+        .unwrap_err();
+    assert!(e.contains("too many"), "{e}");
 }
 
 #[test]
@@ -744,7 +784,7 @@ fn a_state_past_initialization_with_invalid_parameters_is_refused() {
     let bytes = Instance::<TurbulentWind>::serialize(&i.get_fmu_state().unwrap());
     assert!(i.deserialize(&bytes).is_ok());
     for bad in [0.0, -1.0, f64::NAN] {
-        // The first copy of V_hub is the variables', the second the record's source.
+        // V_hub is in the variables only: the record is rebuilt from them.
         let forged = forge(&bytes, |p| {
             let at = p
                 .windows(8)
@@ -758,10 +798,6 @@ fn a_state_past_initialization_with_invalid_parameters_is_refused() {
             "V_hub = {bad}"
         );
     }
-    let mut m = model(|_| {});
-    m.v.V_hub = -1.0;
-    let e = m.check_restored(&Environment::default()).unwrap_err();
-    assert!(e.contains("V_hub"), "{e}");
 }
 
 #[test]

@@ -90,15 +90,31 @@ impl Format {
 /// quotes the file only after its first data row (a file that has none may
 /// not be a wind file at all), and then a short escaped excerpt.
 pub fn load_wind_file(path: &Path) -> Result<WindRecord, WindFileError> {
+    let text = fmu_export::read_text_file(path).map_err(|e| read_error(e, path))?;
+    parse_wind_file(&text, path)
+}
+
+/// Why the text of the wind file at `path` could not be read, as
+/// [`load_wind_file`] words it.
+pub fn read_error(e: fmu_export::FileError, path: &Path) -> WindFileError {
+    WindFileError {
+        path: path.to_path_buf(),
+        line: e.line,
+        reason: e.reason,
+    }
+}
+
+/// The record of a wind file's `text` (read from `path`, which also picks the
+/// format): the parsing half of [`load_wind_file`].
+pub fn parse_wind_file(text: &str, path: &Path) -> Result<WindRecord, WindFileError> {
     let error = |line: Option<usize>, reason: String| WindFileError {
         path: path.to_path_buf(),
         line,
         reason,
     };
-    let text = fmu_export::read_text_file(path).map_err(|e| error(e.line, e.reason))?;
     let format = Format::for_path(path);
     let (times, speeds) =
-        parse_samples(&text, format).map_err(|(line, reason)| error(line, reason))?;
+        parse_samples(text, format).map_err(|(line, reason)| error(line, reason))?;
     WindRecord::held_samples(times, speeds).map_err(|reason| error(None, reason))
 }
 

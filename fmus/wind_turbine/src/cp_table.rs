@@ -114,16 +114,21 @@ pub fn load_cp_table(path: impl AsRef<Path>) -> Result<CpTable, CpTableError> {
     let path = path.as_ref();
     match fmu_export::read_text_file(path) {
         Ok(text) => parse_cp_table(&text, path),
-        Err(e) => Err(CpTableError {
-            path: path.to_path_buf(),
-            line: e.line.unwrap_or(0),
-            reason: if e.io.is_some() {
-                format!("cannot read the Cp table: {}", e.reason)
-            } else {
-                e.reason
-            },
-            io: e.io,
-        }),
+        Err(e) => Err(read_error(e, path)),
+    }
+}
+
+/// Why the text of the table at `path` could not be read, as [`load_cp_table`] words it.
+pub fn read_error(e: fmu_export::FileError, path: &Path) -> CpTableError {
+    CpTableError {
+        path: path.to_path_buf(),
+        line: e.line.unwrap_or(0),
+        reason: if e.io.is_some() {
+            format!("cannot read the Cp table: {}", e.reason)
+        } else {
+            e.reason
+        },
+        io: e.io,
     }
 }
 

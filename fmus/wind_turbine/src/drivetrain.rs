@@ -429,7 +429,7 @@ mod tests {
         assert!((p.p_aero - p_formula).abs() < 1e-9 * p_formula);
         // A table source too, at standstill and far beyond its range.
         let tab = Rotor {
-            cp_source: CpSource::Table(Box::new(load_cp_table(TABLE).unwrap())),
+            cp_source: CpSource::Table(std::sync::Arc::new(load_cp_table(TABLE).unwrap())),
             ..Rotor::default()
         };
         for (omega, v) in [(0.0, 7.0), (0.0, 0.0), (5.0, 0.01), (100.0, 3.0)] {
@@ -456,7 +456,7 @@ mod tests {
     fn steady_state_matches_the_torque_balance() {
         let analytic = Rotor::default();
         let table = Rotor {
-            cp_source: CpSource::Table(Box::new(load_cp_table(TABLE).unwrap())),
+            cp_source: CpSource::Table(std::sync::Arc::new(load_cp_table(TABLE).unwrap())),
             ..Rotor::default()
         };
         let params = OneMassParams::default();

@@ -6,7 +6,8 @@
 //! interpolant), [`drivetrain`] (one- and two-mass ODEs for `numerics`).
 //!
 //! This file maps them onto the FMU's variables (generated from
-//! `modelDescription/WindTurbine.xml`): the rotor (with its C_P table, shared
+//! `modelDescription/WindTurbine.xml`, which also holds the parameters'
+//! ranges the export layer enforces): the rotor (with its C_P table, shared
 //! through an [`Arc`] so FMU states clone cheaply) is built at initialization;
 //! every step integrates the drive train with the inputs held over the step.
 
@@ -16,36 +17,21 @@ pub mod cp_table;
 pub mod drivetrain;
 pub mod rotor;
 
-use cp_table::{load_cp_table, CpTable};
+use cp_table::CpTable;
 use drivetrain::{Inputs, OneMass, OneMassParams, TwoMass, TwoMassParams, STANDSTILL_SPEED};
-use fmu_export::{Environment, Model, Report, StateError, StateReader, StateWriter, VarTable};
+use fmu_export::{Environment, FileBacked, FileStamp, Model, Report};
 use numerics::Tolerances;
 use rotor::{CpSource, Rotor, V_MIN};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-mod variables {
-    include!(concat!(env!("OUT_DIR"), "/variables.rs"));
-}
-pub use variables::{vr, Vars};
+fmu_export::variables!();
 
-/// Where the power coefficient comes from; two equal origins give the same surface.
-#[derive(Clone, Debug, PartialEq)]
-enum CpOrigin {
-    /// The built-in analytic CART surface of the `aero` crate.
-    Analytic,
-    /// A ROSCO table at this (resolved) path.
-    File(PathBuf),
-}
-
-/// The rotor in use, shared between clones (FMU states) of an instance.
-#[derive(Clone, Debug)]
-struct Built {
-    origin: CpOrigin,
-    rotor: Arc<Rotor>,
-    /// FNV-1a 64 of the table's axes and nodes (0 for the analytic surface): a
-    /// restored state checks that a reloaded table is the one it was saved with.
-    fingerprint: u64,
+/// A C_P table file with the peak of its surface.
+#[derive(Debug)]
+struct Table {
+    table: Arc<CpTable>,
+    path: PathBuf,
     /// Peak of C_P(lambda, 0) and where it lies.
     c_p_max: f64,
     lambda_opt: f64,
@@ -58,61 +44,41 @@ enum Train {
     Two(TwoMassParams),
 }
 
-#[derive(Clone, Debug)]
-pub struct WindTurbine {
-    v: Vars,
-    /// The unpacked `resources/` folder, for a relative `cp_table` path.
-    resource_dir: Option<PathBuf>,
-    built: Option<Built>,
-    train: Option<Train>,
-    /// The variables the rotor and drive train were built from (at the last
-    /// successful initialization): a saved state rebuilds from these, since the
-    /// variables may have been changed since in initialization mode.
-    built_from: Option<Box<Vars>>,
+/// The dynamic state: what an FMU state keeps of the model.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct State {
     /// `[omega_r, omega_g, theta]`; the one-mass model integrates `omega_r` only
     /// and keeps `omega_g = n_g omega_r`, `theta = 0`.
-    y: [f64; 3],
+    pub y: [f64; 3],
     /// The integrator's step-size guess, carried from step to step.
-    h_internal: f64,
-    rtol: f64,
+    pub h_internal: f64,
     /// A warning was given for the current low-wind episode (v <= 0.1 m/s).
-    warned_low_wind: bool,
+    pub warned_low_wind: bool,
     /// A warning was given for the current stall episode (held at standstill).
-    warned_stall: bool,
+    pub warned_stall: bool,
+    /// The stamp of the `cp_table` file (none for the built-in surface).
+    pub cp_table: FileStamp,
 }
 
-/// Refuses a Real parameter that is not finite and > 0.
-fn positive(name: &str, unit: &str, x: f64) -> Result<(), String> {
-    if x.is_finite() && x > 0.0 {
-        Ok(())
-    } else {
-        Err(format!(
-            "parameter {name} = {x} {unit} must be a finite number > 0"
-        ))
-    }
-}
+fmu_export::model_state!(State {
+    y,
+    h_internal,
+    warned_low_wind,
+    warned_stall,
+    cp_table
+});
 
-/// Refuses a Real parameter that is not finite and >= 0.
-fn non_negative(name: &str, unit: &str, x: f64) -> Result<(), String> {
-    if x.is_finite() && x >= 0.0 {
-        Ok(())
-    } else {
-        Err(format!(
-            "parameter {name} = {x} {unit} must be a finite number >= 0"
-        ))
-    }
-}
-
-fn fingerprint(t: &CpTable) -> u64 {
-    let mut h = fmu_export::Fnv1a::new();
-    t.tsr().iter().for_each(|&x| h.write_f64(x));
-    t.pitch_rad().iter().for_each(|&x| h.write_f64(x));
-    for i in 0..t.tsr().len() {
-        for j in 0..t.pitch_rad().len() {
-            h.write_f64(t.node(i, j).unwrap_or(f64::NAN));
-        }
-    }
-    h.finish()
+#[derive(Clone, Debug, Default)]
+pub struct WindTurbine {
+    /// The `cp_table` file, shared between clones (FMU states) of an instance.
+    table: FileBacked<Table>,
+    rotor: Rotor,
+    /// Peak of the active surface's C_P(lambda, 0) and where it lies.
+    c_p_max: f64,
+    lambda_opt: f64,
+    train: Option<Train>,
+    rtol: f64,
+    s: State,
 }
 
 /// `(C_Pmax, lambda_opt)` of `C_P(lambda, 0)` over the table's TSR range: a
@@ -144,169 +110,98 @@ fn table_peak(t: &CpTable) -> (f64, f64) {
     (c_p, lambda)
 }
 
+/// Reads a `cp_table` file: the table and its peak, which must be positive.
+fn load_table(text: &str, path: &Path) -> Result<Table, String> {
+    let table = cp_table::parse_cp_table(text, path)
+        .map_err(|e| format!("parameter cp_table refused: {e}"))?;
+    let (c_p_max, lambda_opt) = table_peak(&table);
+    if !(c_p_max > 0.0 && lambda_opt > 0.0) {
+        return Err(format!(
+            "parameter cp_table refused: {}: C_P(lambda, 0) has no positive peak \
+             over the TSR range (maximum {c_p_max} at lambda = {lambda_opt})",
+            fmu_export::shown_path(path)
+        ));
+    }
+    Ok(Table {
+        table: Arc::new(table),
+        path: path.to_path_buf(),
+        c_p_max,
+        lambda_opt,
+    })
+}
+
+/// The drive train of the parameters, with the relations between them that
+/// the two-mass model needs (the XML bounds each of them).
+fn train(v: &Vars) -> Result<Train, String> {
+    let one = OneMassParams {
+        j_t: v.J_T,
+        k_t: v.K_T,
+    };
+    match v.drive_train {
+        1 => Ok(Train::One(one)),
+        2 => {
+            let two = TwoMassParams::from_one_mass(one, v.n_g, v.J_g, v.K_g, v.k_s, v.c_s);
+            if two.j_r <= 0.0 {
+                return Err(format!(
+                    "parameters J_T = {} kg.m2 and n_g^2 J_g = {} kg.m2 leave no rotor inertia \
+                     J_r = J_T - n_g^2 J_g for the two-mass model (drive_train = 2)",
+                    v.J_T,
+                    v.n_g * v.n_g * v.J_g
+                ));
+            }
+            if two.k_r < 0.0 {
+                return Err(format!(
+                    "parameters K_T = {} N.m.s/rad and n_g^2 K_g = {} N.m.s/rad give a negative \
+                     rotor damping K_r = K_T - n_g^2 K_g for the two-mass model (drive_train = 2)",
+                    v.K_T,
+                    v.n_g * v.n_g * v.K_g
+                ));
+            }
+            Ok(Train::Two(two))
+        }
+        n => Err(format!(
+            "parameter drive_train = {n} is neither 1 (one-mass, Eq. 1) nor 2 (two-mass)"
+        )),
+    }
+}
+
+fn inputs(v: &Vars) -> Inputs {
+    Inputs {
+        v: v.v,
+        t_g: v.T_g,
+        beta: v.beta,
+    }
+}
+
+/// The initial state: `omega_r_start` on both shafts and, for the two-mass
+/// model, the shaft twist of the rigid motion (both inertias with the
+/// acceleration of Eq. 1), so the run starts without a torsional transient.
+fn initial_state(v: &Vars, rotor: &Rotor, train: Train) -> [f64; 3] {
+    let w0 = v.omega_r_start;
+    match train {
+        Train::One(_) => [w0, v.n_g * w0, 0.0],
+        Train::Two(p) => {
+            let one = OneMass {
+                rotor,
+                params: p.one_mass(),
+                inputs: inputs(v),
+            };
+            let accel = one.acceleration(w0);
+            let n2 = p.n_g * p.n_g;
+            let t_ls = n2 * p.j_g * accel + n2 * p.k_g * w0 + v.T_g;
+            [w0, p.n_g * w0, t_ls / p.k_s]
+        }
+    }
+}
+
 impl WindTurbine {
-    /// The C_P origin named by `cp_table`, resolved against the resources folder.
-    fn origin(&self) -> Result<CpOrigin, String> {
-        let file = self.v.cp_table.trim();
-        if file.is_empty() {
-            return Ok(CpOrigin::Analytic);
-        }
-        fmu_export::resolve_resource_file("cp_table", file, self.resource_dir.as_deref())
-            .map(CpOrigin::File)
-    }
-
-    /// Checks every parameter (by its FMU name) and returns the drive train.
-    fn train(&self) -> Result<Train, String> {
-        let v = &self.v;
-        positive("R", "m", v.R)?;
-        positive("rho", "kg/m3", v.rho)?;
-        positive("J_T", "kg.m2", v.J_T)?;
-        non_negative("K_T", "N.m.s/rad", v.K_T)?;
-        positive("n_g", "", v.n_g)?;
-        non_negative("omega_r_start", "rad/s", v.omega_r_start)?;
-        positive("P_base", "W", v.P_base)?;
-        positive("J_g", "kg.m2", v.J_g)?;
-        non_negative("K_g", "N.m.s/rad", v.K_g)?;
-        positive("k_s", "N.m/rad", v.k_s)?;
-        non_negative("c_s", "N.m.s/rad", v.c_s)?;
-        if !(v.eta_gen.is_finite() && v.eta_gen > 0.0 && v.eta_gen <= 1.0) {
-            return Err(format!(
-                "parameter eta_gen = {} must lie in (0, 1]",
-                v.eta_gen
-            ));
-        }
-        if !(v.tolerance > 0.0 && v.tolerance < 0.1) {
-            return Err(format!(
-                "parameter tolerance = {} must lie in (0, 0.1)",
-                v.tolerance
-            ));
-        }
-        let one = OneMassParams {
-            j_t: v.J_T,
-            k_t: v.K_T,
-        };
-        match v.drive_train {
-            1 => Ok(Train::One(one)),
-            2 => {
-                let two = TwoMassParams::from_one_mass(one, v.n_g, v.J_g, v.K_g, v.k_s, v.c_s);
-                if two.j_r <= 0.0 {
-                    return Err(format!(
-                        "parameters J_T = {} kg.m2 and n_g^2 J_g = {} kg.m2 leave no rotor inertia \
-                         J_r = J_T - n_g^2 J_g for the two-mass model (drive_train = 2)",
-                        v.J_T,
-                        v.n_g * v.n_g * v.J_g
-                    ));
-                }
-                if two.k_r < 0.0 {
-                    return Err(format!(
-                        "parameters K_T = {} N.m.s/rad and n_g^2 K_g = {} N.m.s/rad give a negative \
-                         rotor damping K_r = K_T - n_g^2 K_g for the two-mass model (drive_train = 2)",
-                        v.K_T,
-                        v.n_g * v.n_g * v.K_g
-                    ));
-                }
-                Ok(Train::Two(two))
-            }
-            n => Err(format!(
-                "parameter drive_train = {n} must be 1 (one-mass, Eq. 1) or 2 (two-mass)"
-            )),
-        }
-    }
-
-    /// The rotor for the current parameters; reuses the built one when nothing changed.
-    fn build(&self, origin: CpOrigin) -> Result<Built, String> {
-        let (radius, rho) = (self.v.R, self.v.rho);
-        if let Some(b) = &self.built {
-            if b.origin == origin {
-                if b.rotor.radius == radius && b.rotor.rho == rho {
-                    return Ok(b.clone());
-                }
-                let rotor = Rotor {
-                    radius,
-                    rho,
-                    cp_source: b.rotor.cp_source.clone(),
-                };
-                return Ok(Built {
-                    rotor: Arc::new(rotor),
-                    ..b.clone()
-                });
-            }
-        }
-        let (cp_source, fingerprint, c_p_max, lambda_opt) = match &origin {
-            CpOrigin::Analytic => (CpSource::Analytic, 0, aero::cp_max(), aero::LAMBDA_OPT),
-            CpOrigin::File(path) => {
-                let table =
-                    load_cp_table(path).map_err(|e| format!("parameter cp_table refused: {e}"))?;
-                let (c_p_max, lambda_opt) = table_peak(&table);
-                if !(c_p_max > 0.0 && lambda_opt > 0.0) {
-                    return Err(format!(
-                        "parameter cp_table refused: {}: C_P(lambda, 0) has no positive peak \
-                         over the TSR range (maximum {c_p_max} at lambda = {lambda_opt})",
-                        fmu_export::shown_path(path)
-                    ));
-                }
-                let f = fingerprint(&table);
-                (CpSource::Table(Box::new(table)), f, c_p_max, lambda_opt)
-            }
-        };
-        Ok(Built {
-            origin,
-            rotor: Arc::new(Rotor {
-                radius,
-                rho,
-                cp_source,
-            }),
-            fingerprint,
-            c_p_max,
-            lambda_opt,
-        })
-    }
-
-    /// The input that is not finite, if any.
-    fn bad_input(&self) -> Option<(&'static str, f64)> {
-        let v = &self.v;
-        [("v", v.v), ("T_g", v.T_g), ("beta", v.beta)]
-            .into_iter()
-            .find(|(_, x)| !x.is_finite())
-    }
-
-    fn inputs(&self) -> Inputs {
-        Inputs {
-            v: self.v.v,
-            t_g: self.v.T_g,
-            beta: self.v.beta,
-        }
-    }
-
-    /// The initial state: `omega_r_start` on both shafts and, for the two-mass
-    /// model, the shaft twist of the rigid motion (both inertias with the
-    /// acceleration of Eq. 1), so the run starts without a torsional transient.
-    fn initial_state(&self, rotor: &Rotor, train: Train) -> [f64; 3] {
-        let w0 = self.v.omega_r_start;
-        match train {
-            Train::One(_) => [w0, self.v.n_g * w0, 0.0],
-            Train::Two(p) => {
-                let one = OneMass {
-                    rotor,
-                    params: p.one_mass(),
-                    inputs: self.inputs(),
-                };
-                let accel = one.acceleration(w0);
-                let n2 = p.n_g * p.n_g;
-                let t_ls = n2 * p.j_g * accel + n2 * p.k_g * w0 + self.v.T_g;
-                [w0, p.n_g * w0, t_ls / p.k_s]
-            }
-        }
-    }
-
-    /// Sets the outputs from the state and the (finite) inputs: allocation-free.
-    fn write_outputs(&mut self) {
-        let (Some(b), Some(train)) = (&self.built, self.train) else {
+    /// Sets the outputs from the state and the inputs: allocation-free.
+    fn write_outputs(&self, v: &mut Vars) {
+        let Some(train) = self.train else {
             return;
         };
-        let v = &mut self.v;
-        let [omega_r, y_g, theta] = self.y;
-        let a = b.rotor.aero(omega_r, v.v, v.beta);
+        let [omega_r, y_g, theta] = self.s.y;
+        let a = self.rotor.aero(omega_r, v.v, v.beta);
         let (omega_g, shaft_torque) = match train {
             Train::One(_) => (v.n_g * omega_r, v.T_g),
             Train::Two(p) => (y_g, p.k_s * theta + p.c_s * (omega_r - y_g / p.n_g)),
@@ -320,34 +215,34 @@ impl WindTurbine {
         v.P_e = v.eta_gen * v.T_g * omega_g / v.n_g;
         v.P_e_pu = v.P_e / v.P_base;
         v.shaft_torque = shaft_torque;
-        v.C_Pmax = b.c_p_max;
-        v.lambda_opt = b.lambda_opt;
-        v.K_opt = aero::optimal_mode_gain(v.rho, v.R, b.c_p_max, b.lambda_opt);
+        v.C_Pmax = self.c_p_max;
+        v.lambda_opt = self.lambda_opt;
+        v.K_opt = aero::optimal_mode_gain(v.rho, v.R, self.c_p_max, self.lambda_opt);
     }
 
     /// Warns once per episode of low wind and of a stalled rotor.
-    fn watch(&mut self, t: f64, report: &mut dyn Report) {
-        let low = self.v.v <= V_MIN;
-        if low && !self.warned_low_wind {
+    fn watch(&mut self, v: &Vars, t: f64, report: &mut dyn Report) {
+        let low = v.v <= V_MIN;
+        if low && !self.s.warned_low_wind {
             report.warning(&format!(
                 "wind speed v = {} m/s at or below {V_MIN} m/s from t = {t} s: lambda is formed with \
                  v = {V_MIN} m/s and the aerodynamic torque goes to zero with v^2",
-                self.v.v
+                v.v
             ));
         }
-        self.warned_low_wind = low;
+        self.s.warned_low_wind = low;
         // Net torque on a rotor at (or ramping into) standstill: T_a - T_ls
         // (T_ls = T_g when rigid); the friction K_T omega_r is negligible there.
-        let net = self.v.T_a - self.v.shaft_torque;
-        let stalled = self.y[0] < STANDSTILL_SPEED && net < 0.0;
-        if stalled && !self.warned_stall {
+        let net = v.T_a - v.shaft_torque;
+        let stalled = self.s.y[0] < STANDSTILL_SPEED && net < 0.0;
+        if stalled && !self.s.warned_stall {
             report.warning(&format!(
                 "rotor stalled at t = {t} s: omega_r = {:.3e} rad/s with a net torque T_a - T_ls = {net:.6e} N.m \
                  < 0 (v = {} m/s, T_g = {} N.m); the rotor is held at standstill, never reversed",
-                self.y[0], self.v.v, self.v.T_g
+                self.s.y[0], v.v, v.T_g
             ));
         }
-        self.warned_stall = stalled;
+        self.s.warned_stall = stalled;
     }
 
     fn tolerances1(&self) -> Tolerances<1> {
@@ -364,93 +259,95 @@ impl WindTurbine {
 
 impl Model for WindTurbine {
     type Vars = Vars;
+    type State = State;
 
-    fn new(v: Vars, env: &Environment) -> Self {
-        Self {
-            v,
-            resource_dir: env.resource_dir.clone(),
-            built: None,
-            train: None,
-            built_from: None,
-            y: [0.0; 3],
-            h_internal: 0.0,
-            rtol: 1e-6,
-            warned_low_wind: false,
-            warned_stall: false,
-        }
-    }
-    fn vars(&self) -> &Vars {
-        &self.v
-    }
-    fn vars_mut(&mut self) -> &mut Vars {
-        &mut self.v
-    }
-
-    fn initialize(&mut self, env: &Environment, report: &mut dyn Report) -> Result<(), String> {
-        if env.resource_dir.is_some() {
-            self.resource_dir.clone_from(&env.resource_dir);
-        }
-        let train = self.train()?;
-        let rtol = env.tolerance.unwrap_or(self.v.tolerance);
-        if !(rtol > 0.0 && rtol < 0.1) {
-            return Err(format!(
-                "tolerance {rtol} from fmi2SetupExperiment must lie in (0, 0.1)"
-            ));
-        }
-        if let Some((name, x)) = self.bad_input() {
-            return Err(format!("input {name} = {x} must be finite"));
-        }
-        let origin = self.origin()?;
-        let built = self.build(origin)?;
-        self.y = self.initial_state(&built.rotor, train);
-        if report.events_enabled() {
-            let what = match &built.origin {
-                CpOrigin::Analytic => "built-in analytic CART C_P surface".to_string(),
-                CpOrigin::File(p) => format!("C_P table {}", fmu_export::shown_path(p)),
-            };
-            let k_opt =
-                aero::optimal_mode_gain(self.v.rho, self.v.R, built.c_p_max, built.lambda_opt);
-            report.event(&format!(
-                "{what}: C_Pmax = {:.9} at lambda_opt = {:.6}, K_opt = {k_opt:.6} N.m.s2/rad2; {} drive train",
-                built.c_p_max,
-                built.lambda_opt,
-                if matches!(train, Train::One(_)) { "one-mass" } else { "two-mass" }
-            ));
-        }
-        self.built = Some(built);
+    /// The drive train, the integrator's tolerance and the rotor with its C_P
+    /// surface; a `cp_table` file is read again only when the parameter (or
+    /// what it resolves to) changed.
+    fn prepare(&mut self, v: &Vars, env: &Environment) -> Result<(), String> {
+        let train = train(v)?;
+        let rtol = env.relative_tolerance(v.tolerance)?;
+        let file = v.cp_table.trim();
+        let (cp_source, c_p_max, lambda_opt) = if file.is_empty() {
+            self.table.clear();
+            (CpSource::Analytic, aero::cp_max(), aero::LAMBDA_OPT)
+        } else {
+            let t = self.table.load(
+                "cp_table",
+                file,
+                env,
+                |e, path| {
+                    format!(
+                        "parameter cp_table refused: {}",
+                        cp_table::read_error(e, path)
+                    )
+                },
+                load_table,
+            )?;
+            (
+                CpSource::Table(Arc::clone(&t.table)),
+                t.c_p_max,
+                t.lambda_opt,
+            )
+        };
+        self.rotor = Rotor {
+            radius: v.R,
+            rho: v.rho,
+            cp_source,
+        };
+        self.c_p_max = c_p_max;
+        self.lambda_opt = lambda_opt;
         self.train = Some(train);
-        self.built_from = Some(Box::new(self.v.clone()));
         self.rtol = rtol;
-        self.h_internal = 0.0;
-        self.warned_low_wind = false;
-        self.warned_stall = false;
-        self.write_outputs();
         Ok(())
     }
 
-    fn update_outputs(&mut self, report: &mut dyn Report) {
-        if let Some((name, x)) = self.bad_input() {
-            report.warning(&format!(
-                "input {name} = {x} is not finite: the outputs keep their last values and the next \
-                 step will be refused"
+    fn start(
+        &mut self,
+        v: &mut Vars,
+        _: &Environment,
+        report: &mut dyn Report,
+    ) -> Result<(), String> {
+        let train = self.train.ok_or("the model is not initialized")?;
+        self.s = State {
+            y: initial_state(v, &self.rotor, train),
+            h_internal: 0.0,
+            warned_low_wind: false,
+            warned_stall: false,
+            cp_table: self.table.stamp(),
+        };
+        if report.events_enabled() {
+            let what = match self.table.get() {
+                None => "built-in analytic CART C_P surface".to_string(),
+                Some(t) => format!("C_P table {}", fmu_export::shown_path(&t.path)),
+            };
+            let k_opt = aero::optimal_mode_gain(v.rho, v.R, self.c_p_max, self.lambda_opt);
+            report.event(&format!(
+                "{what}: C_Pmax = {:.9} at lambda_opt = {:.6}, K_opt = {k_opt:.6} N.m.s2/rad2; {} drive train",
+                self.c_p_max,
+                self.lambda_opt,
+                if matches!(train, Train::One(_)) { "one-mass" } else { "two-mass" }
             ));
-            return;
         }
-        self.write_outputs();
+        self.write_outputs(v);
+        Ok(())
     }
 
-    fn do_step(&mut self, t: f64, h: f64, report: &mut dyn Report) -> Result<(), String> {
-        if let Some((name, x)) = self.bad_input() {
-            return Err(format!(
-                "input {name} = {x} is not finite; the state is left as it was"
-            ));
-        }
-        let (Some(b), Some(train)) = (&self.built, self.train) else {
-            return Err("the model is not initialized".into());
-        };
-        let rotor: &Rotor = &b.rotor;
-        let inputs = self.inputs();
-        let mut h_int = self.h_internal;
+    fn update_outputs(&mut self, v: &mut Vars, _: &mut dyn Report) {
+        self.write_outputs(v);
+    }
+
+    fn do_step(
+        &mut self,
+        v: &mut Vars,
+        t: f64,
+        h: f64,
+        report: &mut dyn Report,
+    ) -> Result<(), String> {
+        let train = self.train.ok_or("the model is not initialized")?;
+        let rotor = &self.rotor;
+        let inputs = inputs(v);
+        let mut h_int = self.s.h_internal;
         let y = match train {
             Train::One(params) => {
                 let sys = OneMass {
@@ -458,10 +355,10 @@ impl Model for WindTurbine {
                     params,
                     inputs,
                 };
-                let mut y1 = [self.y[0]];
+                let mut y1 = [self.s.y[0]];
                 sys.advance(t, t + h, &mut y1, &self.tolerances1(), &mut h_int)
                     .map_err(|e| e.to_string())?;
-                [y1[0], self.v.n_g * y1[0], 0.0]
+                [y1[0], v.n_g * y1[0], 0.0]
             }
             Train::Two(params) => {
                 let sys = TwoMass {
@@ -469,107 +366,48 @@ impl Model for WindTurbine {
                     params,
                     inputs,
                 };
-                let mut y3 = self.y;
+                let mut y3 = self.s.y;
                 sys.advance(t, t + h, &mut y3, &self.tolerances3(&params), &mut h_int)
                     .map_err(|e| e.to_string())?;
                 y3
             }
         };
-        self.y = y;
-        self.h_internal = h_int;
-        self.write_outputs();
-        self.watch(t + h, report);
+        self.s.y = y;
+        self.s.h_internal = h_int;
+        self.write_outputs(v);
+        self.watch(v, t + h, report);
         Ok(())
     }
 
-    fn save_state(&self, w: &mut StateWriter) {
-        w.f64s(&self.y);
-        w.f64(&self.h_internal);
-        w.f64(&self.rtol);
-        w.bool(&self.warned_low_wind);
-        w.bool(&self.warned_stall);
-        w.bool(&self.built.is_some());
-        w.u64(self.built.as_ref().map_or(0, |b| b.fingerprint));
-        if let Some(v) = &self.built_from {
-            v.save(w);
-        }
+    fn state(&self) -> State {
+        self.s
     }
 
-    /// Rebuilds the rotor from the variables it was built from: the C_P table is
-    /// reloaded from that `cp_table` and must be the one the state was saved with.
-    /// Past initialization: the parameters as `initialize` checks them, and a
-    /// rotor and drive train built.
-    fn check_restored(&self, _env: &Environment) -> Result<(), String> {
-        self.train()?;
-        if self.built.is_none() || self.train.is_none() {
-            return Err("the model holds no rotor and drive train".into());
-        }
-        Ok(())
-    }
-
-    /// The integrator's values are checked as at initialization: `rtol` in
-    /// (0, 0.1), the state and step finite, the rotor speed not negative.
-    fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
-        self.y = r.f64s()?;
-        self.h_internal = r.f64()?;
-        self.rtol = r.f64()?;
-        if !(self.rtol > 0.0 && self.rtol < 0.1) {
-            return Err(StateError::Invalid(format!(
-                "the integrator's relative tolerance {} must lie in (0, 0.1)",
-                self.rtol
-            )));
-        }
-        if let Some(x) = self.y.iter().find(|x| !x.is_finite()) {
-            return Err(StateError::Invalid(format!(
+    /// After `prepare` from the restored variables (which read a `cp_table`
+    /// file again as at initialization): the table must be the one the state
+    /// was saved with, and the integrator's values as a run leaves them (the
+    /// state and step finite, the rotor speed not negative).
+    fn set_state(&mut self, _: &Vars, s: State) -> Result<(), String> {
+        self.table.check("cp_table", s.cp_table)?;
+        if let Some(x) = s.y.iter().find(|x| !x.is_finite()) {
+            return Err(format!(
                 "the drive train state {:?} holds the non-finite value {x}",
-                self.y
-            )));
+                s.y
+            ));
         }
-        if self.y[0] < 0.0 {
-            return Err(StateError::Invalid(format!(
+        if s.y[0] < 0.0 {
+            return Err(format!(
                 "the rotor speed omega_r = {} rad/s is negative",
-                self.y[0]
-            )));
+                s.y[0]
+            ));
         }
-        if !(self.h_internal.is_finite() && self.h_internal >= 0.0) {
-            return Err(StateError::Invalid(format!(
-                "the integrator's step {} s must be finite and >= 0",
-                self.h_internal
-            )));
+        if !(s.h_internal.is_finite() && s.h_internal >= 0.0) {
+            return Err(format!(
+                "the integrator's step {} s is not a finite number >= 0",
+                s.h_internal
+            ));
         }
-        self.warned_low_wind = r.bool()?;
-        self.warned_stall = r.bool()?;
-        let initialized = r.bool()?;
-        let saved_fingerprint = r.u64()?;
-        self.built = None;
-        self.train = None;
-        if initialized {
-            let mut from = Vars::default();
-            from.load(r)?;
-            let mut m = self.clone();
-            m.v = from;
-            let rebuild = |m: &Self| -> Result<(Built, Train), String> {
-                let train = m.train()?;
-                let built = m.build(m.origin()?)?;
-                if built.fingerprint != saved_fingerprint {
-                    return Err(match &built.origin {
-                        CpOrigin::File(p) => format!(
-                            "C_P table {} differs from the one the state was saved with",
-                            fmu_export::shown_path(p)
-                        ),
-                        CpOrigin::Analytic => {
-                            "the state was saved with a C_P table, not the built-in surface".into()
-                        }
-                    });
-                }
-                Ok((built, train))
-            };
-            let (built, train) = rebuild(&m)
-                .map_err(|e| StateError::Invalid(format!("cannot rebuild the rotor: {e}")))?;
-            self.built = Some(built);
-            self.train = Some(train);
-            self.built_from = Some(Box::new(m.v));
-        }
+        self.s = s;
         Ok(())
     }
 }

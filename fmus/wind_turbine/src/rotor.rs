@@ -14,6 +14,7 @@
 
 use crate::cp_table::CpTable;
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// Wind speed \[m/s\] below which the tip-speed ratio is frozen at `omega_r R / V_MIN`.
 pub const V_MIN: f64 = 0.1;
@@ -34,8 +35,9 @@ pub enum CpSource {
     /// The built-in analytic CART surface of the `aero` crate.
     #[default]
     Analytic,
-    /// A ROSCO performance table loaded by [`crate::cp_table::load_cp_table`].
-    Table(Box<CpTable>),
+    /// A ROSCO performance table loaded by [`crate::cp_table::load_cp_table`],
+    /// shared between the clones (FMU states) of an instance.
+    Table(Arc<CpTable>),
 }
 
 impl CpSource {

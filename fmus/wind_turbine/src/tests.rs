@@ -5,7 +5,7 @@ use super::*;
 #[cfg(unix)]
 use fmu_export::testing::mkfifo;
 use fmu_export::testing::within_10_s;
-use fmu_export::{Instance, Logger, MachineState, SilentReport, Status};
+use fmu_export::{Instance, Logger, MachineState, SilentReport, Standalone, Status, VarTable};
 use std::f64::consts::PI;
 use std::path::Path;
 
@@ -33,20 +33,22 @@ fn env_with(resource_dir: Option<PathBuf>) -> Environment {
     }
 }
 
-fn try_model(env: &Environment, f: impl FnOnce(&mut Vars)) -> Result<WindTurbine, String> {
+type Turbine = Standalone<WindTurbine>;
+
+fn try_model(env: &Environment, f: impl FnOnce(&mut Vars)) -> Result<Turbine, String> {
     let mut v = Vars::default();
     f(&mut v);
-    let mut m = WindTurbine::new(v, env);
+    let mut m = Turbine::new(v, env);
     m.initialize(env, &mut SilentReport::default())?;
     Ok(m)
 }
 
-fn model(f: impl FnOnce(&mut Vars)) -> WindTurbine {
+fn model(f: impl FnOnce(&mut Vars)) -> Turbine {
     try_model(&Environment::default(), f).expect("valid parameters")
 }
 
 /// Runs `t_end` seconds in communication steps `h` from the model's current time `t0`.
-fn run(m: &mut WindTurbine, t0: f64, t_end: f64, h: f64, mut each: impl FnMut(f64, &Vars)) {
+fn run(m: &mut Turbine, t0: f64, t_end: f64, h: f64, mut each: impl FnMut(f64, &Vars)) {
     let mut rep = SilentReport::default();
     let n = (t_end / h).round() as usize;
     for k in 0..n {
@@ -86,11 +88,15 @@ fn start_values_are_the_cart_and_the_isc_point_at_7_mps() {
         (two.j_g, two.k_g, two.k_s, two.c_s)
     );
     let m = model(|_| {});
-    assert!((m.v.C_Pmax - 0.480_011_903).abs() < 1e-9, "{}", m.v.C_Pmax);
-    assert_eq!(m.v.lambda_opt, 7.7);
-    assert!((m.v.K_opt - 9623.33).abs() < 0.01, "{}", m.v.K_opt);
-    assert_eq!(m.v.omega_r, 2.0);
-    assert_eq!(m.v.omega_g, 2.0 * 43.165);
+    assert!(
+        (m.vars.C_Pmax - 0.480_011_903).abs() < 1e-9,
+        "{}",
+        m.vars.C_Pmax
+    );
+    assert_eq!(m.vars.lambda_opt, 7.7);
+    assert!((m.vars.K_opt - 9623.33).abs() < 0.01, "{}", m.vars.K_opt);
+    assert_eq!(m.vars.omega_r, 2.0);
+    assert_eq!(m.vars.omega_g, 2.0 * 43.165);
 }
 
 #[test]
@@ -110,7 +116,7 @@ fn steady_state_matches_an_independent_torque_balance() {
             v.tolerance = 1e-8;
         });
         run(&mut m, 0.0, 300.0, 0.05, |_, v| assert!(v.omega_r >= 0.0));
-        let v = &m.v;
+        let v = &m.vars;
         assert!(
             (v.omega_r - omega_star).abs() < 1e-6 * omega_star,
             "v = {wind}: {} vs {omega_star}",
@@ -132,28 +138,36 @@ fn steady_state_matches_an_independent_torque_balance() {
 fn the_isc_start_torque_settles_at_lambda_opt() {
     // Start values: constant T_g = ISC torque at 7 m/s, rotor from 2.0 rad/s.
     let mut m = model(|_| {});
-    let mut prev = m.v.omega_r;
+    let mut prev = m.vars.omega_r;
     run(&mut m, 0.0, 120.0, 0.01, |t, v| {
         assert!(v.omega_r >= prev - 1e-12, "monotone approach, t = {t}");
         prev = v.omega_r;
     });
     // The linearised time constant J_T / (K_T + T_a / omega) is about 16 s.
-    assert!((m.v.lambda - 7.7).abs() < 5e-3, "lambda {}", m.v.lambda);
+    assert!(
+        (m.vars.lambda - 7.7).abs() < 5e-3,
+        "lambda {}",
+        m.vars.lambda
+    );
     run(&mut m, 120.0, 280.0, 0.1, |_, _| {});
-    assert!((m.v.lambda - 7.7).abs() < 1e-5, "lambda {}", m.v.lambda);
-    assert!((m.v.C_p - m.v.C_Pmax).abs() < 1e-9);
+    assert!(
+        (m.vars.lambda - 7.7).abs() < 1e-5,
+        "lambda {}",
+        m.vars.lambda
+    );
+    assert!((m.vars.C_p - m.vars.C_Pmax).abs() < 1e-9);
     // A master closing the ISC loop T_g = K_opt omega^2 - K_T omega every step.
     for omega0 in [1.0, 4.0] {
         let mut m = model(|v| v.omega_r_start = omega0);
         let mut rep = SilentReport::default();
         for k in 0..6000 {
-            m.v.T_g = m.v.K_opt * m.v.omega_r.powi(2) - m.v.K_T * m.v.omega_r;
+            m.vars.T_g = m.vars.K_opt * m.vars.omega_r.powi(2) - m.vars.K_T * m.vars.omega_r;
             m.do_step(k as f64 * 0.05, 0.05, &mut rep).unwrap();
         }
         assert!(
-            (m.v.lambda - 7.7).abs() < 1e-4,
+            (m.vars.lambda - 7.7).abs() < 1e-4,
             "from {omega0}: lambda {}",
-            m.v.lambda
+            m.vars.lambda
         );
         assert!(rep.warnings.is_empty(), "{:?}", rep.warnings);
     }
@@ -192,24 +206,26 @@ fn two_mass_with_a_stiff_shaft_follows_the_one_mass_model() {
         let t = k as f64 * 0.05;
         one.do_step(t, 0.05, &mut rep).unwrap();
         two.do_step(t, 0.05, &mut rep).unwrap();
-        worst = worst.max((one.v.omega_r - two.v.omega_r).abs() / one.v.omega_r);
-        assert!((two.v.omega_g / two.v.n_g - two.v.omega_r).abs() < 1e-4 * two.v.omega_r);
+        worst = worst.max((one.vars.omega_r - two.vars.omega_r).abs() / one.vars.omega_r);
+        assert!(
+            (two.vars.omega_g / two.vars.n_g - two.vars.omega_r).abs() < 1e-4 * two.vars.omega_r
+        );
     }
     assert!(
-        one.v.omega_r > 3.0,
+        one.vars.omega_r > 3.0,
         "the rotor accelerated: {}",
-        one.v.omega_r
+        one.vars.omega_r
     );
     assert!(worst < 1e-4, "max relative difference {worst}");
-    assert!((one.v.P_e - two.v.P_e).abs() < 1e-3 * one.v.P_e);
+    assert!((one.vars.P_e - two.vars.P_e).abs() < 1e-3 * one.vars.P_e);
     // The shaft carries T_g plus the generator's friction and share of the rigid acceleration.
-    let n2 = two.v.n_g.powi(2);
-    let accel = (one.v.T_a - 400.0 * one.v.omega_r - 30e3) / 3.9e5;
-    let expected = 30e3 + n2 * 0.05 * one.v.omega_r + n2 * 46.0 * accel;
+    let n2 = two.vars.n_g.powi(2);
+    let accel = (one.vars.T_a - 400.0 * one.vars.omega_r - 30e3) / 3.9e5;
+    let expected = 30e3 + n2 * 0.05 * one.vars.omega_r + n2 * 46.0 * accel;
     assert!(
-        (two.v.shaft_torque - expected).abs() < 1e-3 * expected,
+        (two.vars.shaft_torque - expected).abs() < 1e-3 * expected,
         "{} vs {expected}",
-        two.v.shaft_torque
+        two.vars.shaft_torque
     );
 }
 
@@ -219,16 +235,20 @@ fn default_two_mass_starts_without_a_torsional_transient_and_settles() {
     let p = TwoMassParams::default();
     // The initial twist carries T_g plus the generator's share of the acceleration.
     let one = model(|_| {});
-    let accel = (one.v.T_a - 400.0 * 2.0 - one.v.T_g) / 3.9e5;
-    let expected = 43.165f64.powi(2) * 46.0 * accel + one.v.T_g;
-    assert!((two.v.shaft_torque - expected).abs() < 1e-9 * expected);
+    let accel = (one.vars.T_a - 400.0 * 2.0 - one.vars.T_g) / 3.9e5;
+    let expected = 43.165f64.powi(2) * 46.0 * accel + one.vars.T_g;
+    assert!((two.vars.shaft_torque - expected).abs() < 1e-9 * expected);
     let mut worst_slip: f64 = 0.0;
     run(&mut two, 0.0, 120.0, 0.01, |_, v| {
         worst_slip = worst_slip.max((v.omega_g / p.n_g - v.omega_r).abs());
     });
     assert!(worst_slip < 1e-4, "shaft slip {worst_slip} rad/s");
     run(&mut two, 120.0, 280.0, 0.1, |_, _| {});
-    assert!((two.v.lambda - 7.7).abs() < 1e-5, "lambda {}", two.v.lambda);
+    assert!(
+        (two.vars.lambda - 7.7).abs() < 1e-5,
+        "lambda {}",
+        two.vars.lambda
+    );
 }
 
 #[test]
@@ -236,15 +256,23 @@ fn a_relative_table_path_is_resolved_against_the_resources_folder() {
     let env = env_with(Some(resources()));
     let m = try_model(&env, |v| v.cp_table = TABLE_NAME.into()).unwrap();
     // The table of the analytic surface: nearly the same peak.
-    assert!((m.v.C_Pmax - 0.480_011_903).abs() < 1e-5, "{}", m.v.C_Pmax);
-    assert!((m.v.lambda_opt - 7.7).abs() < 0.02, "{}", m.v.lambda_opt);
-    assert!((m.v.K_opt - 9623.33).abs() < 0.01 * 9623.33);
+    assert!(
+        (m.vars.C_Pmax - 0.480_011_903).abs() < 1e-5,
+        "{}",
+        m.vars.C_Pmax
+    );
+    assert!(
+        (m.vars.lambda_opt - 7.7).abs() < 0.02,
+        "{}",
+        m.vars.lambda_opt
+    );
+    assert!((m.vars.K_opt - 9623.33).abs() < 0.01 * 9623.33);
     // And nearly the same operating point as the built-in surface.
     let mut tab = m;
     let mut ana = model(|_| {});
     run(&mut tab, 0.0, 120.0, 0.05, |_, _| {});
     run(&mut ana, 0.0, 120.0, 0.05, |_, _| {});
-    assert!((tab.v.omega_r - ana.v.omega_r).abs() < 1e-3 * ana.v.omega_r);
+    assert!((tab.vars.omega_r - ana.vars.omega_r).abs() < 1e-3 * ana.vars.omega_r);
     // Through the FMI layer: a String parameter set before initialization.
     let mut i = Instance::<WindTurbine>::new(
         env.clone(),
@@ -255,14 +283,14 @@ fn a_relative_table_path_is_resolved_against_the_resources_folder() {
     assert_eq!(i.exit_initialization_mode(), Status::Ok);
     let mut out = [0.0];
     i.get_real(&[vr::C_Pmax], &mut out);
-    assert_eq!(out[0], tab.v.C_Pmax);
+    assert_eq!(out[0], tab.vars.C_Pmax);
     // Without a resources folder a relative path is refused, naming the parameter.
     let e = try_model(&env_with(None), |v| v.cp_table = TABLE_NAME.into()).unwrap_err();
     assert!(e.contains("cp_table") && e.contains("relative"), "{e}");
     // An absolute path needs none.
     let abs = resources().join(TABLE_NAME);
     let m = try_model(&env_with(None), |v| v.cp_table = abs.display().to_string()).unwrap();
-    assert_eq!(m.v.C_Pmax, tab.v.C_Pmax);
+    assert_eq!(m.vars.C_Pmax, tab.vars.C_Pmax);
     // A missing file names the resolved path.
     let e = try_model(&env, |v| v.cp_table = "missing.txt".into()).unwrap_err();
     assert!(
@@ -307,7 +335,7 @@ fn zero_wind_stops_the_rotor_with_one_warning_per_episode() {
         let mut rep = SilentReport::default();
         for k in 0..2000 {
             m.do_step(k as f64 * 0.05, 0.05, &mut rep).unwrap();
-            let v = &m.v;
+            let v = &m.vars;
             assert!(v.omega_r >= 0.0 && v.omega_g >= 0.0, "negative speed");
             for x in [
                 v.omega_r,
@@ -324,12 +352,12 @@ fn zero_wind_stops_the_rotor_with_one_warning_per_episode() {
             }
         }
         assert!(
-            m.v.omega_r < 1e-12,
+            m.vars.omega_r < 1e-12,
             "drive_train {drive_train}: held at standstill, {}",
-            m.v.omega_r
+            m.vars.omega_r
         );
-        assert_eq!(m.v.T_a, 0.0);
-        assert!(m.v.P_aero.abs() < 1e-9);
+        assert_eq!(m.vars.T_a, 0.0);
+        assert!(m.vars.P_aero.abs() < 1e-9);
         let low = rep
             .warnings
             .iter()
@@ -349,9 +377,9 @@ fn zero_wind_stops_the_rotor_with_one_warning_per_episode() {
         .into_iter()
         .enumerate()
     {
-        m.v.v = wind;
+        m.vars.v = wind;
         m.do_step(k as f64 * 0.1, 0.1, &mut rep).unwrap();
-        assert!(m.v.lambda.is_finite() && m.v.T_a.is_finite());
+        assert!(m.vars.lambda.is_finite() && m.vars.T_a.is_finite());
     }
     assert_eq!(rep.warnings.len(), 2, "{:?}", rep.warnings);
     assert!(
@@ -380,22 +408,48 @@ fn the_rotor_speed_never_goes_negative() {
         let mut rep = SilentReport::default();
         for k in 0..1000 {
             m.do_step(k as f64 * 0.02, 0.02, &mut rep).unwrap();
-            assert!(m.v.omega_r >= 0.0 && m.v.omega_g >= 0.0);
+            assert!(m.vars.omega_r >= 0.0 && m.vars.omega_g >= 0.0);
         }
-        assert!(m.v.omega_r < 1e-12, "{}", m.v.omega_r);
+        assert!(m.vars.omega_r < 1e-12, "{}", m.vars.omega_r);
         // Standstill in wind: a finite starting torque, no NaN from lambda = 0.
-        assert!(m.v.T_a > 0.0 && m.v.lambda < 1e-9 && m.v.C_p.abs() < 1e-9);
+        assert!(m.vars.T_a > 0.0 && m.vars.lambda < 1e-9 && m.vars.C_p.abs() < 1e-9);
         assert_eq!(rep.warnings.len(), 1, "{:?}", rep.warnings);
         assert!(rep.warnings[0].contains("stalled"));
         // Releasing the brake lets it start again.
-        m.v.T_g = 0.0;
+        m.vars.T_g = 0.0;
         m.do_step(20.0, 1.0, &mut rep).unwrap();
-        assert!(m.v.omega_r > 0.0);
+        assert!(m.vars.omega_r > 0.0);
     }
 }
 
 #[test]
-fn non_finite_inputs_are_an_error_and_leave_the_state() {
+fn non_finite_inputs_are_refused_when_set_and_leave_the_state() {
+    // Through the layer: refused by fmi2SetReal, the instance steps on.
+    let mut i = instance(Environment::default());
+    assert_eq!(i.enter_initialization_mode(), Status::Ok);
+    assert_eq!(i.exit_initialization_mode(), Status::Ok);
+    assert_eq!(i.do_step(0.0, 0.1), Status::Ok);
+    let before = i.model().state();
+    for (r, bad) in [
+        (vr::v, f64::NAN),
+        (vr::v, f64::INFINITY),
+        (vr::T_g, f64::NEG_INFINITY),
+        (vr::beta, f64::NAN),
+    ] {
+        assert_eq!(i.set_real(&[r], &[bad]), Status::Error, "vr {r} = {bad}");
+        assert_eq!(i.machine_state(), MachineState::StepComplete);
+        assert_eq!(i.model().state(), before);
+    }
+    let mut out = [0.0; 2];
+    assert_eq!(i.get_real(&[vr::v, vr::T_g], &mut out), Status::Ok);
+    assert_eq!(
+        out,
+        [7.0, Vars::default().T_g],
+        "the inputs kept their values"
+    );
+    assert_eq!(i.do_step(0.1, 0.1), Status::Ok);
+    // Without a master (Standalone checks at the step what the layer checks
+    // when the value is set): an error, and the state left as it was.
     let mut m = model(|_| {});
     run(&mut m, 0.0, 0.1, 0.01, |_, _| {});
     let before = m.clone();
@@ -406,49 +460,44 @@ fn non_finite_inputs_are_an_error_and_leave_the_state() {
         ("beta", |v| v.beta = f64::NAN),
     ] {
         m = before.clone();
-        set(&mut m.v);
+        set(&mut m.vars);
         let e = m
             .do_step(0.1, 0.01, &mut SilentReport::default())
             .unwrap_err();
-        assert!(e.contains(&format!("input {name} =")), "{e}");
-        assert_eq!(m.y, before.y);
-        assert_eq!(m.h_internal, before.h_internal);
-        assert_eq!(m.v.omega_r, before.v.omega_r);
-        // Outputs asked for before the step keep their values, with a warning.
-        let mut rep = SilentReport::default();
-        m.update_outputs(&mut rep);
-        assert_eq!(rep.warnings.len(), 1);
-        assert_eq!((m.v.P_e, m.v.T_a), (before.v.P_e, before.v.T_a));
+        assert!(e.starts_with(&format!("{name} = ")), "{e}");
+        assert_eq!(m.model.s, before.model.s);
+        assert_eq!(m.vars.omega_r, before.vars.omega_r);
     }
     // Refused already at initialization.
     let e = try_model(&Environment::default(), |v| v.T_g = f64::NAN).unwrap_err();
-    assert!(e.contains("input T_g"), "{e}");
+    assert!(e.starts_with("T_g = NaN"), "{e}");
 }
 
 #[test]
 fn invalid_parameters_are_refused_by_name() {
     type Mistake = (&'static str, fn(&mut Vars));
-    let cases: [Mistake; 20] = [
-        ("parameter R", |v| v.R = 0.0),
-        ("parameter R", |v| v.R = f64::NAN),
-        ("parameter rho", |v| v.rho = -1.225),
-        ("parameter J_T", |v| v.J_T = 0.0),
-        ("parameter K_T", |v| v.K_T = -1.0),
-        ("parameter K_T", |v| v.K_T = f64::NAN),
-        ("parameter n_g", |v| v.n_g = 0.0),
-        ("parameter omega_r_start", |v| v.omega_r_start = -0.1),
-        ("parameter omega_r_start", |v| {
-            v.omega_r_start = f64::INFINITY
-        }),
-        ("parameter P_base", |v| v.P_base = 0.0),
-        ("parameter drive_train", |v| v.drive_train = 3),
-        ("parameter drive_train", |v| v.drive_train = 0),
-        ("parameter J_g", |v| v.J_g = 0.0),
-        ("parameter K_g", |v| v.K_g = -1.0),
-        ("parameter k_s", |v| v.k_s = 0.0),
-        ("parameter c_s", |v| v.c_s = f64::NAN),
-        ("parameter eta_gen", |v| v.eta_gen = 1.5),
-        ("parameter tolerance", |v| v.tolerance = 0.0),
+    // The XML's ranges, as the layer words them; then the relations.
+    let cases: [Mistake; 22] = [
+        ("R = 0 ", |v| v.R = 0.0),
+        ("R = NaN ", |v| v.R = f64::NAN),
+        ("rho = -1.225 ", |v| v.rho = -1.225),
+        ("J_T = 0 ", |v| v.J_T = 0.0),
+        ("K_T = -1 ", |v| v.K_T = -1.0),
+        ("K_T = NaN ", |v| v.K_T = f64::NAN),
+        ("n_g = 0 ", |v| v.n_g = 0.0),
+        ("omega_r_start = -0.1 ", |v| v.omega_r_start = -0.1),
+        ("omega_r_start = inf ", |v| v.omega_r_start = f64::INFINITY),
+        ("P_base = 0 ", |v| v.P_base = 0.0),
+        ("drive_train = 3 ", |v| v.drive_train = 3),
+        ("drive_train = 0 ", |v| v.drive_train = 0),
+        ("J_g = 0 ", |v| v.J_g = 0.0),
+        ("K_g = -1 ", |v| v.K_g = -1.0),
+        ("k_s = 0 ", |v| v.k_s = 0.0),
+        ("c_s = NaN ", |v| v.c_s = f64::NAN),
+        ("eta_gen = 1.5 ", |v| v.eta_gen = 1.5),
+        ("eta_gen = 0 ", |v| v.eta_gen = 0.0),
+        ("tolerance = 0 ", |v| v.tolerance = 0.0),
+        ("tolerance = 0.1 ", |v| v.tolerance = 0.1),
         ("J_r = J_T - n_g^2 J_g", |v| {
             v.drive_train = 2;
             v.J_g = 300.0
@@ -462,6 +511,40 @@ fn invalid_parameters_are_refused_by_name() {
         let e = try_model(&Environment::default(), f).unwrap_err();
         assert!(e.contains(needle), "{e} lacks {needle}");
     }
+    // Through the layer the same values are refused when set, each with its
+    // bound in the message; the bounds themselves where they are not strict.
+    let mut i = instance(Environment::default());
+    for (name, bad) in [
+        ("R", 0.0),
+        ("rho", f64::NAN),
+        ("J_T", 0.0),
+        ("K_T", -1.0),
+        ("n_g", 0.0),
+        ("omega_r_start", -0.1),
+        ("P_base", 0.0),
+        ("J_g", 0.0),
+        ("K_g", f64::INFINITY),
+        ("k_s", 0.0),
+        ("c_s", -1.0),
+        ("eta_gen", 0.0),
+        ("tolerance", 0.1),
+    ] {
+        let info = Vars::variables().iter().find(|i| i.name == name).unwrap();
+        assert_eq!(
+            i.set_real(&[info.vr], &[bad]),
+            Status::Error,
+            "{name} = {bad}"
+        );
+        assert!(info.out_of_range(bad).is_some_and(|e| e.starts_with(name)));
+    }
+    assert_eq!(i.set_integer(&[vr::drive_train], &[3]), Status::Error);
+    assert_eq!(
+        i.set_real(
+            &[vr::K_T, vr::omega_r_start, vr::K_g, vr::c_s, vr::eta_gen],
+            &[0.0, 0.0, 0.0, 0.0, 1.0]
+        ),
+        Status::Ok
+    );
     // The two-mass-only parameters are checked in the one-mass model too, but
     // their consistency with J_T and K_T only when they are used.
     assert!(try_model(&Environment::default(), |v| v.J_g = 300.0).is_ok());
@@ -470,8 +553,8 @@ fn invalid_parameters_are_refused_by_name() {
 #[test]
 fn generator_efficiency_scales_the_delivered_power() {
     let m = model(|v| v.eta_gen = 0.95);
-    assert!((m.v.P_e - 0.95 * m.v.T_g * m.v.omega_r).abs() < 1e-9 * m.v.P_e);
-    assert_eq!(m.v.P_e_pu, m.v.P_e / 600e3);
+    assert!((m.vars.P_e - 0.95 * m.vars.T_g * m.vars.omega_r).abs() < 1e-9 * m.vars.P_e);
+    assert_eq!(m.vars.P_e_pu, m.vars.P_e / 600e3);
 }
 
 fn instance(env: Environment) -> Instance<WindTurbine> {
@@ -511,8 +594,17 @@ fn cloned_states_share_the_table() {
     })
     .unwrap();
     let c = m.clone();
-    let (a, b) = (m.built.as_ref().unwrap(), c.built.as_ref().unwrap());
-    assert!(Arc::ptr_eq(&a.rotor, &b.rotor));
+    let (a, b) = (
+        m.model.table.shared().unwrap(),
+        c.model.table.shared().unwrap(),
+    );
+    assert!(Arc::ptr_eq(a, b));
+    let (CpSource::Table(x), CpSource::Table(y)) =
+        (&m.model.rotor.cp_source, &c.model.rotor.cp_source)
+    else {
+        panic!("the rotor has no table")
+    };
+    assert!(Arc::ptr_eq(x, y) && Arc::ptr_eq(x, &a.table));
 }
 
 #[test]
@@ -530,7 +622,7 @@ fn a_step_with_a_cp_table_file_does_not_allocate() {
         m.do_step(0.0, 0.01, &mut rep).unwrap();
         let before = fmu_export::testing::allocations();
         for k in 1..1000 {
-            m.v.v = 7.0 + (0.01 * k as f64).sin();
+            m.vars.v = 7.0 + (0.01 * k as f64).sin();
             m.do_step(k as f64 * 0.01, 0.01, &mut rep).unwrap();
             m.update_outputs(&mut rep);
         }
@@ -573,12 +665,12 @@ fn state_machine_and_initial_unknowns() {
     i.set_real(&[vr::v], &[0.0]);
     assert_eq!(i.do_step(0.01, 0.01), Status::Warning);
     assert_eq!(i.do_step(0.02, 0.01), Status::Ok);
-    // A NaN input: fmi2Error, and the instance is in the Error state.
-    i.set_real(&[vr::v], &[f64::NAN]);
-    assert_eq!(i.do_step(0.03, 0.01), Status::Error);
-    assert_eq!(i.machine_state(), MachineState::Error);
+    // A NaN input is refused when set: fmi2Error, and the instance steps on.
+    assert_eq!(i.set_real(&[vr::v], &[f64::NAN]), Status::Error);
+    assert_eq!(i.do_step(0.03, 0.01), Status::Ok);
+    assert_eq!(i.machine_state(), MachineState::StepComplete);
     assert_eq!(i.reset(), Status::Ok);
-    assert_eq!(i.model().vars(), &Vars::default());
+    assert_eq!(i.vars(), &Vars::default());
 }
 
 #[test]
@@ -597,9 +689,11 @@ fn a_state_taken_after_an_invalid_parameter_in_initialization_mode_restores() {
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     let mut out = [0.0];
     assert_eq!(i.get_real(&[vr::omega_r], &mut out), Status::Ok);
-    // Below the XML's min 0 it is refused when set; 0 the model refuses.
-    assert_eq!(i.set_real(&[vr::R], &[-1.0]), Status::Error);
-    assert_eq!(i.set_real(&[vr::R], &[0.0]), Status::Ok);
+    // At the XML's strict min 0 it is refused when set.
+    assert_eq!(i.set_real(&[vr::R], &[0.0]), Status::Error);
+    // Values the XML allows and the model refuses: no rotor inertia left.
+    assert_eq!(i.set_integer(&[vr::drive_train], &[2]), Status::Ok);
+    assert_eq!(i.set_real(&[vr::J_g], &[300.0]), Status::Ok);
     let snap = i.get_fmu_state().unwrap();
     let restored = i
         .deserialize(&Instance::<WindTurbine>::serialize(&snap))
@@ -608,7 +702,7 @@ fn a_state_taken_after_an_invalid_parameter_in_initialization_mode_restores() {
     assert_eq!(
         i.exit_initialization_mode(),
         Status::Error,
-        "the invalid radius is refused"
+        "the generator inertia above J_T is refused"
     );
 }
 
@@ -647,20 +741,22 @@ fn forge(bytes: &[u8], edit: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
 
 #[test]
 fn restored_values_are_checked_as_at_initialization() {
-    // rtol = 2e-5 from fmi2SetupExperiment: its last copy in the payload is
-    // the model's integrator tolerance (after the experiment and the variables).
+    // rtol = 2e-5 from fmi2SetupExperiment: the payload holds it once, with
+    // the experiment (the model derives its tolerance from it again).
     let mut i = instance(Environment::default());
     assert_eq!(i.setup_experiment(Some(2e-5), 0.0, None), Status::Ok);
     assert_eq!(i.enter_initialization_mode(), Status::Ok);
     assert_eq!(i.exit_initialization_mode(), Status::Ok);
     assert_eq!(i.do_step(0.0, 0.1), Status::Ok);
     let bytes = Instance::<WindTurbine>::serialize(&i.get_fmu_state().unwrap());
-    assert!(i.deserialize(&bytes).is_ok());
+    let restored = i.deserialize(&bytes).unwrap();
+    assert_eq!(restored_rtol(&mut i, &restored), 2e-5);
     let tol = 2e-5f64.to_le_bytes();
-    let last = |p: &[u8]| p.windows(8).rposition(|w| w == tol).unwrap();
+    assert_eq!(bytes.windows(8).filter(|w| *w == tol).count(), 1);
+    // -1, 0 and NaN as fmi2SetupExperiment checks them, 0.5 as initialization.
     for bad in [-1.0, 0.0, f64::NAN, 0.5] {
         let forged = forge(&bytes, |p| {
-            let at = last(p);
+            let at = p.windows(8).position(|w| w == tol).unwrap();
             p[at..at + 8].copy_from_slice(&f64::to_le_bytes(bad));
         });
         assert_eq!(
@@ -669,36 +765,47 @@ fn restored_values_are_checked_as_at_initialization() {
             "rtol {bad}"
         );
     }
-    // The experiment's own tolerance and time, as fmi2SetupExperiment checks them.
-    let forged = forge(&bytes, |p| {
-        let first = p.windows(8).position(|w| w == tol).unwrap();
-        p[first..first + 8].copy_from_slice(&(-1f64).to_le_bytes());
-    });
-    assert!(i.deserialize(&forged).is_err(), "tolerance -1");
     let forged = forge(&bytes, |p| p[..8].copy_from_slice(&f64::NAN.to_le_bytes()));
     assert!(i.deserialize(&forged).is_err(), "time NaN");
     // The model's reasons.
+    let env = Environment {
+        tolerance: Some(-1.0),
+        ..Environment::default()
+    };
+    let e = WindTurbine::default()
+        .prepare(&Vars::default(), &env)
+        .unwrap_err();
+    assert!(e.contains("tolerance -1"), "{e}");
     let m = model(|_| {});
     for (edit, reason) in [
         (
-            (|m: &mut WindTurbine| m.rtol = -1.0) as fn(&mut WindTurbine),
-            "tolerance -1",
+            (|s: &mut State| s.y[0] = f64::NAN) as fn(&mut State),
+            "non-finite",
         ),
-        (|m| m.y[0] = f64::NAN, "non-finite"),
-        (|m| m.y[0] = -1.0, "negative"),
-        (|m| m.h_internal = f64::INFINITY, "step inf"),
+        (|s| s.y[2] = f64::INFINITY, "non-finite"),
+        (|s| s.y[0] = -1.0, "negative"),
+        (|s| s.h_internal = f64::INFINITY, "step inf"),
+        (|s| s.h_internal = -1.0, "step -1"),
     ] {
-        let mut bad = m.clone();
+        let mut bad = m.model.state();
         edit(&mut bad);
-        let mut w = StateWriter::default();
-        bad.save_state(&mut w);
-        let b = w.into_bytes();
-        let mut fresh = WindTurbine::new(Vars::default(), &Environment::default());
-        match fresh.load_state(&mut StateReader::new(&b)) {
-            Err(StateError::Invalid(e)) => assert!(e.contains(reason), "{e}"),
-            other => panic!("{reason}: {other:?}"),
-        }
+        let mut fresh = WindTurbine::default();
+        fresh.prepare(&m.vars, &m.env).unwrap();
+        let e = fresh.set_state(&m.vars, bad).unwrap_err();
+        assert!(e.contains(reason), "{e}");
     }
+    let mut fresh = WindTurbine::default();
+    fresh.prepare(&m.vars, &m.env).unwrap();
+    assert_eq!(fresh.set_state(&m.vars, m.model.state()), Ok(()));
+}
+
+/// The integrator tolerance of the model in a restored state.
+fn restored_rtol(
+    i: &mut Instance<WindTurbine>,
+    snap: &fmu_export::instance::Snapshot<WindTurbine>,
+) -> f64 {
+    assert_eq!(i.set_fmu_state(snap), Status::Ok);
+    i.model().rtol
 }
 
 #[cfg(unix)]
@@ -720,7 +827,7 @@ fn a_forged_state_naming_a_fifo_as_cp_table_is_refused_at_once() {
             p[at..at + 6].copy_from_slice(b"Fi.txt");
             n += 1;
         }
-        assert_eq!(n, 2, "the variable and the rotor's origin");
+        assert_eq!(n, 1, "the variable");
     });
     let refused = within_10_s(move || instance(env).deserialize(&forged).is_err());
     assert!(refused);
@@ -734,8 +841,7 @@ fn a_state_past_initialization_with_invalid_parameters_is_refused() {
     assert_eq!(i.do_step(0.0, 0.1), Status::Ok);
     let bytes = Instance::<WindTurbine>::serialize(&i.get_fmu_state().unwrap());
     assert!(i.deserialize(&bytes).is_ok());
-    // The gearbox ratio's first copy is the current variables' (the second
-    // the ones the rotor was built from).
+    // The gearbox ratio is in the variables only: the rotor is rebuilt from them.
     let n_g = Vars::default().n_g.to_le_bytes();
     for bad in [0.0, -1.0, f64::NAN] {
         let forged = forge(&bytes, |p| {
@@ -748,8 +854,4 @@ fn a_state_past_initialization_with_invalid_parameters_is_refused() {
             "n_g = {bad}"
         );
     }
-    let mut m = model(|_| {});
-    m.v.n_g = 0.0;
-    let e = m.check_restored(&Environment::default()).unwrap_err();
-    assert!(e.contains("n_g"), "{e}");
 }

@@ -43,6 +43,8 @@ const fn var(
         unit: "",
         min: None,
         max: None,
+        min_exclusive: false,
+        max_exclusive: false,
     }
 }
 
@@ -185,63 +187,49 @@ impl VarTable for Vars {
     }
 }
 
-/// dx/dt = u over each step (explicit), y = k u + x. A NaN input makes the
-/// step fail; an input of [`PANIC_INPUT`] makes it panic.
-#[derive(Clone)]
+/// dx/dt = u over each step (explicit), y = k u + x. An input of
+/// [`FAIL_INPUT`] makes the step fail; one of [`PANIC_INPUT`] makes it panic.
+#[derive(Clone, Default)]
 pub struct Tiny {
-    pub v: Vars,
     pub x: f64,
 }
 
 pub const PANIC_INPUT: f64 = -999.0;
+pub const FAIL_INPUT: f64 = -998.0;
 
-impl Tiny {
-    fn outputs(&mut self) {
-        self.v.y = self.v.k * self.v.u + self.x;
-        self.v.m = self.v.n.wrapping_add(1);
-        self.v.nb = !self.v.b;
-    }
+fn outputs(v: &mut Vars, x: f64) {
+    v.y = v.k * v.u + x;
+    v.m = v.n.wrapping_add(1);
+    v.nb = !v.b;
 }
 
 impl Model for Tiny {
     type Vars = Vars;
-    fn new(v: Vars, _: &Environment) -> Self {
-        let x = v.x0;
-        Tiny { v, x }
-    }
-    fn vars(&self) -> &Vars {
-        &self.v
-    }
-    fn vars_mut(&mut self) -> &mut Vars {
-        &mut self.v
-    }
-    fn initialize(&mut self, _: &Environment, _: &mut dyn Report) -> Result<(), String> {
-        if !self.v.x0.is_finite() {
-            return Err(format!("x0 = {} is not finite", self.v.x0));
-        }
-        self.x = self.v.x0;
-        self.outputs();
+    type State = f64;
+    fn start(&mut self, v: &mut Vars, _: &Environment, _: &mut dyn Report) -> Result<(), String> {
+        self.x = v.x0;
+        outputs(v, self.x);
         Ok(())
     }
-    fn update_outputs(&mut self, _: &mut dyn Report) {
-        self.outputs();
+    fn update_outputs(&mut self, v: &mut Vars, _: &mut dyn Report) {
+        outputs(v, self.x);
     }
-    fn do_step(&mut self, _t: f64, h: f64, _: &mut dyn Report) -> Result<(), String> {
-        if self.v.u == PANIC_INPUT {
+    fn do_step(&mut self, v: &mut Vars, _t: f64, h: f64, _: &mut dyn Report) -> Result<(), String> {
+        if v.u == PANIC_INPUT {
             panic!("the tiny model panics on request");
         }
-        if !self.v.u.is_finite() {
-            return Err(format!("input u = {} is not finite", self.v.u));
+        if v.u == FAIL_INPUT {
+            return Err(format!("input u = {} fails the step", v.u));
         }
-        self.x += h * self.v.u;
-        self.outputs();
+        self.x += h * v.u;
+        outputs(v, self.x);
         Ok(())
     }
-    fn save_state(&self, w: &mut StateWriter) {
-        w.f64(&self.x);
+    fn state(&self) -> f64 {
+        self.x
     }
-    fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
-        self.x = r.f64()?;
+    fn set_state(&mut self, _: &Vars, x: f64) -> Result<(), String> {
+        self.x = x;
         Ok(())
     }
 }
