@@ -173,13 +173,13 @@ def test_a_shallow_dip_gives_k_frt_times_the_voltage_drop(tmp_path):
 
 
 @pytest.mark.parametrize("value", [float("nan"), -50.0, 0.0])
-def test_a_bad_grid_frequency_fails_the_step_with_its_name(unzipped, value):
+def test_a_bad_grid_frequency_is_refused_with_its_name(unzipped, value):
     pfc = Instance("PowerFlowController", unzipped("PowerFlowController"), logging_on=True)
     pfc.start()
-    pfc.set(f_grid=value)
     with pytest.raises(FMICallException):
-        pfc.fmu.doStep(0.0, 0.01)
-    assert any("f_grid" in m for m in pfc.errors()), pfc.errors()
+        pfc.set(f_grid=value)
+    assert any("f_grid" in m and "modelDescription" in m for m in pfc.errors()), pfc.errors()
+    pfc.fmu.doStep(0.0, 0.01)  # the run goes on with the grid frequency it had
 
 
 def test_zero_turbines_and_an_unconnected_frequency_are_refused_clearly(unzipped):

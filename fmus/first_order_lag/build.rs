@@ -1,3 +1,3 @@
 fn main() {
-    fmu_build::generate("FirstOrderLag");
+    fmu_codegen::generate("FirstOrderLag");
 }

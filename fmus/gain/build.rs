@@ -1,3 +1,3 @@
 fn main() {
-    fmu_build::generate("Gain");
+    fmu_codegen::generate("Gain");
 }

@@ -1,3 +1,3 @@
 fn main() {
-    fmu_build::generate("GridConverter");
+    fmu_codegen::generate("GridConverter");
 }

@@ -1,3 +1,3 @@
 fn main() {
-    fmu_build::generate("OmibUpfc");
+    fmu_codegen::generate("OmibUpfc");
 }

@@ -1,3 +1,3 @@
 fn main() {
-    fmu_build::generate("PowerFlowController");
+    fmu_codegen::generate("PowerFlowController");
 }

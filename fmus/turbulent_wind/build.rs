@@ -1,3 +1,3 @@
 fn main() {
-    fmu_build::generate("TurbulentWind");
+    fmu_codegen::generate("TurbulentWind");
 }

@@ -1,3 +1,3 @@
 fn main() {
-    fmu_build::generate("WindTurbine");
+    fmu_codegen::generate("WindTurbine");
 }

@@ -4,79 +4,41 @@
 //! reference results under `extra/` (FMI-LS-REF layout).
 
 use crate::env::{cargo, run, step};
+use crate::env::{root, Result};
 use crate::platforms::{self, Platform, Platforms};
+use crate::svg;
 use crate::table::Table;
-use crate::{root, svg, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-pub struct FmuCrate {
-    pub crate_name: String,
-    pub dir: PathBuf,
-    pub model_identifier: String,
+pub use fmu_codegen::discover::FmuCrate;
+
+/// Where `cargo xtask bundle` writes an FMU crate's archives.
+pub trait Archives {
+    /// `target/fmu/<Id>.fmu` (FMI 2.0).
+    fn fmu(&self) -> PathBuf;
+    /// `target/fmu/<Id>-fmi3.fmu`: the same library and resources with the FMI
+    /// 3.0 modelDescription generated from the same XML.
+    fn fmu3(&self) -> PathBuf;
 }
 
-impl FmuCrate {
-    pub fn xml(&self) -> PathBuf {
-        root()
-            .join("modelDescription")
-            .join(format!("{}.xml", self.model_identifier))
-    }
-    pub fn fmu(&self) -> PathBuf {
+impl Archives for FmuCrate {
+    fn fmu(&self) -> PathBuf {
         root()
             .join("target/fmu")
             .join(format!("{}.fmu", self.model_identifier))
     }
-    /// The FMI 3.0 twin of [`FmuCrate::fmu`]: the same library and resources
-    /// with the FMI 3.0 modelDescription generated from the same XML.
-    pub fn fmu3(&self) -> PathBuf {
+    fn fmu3(&self) -> PathBuf {
         root()
             .join("target/fmu")
             .join(format!("{}-fmi3.fmu", self.model_identifier))
     }
 }
 
-/// FMU crates: `fmus/*` with `[package.metadata.fmu] model-identifier` and a modelDescription XML.
+/// The workspace's FMU crates (`fmu_codegen::discover`).
 pub fn fmu_crates() -> Result<Vec<FmuCrate>> {
-    let mut out = Vec::new();
-    let mut dirs: Vec<_> = std::fs::read_dir(root().join("fmus"))
-        .map_err(|e| e.to_string())?
-        .flatten()
-        .map(|e| e.path())
-        .collect();
-    dirs.sort();
-    for dir in dirs {
-        let Ok(toml) = std::fs::read_to_string(dir.join("Cargo.toml")) else {
-            continue;
-        };
-        let field = |key: &str| {
-            toml.lines()
-                .find_map(|l| {
-                    l.trim()
-                        .strip_prefix(key)
-                        .and_then(|r| r.trim_start().strip_prefix('='))
-                })
-                .map(|v| v.trim().trim_matches('"').to_string())
-        };
-        let (Some(name), Some(id)) = (field("name"), field("model-identifier")) else {
-            continue;
-        };
-        let c = FmuCrate {
-            crate_name: name,
-            dir: dir.clone(),
-            model_identifier: id,
-        };
-        if c.xml().exists() && dir.join("build.rs").exists() {
-            out.push(c);
-        } else {
-            println!(
-                "xtask: skipping {} (no modelDescription/{}.xml yet)",
-                c.crate_name, c.model_identifier
-            );
-        }
-    }
-    Ok(out)
+    fmu_codegen::discover::fmu_crates(&root())
 }
 
 /// Builds the FMUs and the co-simulation master (which runs the reference experiments).
@@ -271,10 +233,10 @@ fn resources(c: &FmuCrate) -> Result<Vec<Entry>> {
 
 fn bundle_one(c: &FmuCrate, platforms: Platforms) -> Result<()> {
     step(&format!("bundling {}", c.fmu().display()));
-    let xml_text = std::fs::read_to_string(c.xml()).map_err(|e| e.to_string())?;
-    let md = fmu_build::parse(&xml_text).map_err(|e| format!("{}: {e}", c.xml().display()))?;
-    let fmi3_xml = fmu_build::fmi3::model_description(&xml_text)
-        .map_err(|e| format!("{}: FMI 3.0 modelDescription: {e}", c.xml().display()))?;
+    let xml_text = std::fs::read_to_string(&c.xml).map_err(|e| e.to_string())?;
+    let md = fmu_codegen::parse(&xml_text).map_err(|e| format!("{}: {e}", &c.xml.display()))?;
+    let fmi3_xml = fmu_codegen::fmi3::model_description(&xml_text)
+        .map_err(|e| format!("{}: FMI 3.0 modelDescription: {e}", &c.xml.display()))?;
     let mut entries = vec![Entry {
         name: "modelDescription.xml".into(),
         data: xml_text.clone().into_bytes(),
@@ -432,8 +394,8 @@ fn default_experiment(xml: &str) -> (f64, f64, f64) {
 
 /// Runs the FMU alone with its start values over its DefaultExperiment, recording every
 /// Real output, through the project's co-simulation master.
-fn reference_run(c: &FmuCrate, md: &fmu_build::ModelDescription, fmu: &Path) -> Result<Table> {
-    let xml = std::fs::read_to_string(c.xml()).map_err(|e| e.to_string())?;
+fn reference_run(c: &FmuCrate, md: &fmu_codegen::ModelDescription, fmu: &Path) -> Result<Table> {
+    let xml = std::fs::read_to_string(&c.xml).map_err(|e| e.to_string())?;
     let (start, stop, step_size) = default_experiment(&xml);
     let dir = root()
         .join("target/fmu/reference")
@@ -442,7 +404,7 @@ fn reference_run(c: &FmuCrate, md: &fmu_build::ModelDescription, fmu: &Path) -> 
     let outputs: Vec<String> = md
         .variables
         .iter()
-        .filter(|v| v.causality == "output" && v.ty == fmu_build::Ty::Real)
+        .filter(|v| v.causality == fmu_codegen::Causality::Output && v.ty == fmu_codegen::Ty::Real)
         .map(|v| format!("\"m.{}\"", v.name))
         .collect();
     let desc = format!(
@@ -534,11 +496,11 @@ struct StimulusRun {
 /// by one TurbulentWind each, declared after it: the step from t gets the table's value at t.
 fn stimulus_run(
     c: &FmuCrate,
-    md: &fmu_build::ModelDescription,
+    md: &fmu_codegen::ModelDescription,
     fmu: &Path,
     inputs: &StimulusInputs,
 ) -> Result<StimulusRun> {
-    let xml = std::fs::read_to_string(c.xml()).map_err(|e| e.to_string())?;
+    let xml = std::fs::read_to_string(&c.xml).map_err(|e| e.to_string())?;
     let (start, stop, step_size) = default_experiment(&xml);
     let dir = root()
         .join("target/fmu/reference")
@@ -547,7 +509,7 @@ fn stimulus_run(
     let outputs: Vec<String> = md
         .variables
         .iter()
-        .filter(|v| v.causality == "output" && v.ty == fmu_build::Ty::Real)
+        .filter(|v| v.causality == fmu_codegen::Causality::Output && v.ty == fmu_codegen::Ty::Real)
         .map(|v| v.name.clone())
         .collect();
     let mut desc = format!(
@@ -626,7 +588,7 @@ fn html_escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-fn variables_table(md: &fmu_build::ModelDescription) -> String {
+fn variables_table(md: &fmu_codegen::ModelDescription) -> String {
     let mut h = String::from(
         "<table class=\"vars\">\n<tr><th>name</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>start</th><th>description</th></tr>\n",
     );
@@ -650,7 +612,7 @@ fn variables_table(md: &fmu_build::ModelDescription) -> String {
 /// `{{FIGURE:name}}` (figures the bundler knows how to draw).
 fn documentation(
     c: &FmuCrate,
-    md: &fmu_build::ModelDescription,
+    md: &fmu_codegen::ModelDescription,
     reference: &Table,
 ) -> Result<String> {
     let template_path = c.dir.join("doc/index.html");

@@ -9,8 +9,8 @@
 
 use crate::bundle;
 use crate::env::{self, run, step};
+use crate::env::{root, Result};
 use crate::platforms::Platforms;
-use crate::{root, Result};
 use std::process::Command;
 
 pub fn dist(args: &[String]) -> Result<()> {

@@ -1,14 +1,14 @@
 //! The figures named by `{{FIGURE:name}}` in an FMU's documentation template,
 //! drawn by the bundler from the FMU's own code and reference run.
 
+use crate::env::Result;
 use crate::svg::{self, Series};
 use crate::table::Table;
-use crate::Result;
 
 /// Figures named by `{{FIGURE:name}}` in an FMU's documentation template.
 pub fn named_figure(
     name: &str,
-    md: &fmu_build::ModelDescription,
+    md: &fmu_codegen::ModelDescription,
     reference: &Table,
 ) -> Result<String> {
     match name {
@@ -78,7 +78,7 @@ pub fn welch(x: &[f64], dt: f64, seg: usize) -> (Vec<f64>, Vec<f64>) {
 }
 
 /// A parameter's start value in the model description.
-fn start_value(md: &fmu_build::ModelDescription, name: &str) -> Result<f64> {
+fn start_value(md: &fmu_codegen::ModelDescription, name: &str) -> Result<f64> {
     md.variables
         .iter()
         .find(|v| v.name == name)
@@ -89,7 +89,7 @@ fn start_value(md: &fmu_build::ModelDescription, name: &str) -> Result<f64> {
         ))
 }
 
-fn wind_spectrum(md: &fmu_build::ModelDescription, reference: &Table) -> Result<String> {
+fn wind_spectrum(md: &fmu_codegen::ModelDescription, reference: &Table) -> Result<String> {
     let t = reference.column("time").ok_or("no time column")?;
     let v = reference.column("v").ok_or("the reference run has no v")?;
     let dt = t[1] - t[0];

@@ -1,8 +1,18 @@
 //! Installs what the commands need: Debian packages (as root) and a Python venv in the repo.
 
-use crate::{root, Result};
 use std::path::PathBuf;
 use std::process::Command;
+
+/// The workspace root (the parent of `xtask/`).
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+/// Every task's result: an error is a message for the user.
+pub type Result<T> = std::result::Result<T, String>;
 
 pub fn cargo() -> String {
     std::env::var("CARGO").unwrap_or_else(|_| "cargo".into())

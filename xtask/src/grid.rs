@@ -4,9 +4,9 @@
 
 use crate::bundle;
 use crate::env::{self, run, step};
+use crate::env::{root, Result};
 use crate::platforms::Platforms;
 use crate::sweep::install_cosim_py;
-use crate::{root, Result};
 use std::process::Command;
 
 /// The FMUs the wind plant needs; GridConverter joins them when the build has it.

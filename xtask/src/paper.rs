@@ -2,7 +2,7 @@
 
 use crate::bundle;
 use crate::env::{self, run, step};
-use crate::{root, Result};
+use crate::env::{root, Result};
 use std::process::Command;
 
 /// Bundles, then runs `examples/paper_study.py`, which drives the Rust master through

@@ -12,9 +12,9 @@
 //! so the darwin build is linked with fat LTO, which leaves only the FMI
 //! functions and four runtime symbols global (see `tests/test_platforms.py`).
 
-use crate::bundle::FmuCrate;
 use crate::env::{self, cargo, run, step};
-use crate::{root, Result};
+use crate::env::{root, Result};
+use fmu_codegen::discover::FmuCrate;
 use std::path::PathBuf;
 use std::process::Command;
 

@@ -4,8 +4,8 @@
 
 use crate::bundle;
 use crate::env::{self, run, step};
+use crate::env::{root, Result};
 use crate::platforms::Platforms;
-use crate::{root, Result};
 use std::path::Path;
 use std::process::Command;
 

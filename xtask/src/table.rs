@@ -1,6 +1,6 @@
 //! A CSV table as the Rust master writes it: a header, then one row of numbers per line.
 
-use crate::Result;
+use crate::env::Result;
 
 pub struct Table {
     pub csv: String,

@@ -13,7 +13,7 @@
 //!   fmi2SetBoolean of every input, fmi2DoStep, fmi2GetReal, fmi2GetInteger,
 //!   fmi2GetBoolean of every output, counted inside the FMU's binary; and the
 //!   same of their FMI 3.0 counterparts (fmi3SetFloat64, ..., fmi3DoStep), with
-//!   the same binary packed with the FMI 3.0 modelDescription `fmu_build`
+//!   the same binary packed with the FMI 3.0 modelDescription `fmu_codegen`
 //!   generates.
 //! - An FMU state round-trips bit for bit: got and set back, and serialized
 //!   and deserialized into a fresh instance, the run continues identically;
@@ -31,32 +31,14 @@ use std::{
     sync::{Arc, OnceLock},
 };
 
-/// The value of `key = "value"` in a line of a Cargo.toml.
-fn toml_value<'a>(text: &'a str, key: &str) -> Option<&'a str> {
-    text.lines().find_map(|l| {
-        let (k, v) = l.split_once('=')?;
-        (k.trim() == key).then(|| v.trim().trim_matches('"'))
-    })
-}
-
-/// The crate directory and package name of each model identifier.
+/// The crate directory and package name of each model identifier
+/// (`fmu_codegen::discover`, as xtask finds them).
 fn crates() -> BTreeMap<String, (PathBuf, String)> {
-    let mut found = BTreeMap::new();
-    for e in std::fs::read_dir(workspace_root().join("fmus"))
+    fmu_codegen::discover::fmu_crates(&workspace_root())
         .unwrap()
-        .flatten()
-    {
-        let Ok(text) = std::fs::read_to_string(e.path().join("Cargo.toml")) else {
-            continue;
-        };
-        if let (Some(id), Some(name)) = (
-            toml_value(&text, "model-identifier"),
-            toml_value(&text, "name"),
-        ) {
-            found.insert(id.to_owned(), (e.path(), name.to_owned()));
-        }
-    }
-    found
+        .into_iter()
+        .map(|c| (c.model_identifier, (c.dir, c.crate_name)))
+        .collect()
 }
 
 /// `<Id>.fmu` of every FMU, built once per test binary with counted allocations.
@@ -130,7 +112,7 @@ fn pack(tmp: &Path, id: &str, binary: &Path, resources: &Path, fmi3: bool) -> Pa
     let xml = workspace_root().join(format!("modelDescription/{id}.xml"));
     let xml = std::fs::read_to_string(xml).unwrap();
     let xml = if fmi3 {
-        fmu_build::fmi3::model_description(&xml).unwrap()
+        fmu_codegen::fmi3::model_description(&xml).unwrap()
     } else {
         xml
     };
@@ -185,21 +167,16 @@ impl Counter {
 
 /// The start values, and each value of every Integer parameter declaring a
 /// range of at most 8 values: (description, value reference and value to set).
-fn configurations(id: &str, library: &Library) -> Vec<(String, Option<(u32, i32)>)> {
-    let xml = std::fs::read_to_string(workspace_root().join(format!("modelDescription/{id}.xml")))
-        .unwrap();
+fn configurations(library: &Library) -> Vec<(String, Option<(u32, i32)>)> {
     let mut out = vec![("start values".to_owned(), None)];
     for v in &library.model().variables {
         if v.var_type != VarType::Integer || v.causality != Causality::Parameter {
             continue;
         }
-        let (Some(min), Some(max)) = (
-            attribute(&xml, &v.name, "min"),
-            attribute(&xml, &v.name, "max"),
-        ) else {
+        let (Some(min), Some(max)) = (v.min, v.max) else {
             continue;
         };
-        let (min, max): (i32, i32) = (min.parse().unwrap(), max.parse().unwrap());
+        let (min, max) = (min as i32, max as i32);
         if max - min < 8 {
             for value in min..=max {
                 let what = format!("{} = {value}", v.name);
@@ -208,17 +185,6 @@ fn configurations(id: &str, library: &Library) -> Vec<(String, Option<(u32, i32)
         }
     }
     out
-}
-
-/// An attribute of the type element of the ScalarVariable `name`.
-fn attribute(xml: &str, name: &str, key: &str) -> Option<String> {
-    let start = xml.find(&format!("name=\"{name}\""))?;
-    let rest = &xml[start..];
-    let element = &rest[..rest.find("</ScalarVariable>")?];
-    let type_element = &element[element.find("><")? + 1..];
-    let at = type_element.find(&format!(" {key}=\""))? + key.len() + 3;
-    let value = &type_element[at..];
-    Some(value[..value.find('"')?].to_owned())
 }
 
 /// The FMU's inputs and outputs by type, with the inputs' start values.
@@ -322,7 +288,7 @@ fn no_fmi_call_of_a_step_allocates() {
         let counter = Counter::of(&library);
         let io = Io::of(&library);
         let h = step_size(&library);
-        for (what, set) in configurations(id, &library) {
+        for (what, set) in configurations(&library) {
             let before = counter.now();
             let mut i = initialized(&library, id, set);
             assert!(
@@ -368,7 +334,7 @@ fn an_fmu_state_round_trips_bit_for_bit_and_a_foreign_one_is_refused() {
         let library = Library::load(fmu).unwrap();
         let io = Io::of(&library);
         let h = step_size(&library);
-        for (what, set) in configurations(id, &library) {
+        for (what, set) in configurations(&library) {
             let mut i = initialized(&library, id, set);
             trajectory(&mut i, &io, 0, 37, h);
             let saved = i.get_fmu_state().unwrap();

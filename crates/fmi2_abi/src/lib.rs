@@ -286,3 +286,65 @@ macro_rules! function_types {
 }
 
 fmi2_functions!(function_types!());
+
+/// Declares a vocabulary enum of the standard: its variants with their XML
+/// names, `NAMES` in that order, `parse` and `name`, and `Display` as the name.
+macro_rules! vocabulary {
+    ($(#[$doc:meta])* $ty:ident { $($variant:ident = $name:literal),* $(,)? }) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum $ty {
+            $($variant),*
+        }
+
+        impl $ty {
+            /// The XML names, in the order of the variants.
+            pub const NAMES: &'static [&'static str] = &[$($name),*];
+
+            /// The variant an XML attribute names.
+            pub fn parse(s: &str) -> Option<Self> {
+                match s {
+                    $($name => Some(Self::$variant),)*
+                    _ => None,
+                }
+            }
+
+            /// The XML name.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(Self::$variant => $name),*
+                }
+            }
+        }
+
+        impl core::fmt::Display for $ty {
+            fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+    };
+}
+
+vocabulary!(
+    /// A variable's causality (FMI 2.0 section 2.2.7; FMI 3.0 keeps these
+    /// and adds structuralParameter, which the project does not use).
+    Causality {
+        Parameter = "parameter",
+        CalculatedParameter = "calculatedParameter",
+        Input = "input",
+        Output = "output",
+        Local = "local",
+        Independent = "independent",
+    }
+);
+
+vocabulary!(
+    /// A variable's variability (FMI 2.0 section 2.2.7).
+    Variability {
+        Constant = "constant",
+        Fixed = "fixed",
+        Tunable = "tunable",
+        Discrete = "discrete",
+        Continuous = "continuous",
+    }
+);

@@ -1,5 +1,5 @@
 //! The one reader of FMI 2.0 `modelDescription.xml`: the master's (`cosim info`, `check`
-//! and `run`) and the FMUs' build-time generator's (`fmu_build`).
+//! and `run`) and the FMUs' build-time generator's (`fmu_codegen`).
 //!
 //! It accepts every element and attribute of the FMI 2.0 schema (`fmi2ModelDescription.xsd`
 //! and the files it includes), attributes of other namespaces (`xmlns:xsi`,
@@ -63,89 +63,13 @@ impl fmt::Display for VarType {
     }
 }
 
-/// FMI 2.0 causality.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    Local,
-    Independent,
-}
+/// A variable's causality and variability: the standard's vocabulary, declared
+/// once (in `fmi2_abi`) for the schema reader, the code generator and the
+/// export layer.
+pub use fmi2_abi::{Causality, Variability};
 
-const CAUSALITIES: &[&str] = &[
-    "parameter",
-    "calculatedParameter",
-    "input",
-    "output",
-    "local",
-    "independent",
-];
-
-impl Causality {
-    fn parse(s: &str) -> Option<Self> {
-        Some(match s {
-            "parameter" => Self::Parameter,
-            "calculatedParameter" => Self::CalculatedParameter,
-            "input" => Self::Input,
-            "output" => Self::Output,
-            "local" => Self::Local,
-            "independent" => Self::Independent,
-            _ => return None,
-        })
-    }
-}
-
-impl fmt::Display for Causality {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::Parameter => "parameter",
-            Self::CalculatedParameter => "calculatedParameter",
-            Self::Input => "input",
-            Self::Output => "output",
-            Self::Local => "local",
-            Self::Independent => "independent",
-        })
-    }
-}
-
-/// FMI 2.0 variability.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-const VARIABILITIES: &[&str] = &["constant", "fixed", "tunable", "discrete", "continuous"];
-
-impl Variability {
-    fn parse(s: &str) -> Option<Self> {
-        Some(match s {
-            "constant" => Self::Constant,
-            "fixed" => Self::Fixed,
-            "tunable" => Self::Tunable,
-            "discrete" => Self::Discrete,
-            "continuous" => Self::Continuous,
-            _ => return None,
-        })
-    }
-}
-
-impl fmt::Display for Variability {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::Constant => "constant",
-            Self::Fixed => "fixed",
-            Self::Tunable => "tunable",
-            Self::Discrete => "discrete",
-            Self::Continuous => "continuous",
-        })
-    }
-}
+const CAUSALITIES: &[&str] = Causality::NAMES;
+const VARIABILITIES: &[&str] = Variability::NAMES;
 
 /// One `<ScalarVariable>`.
 #[derive(Debug, Clone)]

@@ -1,7 +1,7 @@
 //! The FMI 2.0 Co-Simulation export layer shared by every FMU of the project.
 //!
 //! An FMU crate supplies
-//! 1. `modelDescription/<Name>.xml`, turned by `fmu_build` (in its `build.rs`)
+//! 1. `modelDescription/<Name>.xml`, turned by `fmu_codegen` (in its `build.rs`)
 //!    into a `Vars` struct implementing [`VarTable`], and
 //! 2. its physics as a [`Model`],
 //!
@@ -68,7 +68,7 @@ impl Report for SilentReport {
 }
 
 /// The FMU's generated variables (`Vars`, the value references `vr`, the log
-/// categories), from `modelDescription/<Name>.xml` through `fmu_build` in the
+/// categories), from `modelDescription/<Name>.xml` through `fmu_codegen` in the
 /// crate's `build.rs`.
 #[macro_export]
 macro_rules! variables {

@@ -145,7 +145,7 @@ impl<'a> StateReader<'a> {
 
 /// FNV-1a, 64 bit, fed in pieces: a dependency-free hash good enough to catch
 /// corruption (the state checksum, the models' fingerprints of loaded files).
-/// `fmu_build` computes the layout hash with the same function at build time
+/// `fmu_codegen` computes the layout hash with the same function at build time
 /// (its tests check that the two agree).
 #[derive(Clone, Copy, Debug)]
 pub struct Fnv1a(u64);

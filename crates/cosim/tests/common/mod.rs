@@ -143,17 +143,14 @@ pub fn model_description_of(fmu: &Path) -> String {
     String::from_utf8(xml.clone()).unwrap()
 }
 
-/// Every FMU of the project, sorted: one per `modelDescription/<Id>.xml`.
+/// Every FMU of the project, sorted (`fmu_codegen::discover`, as xtask finds them).
 pub fn models() -> Vec<String> {
-    let mut ids: Vec<String> = std::fs::read_dir(workspace_root().join("modelDescription"))
-        .expect("modelDescription/")
-        .flatten()
-        .filter_map(|e| {
-            let name = e.file_name().to_string_lossy().into_owned();
-            name.strip_suffix(".xml").map(str::to_owned)
-        })
+    let mut ids: Vec<String> = fmu_codegen::discover::fmu_crates(&workspace_root())
+        .expect("the FMU crates")
+        .into_iter()
+        .map(|c| c.model_identifier)
         .collect();
     ids.sort();
-    assert!(ids.len() >= 5, "modelDescription/ lists {ids:?}");
+    assert!(ids.len() >= 5, "fmus/ holds {ids:?}");
     ids
 }

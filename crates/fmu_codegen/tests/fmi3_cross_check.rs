@@ -48,7 +48,7 @@ fn sources() -> Vec<(String, String)> {
 #[test]
 fn both_readers_see_the_same_fmi3_model() {
     for (id, fmi2) in sources() {
-        let xml = fmu_build::fmi3::model_description(&fmi2).unwrap();
+        let xml = fmu_codegen::fmi3::model_description(&fmi2).unwrap();
         let ours = fmi2_schema::ModelDescription::from_xml(&xml)
             .unwrap_or_else(|e| panic!("{id}: fmi2_schema: {e}"));
         // fmi-schema 0.8 refuses the Float64 attributes unit, displayUnit, nominal,
