@@ -286,6 +286,7 @@ struct TypeDef {
     unit: Option<String>,
     min: Option<f64>,
     max: Option<f64>,
+    items: Vec<crate::EnumItem>,
 }
 
 impl Checker<'_> {
@@ -421,12 +422,23 @@ impl Checker<'_> {
             } else {
                 self.ordered(t, &["Annotations"])?;
             }
+            let items = t
+                .children
+                .iter()
+                .filter(|c| c.name == "Item")
+                .map(|item| crate::EnumItem {
+                    name: item.get("name").unwrap_or_default().to_owned(),
+                    value: item.get("value").and_then(|v| v.trim().parse().ok()).unwrap_or_default(),
+                    description: item.get("description").map(str::to_owned),
+                })
+                .collect();
             let def = TypeDef {
                 ty,
                 tag: t.name.clone(),
                 unit: t.get("unit").map(str::to_owned),
                 min: t.get("min").and_then(parse_double),
                 max: t.get("max").and_then(parse_double),
+                items,
             };
             if types
                 .insert(t.get("name").unwrap_or_default().to_owned(), def)
@@ -586,6 +598,8 @@ impl Checker<'_> {
             max: bound("max"),
             description: el.get("description").map(str::to_owned),
             annotations: Vec::new(),
+            declared_type: el.get("declaredType").map(str::to_owned),
+            items: declared.map(|d| d.items.clone()).unwrap_or_default(),
         }))
     }
 

@@ -93,6 +93,17 @@ pub struct Variable {
     pub description: Option<String>,
     /// The elements inside the variable's `<Annotations><Tool>` entries, as written.
     pub annotations: Vec<ToolAnnotation>,
+    /// An Enumeration's `declaredType` and that type's items, in the XML's order.
+    pub declared_type: Option<String>,
+    pub items: Vec<EnumItem>,
+}
+
+/// One `<Item>` of an Enumeration type.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct EnumItem {
+    pub name: String,
+    pub value: i64,
+    pub description: Option<String>,
 }
 
 /// One element inside a `<Tool name="...">` annotation of a variable: the tool's
@@ -870,11 +881,22 @@ impl Checker<'_> {
             let name = st.get("name").unwrap_or_default().to_owned();
             let unit = type_el.get("unit").map(str::to_owned);
             let (min, max) = (bound(type_el, "min"), bound(type_el, "max"));
+            let items = type_el
+                .children
+                .iter()
+                .filter(|c| c.name == "Item")
+                .map(|item| EnumItem {
+                    name: item.get("name").unwrap_or_default().to_owned(),
+                    value: item.get("value").and_then(|v| v.trim().parse().ok()).unwrap_or_default(),
+                    description: item.get("description").map(str::to_owned),
+                })
+                .collect();
             let simple = SimpleType {
                 var_type,
                 unit,
                 min,
                 max,
+                items,
             };
             if types.insert(name, simple).is_some() {
                 return Err(self.error(st, "duplicate SimpleType name"));
@@ -1049,6 +1071,8 @@ impl Checker<'_> {
             max: bound(type_el, "max").or_else(|| declared.and_then(|t| t.max)),
             description: sv.get("description").map(str::to_owned),
             annotations: tool_annotations,
+            declared_type: type_el.get("declaredType").map(str::to_owned),
+            items: declared.map(|t| t.items.clone()).unwrap_or_default(),
         })
     }
 }
@@ -1063,6 +1087,7 @@ struct SimpleType {
     unit: Option<String>,
     min: Option<f64>,
     max: Option<f64>,
+    items: Vec<EnumItem>,
 }
 
 impl ModelDescription {

@@ -65,6 +65,8 @@ pub struct ScalarVariable {
     /// (and `maxExclusive`), which generic tools ignore and the export layer enforces.
     pub min_exclusive: bool,
     pub max_exclusive: bool,
+    /// For an Enumeration (held as an Integer): its type and items.
+    pub enumeration: Option<Enumeration>,
     pub unit: Option<String>,
     pub description: Option<String>,
 }
@@ -93,12 +95,20 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
             fmi2_schema::VarType::Integer => Ty::Integer,
             fmi2_schema::VarType::Boolean => Ty::Boolean,
             fmi2_schema::VarType::String => Ty::String,
-            fmi2_schema::VarType::Enumeration => {
-                return Err(format!(
-                    "{}: Enumeration variables are not supported",
-                    v.name
-                ))
-            }
+            // Held as an Integer (FMI 2.0 reads and writes it with fmi2GetInteger
+            // and fmi2SetInteger), within the range of its items.
+            fmi2_schema::VarType::Enumeration => Ty::Integer,
+        };
+        let enumeration = match v.var_type {
+            fmi2_schema::VarType::Enumeration => Some(enumeration_of(v)?),
+            _ => None,
+        };
+        let (min, max) = match &enumeration {
+            Some(e) => (
+                v.min.or(e.items.first().map(|i| i.value as f64)),
+                v.max.or(e.items.last().map(|i| i.value as f64)),
+            ),
+            None => (v.min, v.max),
         };
         for (what, bound) in [("min", v.min), ("max", v.max)] {
             if bound.is_some_and(|x| !x.is_finite()) {
@@ -116,10 +126,11 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
             initial: v.initial.clone(),
             ty,
             start: v.start.clone(),
-            min: v.min,
-            max: v.max,
+            min,
+            max,
             unit: v.unit.clone(),
             description: v.description.clone(),
+            enumeration,
         });
     }
     let md = ModelDescription {
@@ -134,6 +145,35 @@ pub fn parse(xml: &str) -> Result<ModelDescription, String> {
     };
     check(&md)?;
     Ok(md)
+}
+
+/// An Enumeration variable's type: its name and items, ordered by value.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Enumeration {
+    pub type_name: String,
+    pub items: Vec<fmi2_schema::EnumItem>,
+}
+
+/// The type of an Enumeration variable. Its items must be consecutive values
+/// (the export layer checks a value against the range of the items).
+fn enumeration_of(v: &fmi2_schema::Variable) -> Result<Enumeration, String> {
+    let type_name = v
+        .declared_type
+        .clone()
+        .ok_or_else(|| format!("{}: an Enumeration needs its declaredType", v.name))?;
+    let mut items = v.items.clone();
+    items.sort_by_key(|i| i.value);
+    let consecutive = items.windows(2).all(|w| w[1].value == w[0].value + 1);
+    let in_i32 = items
+        .iter()
+        .all(|i| i32::try_from(i.value).is_ok());
+    if items.is_empty() || !consecutive || !in_i32 {
+        return Err(format!(
+            "{}: the items of {type_name} must be consecutive 32-bit values",
+            v.name
+        ));
+    }
+    Ok(Enumeration { type_name, items })
 }
 
 /// The tool name of the project's own variable annotations.
@@ -514,7 +554,10 @@ pub fn render(md: &ModelDescription) -> Result<String, String> {
     )
     .unwrap();
     for v in &md.variables {
-        let ty = format!("{:?}", v.ty);
+        let ty = match v.enumeration {
+            Some(_) => "Enumeration".to_owned(),
+            None => format!("{:?}", v.ty),
+        };
         let (caus, var) = (v.causality, v.variability);
         writeln!(
             w,

@@ -332,6 +332,8 @@ get_set! {
         get_real, set_real(|_, v| Ok::<_, Status>(v));
     fmi3GetInt32, fmi3SetInt32: fmi3Int32 as i32 =>
         get_integer, set_integer(|_, v| Ok::<_, Status>(v));
+    fmi3GetInt64, fmi3SetInt64: fmi3Int64 as i64 =>
+        get_enumeration, set_enumeration(|_, v| Ok::<_, Status>(v));
     fmi3GetBoolean, fmi3SetBoolean: fmi3Boolean as CBool =>
         get_boolean, set_boolean(|_, v| Ok::<_, Status>(v));
     fmi3GetString, fmi3SetString: fmi3String as fmi3String =>
@@ -371,7 +373,6 @@ absent_types! {
     fmi3GetInt16(_values: *mut fmi3Int16, _nValues: usize) in allowed::GET => "Int16";
     fmi3GetUInt16(_values: *mut fmi3UInt16, _nValues: usize) in allowed::GET => "UInt16";
     fmi3GetUInt32(_values: *mut fmi3UInt32, _nValues: usize) in allowed::GET => "UInt32";
-    fmi3GetInt64(_values: *mut fmi3Int64, _nValues: usize) in allowed::GET => "Int64";
     fmi3GetUInt64(_values: *mut fmi3UInt64, _nValues: usize) in allowed::GET => "UInt64";
     fmi3GetBinary(
         _valueSizes: *mut usize, _values: *mut fmi3Binary, _nValues: usize
@@ -383,7 +384,6 @@ absent_types! {
     fmi3SetInt16(_values: *const fmi3Int16, _nValues: usize) in allowed::SET => "Int16";
     fmi3SetUInt16(_values: *const fmi3UInt16, _nValues: usize) in allowed::SET => "UInt16";
     fmi3SetUInt32(_values: *const fmi3UInt32, _nValues: usize) in allowed::SET => "UInt32";
-    fmi3SetInt64(_values: *const fmi3Int64, _nValues: usize) in allowed::SET => "Int64";
     fmi3SetUInt64(_values: *const fmi3UInt64, _nValues: usize) in allowed::SET => "UInt64";
     fmi3SetBinary(
         _valueSizes: *const usize, _values: *const fmi3Binary, _nValues: usize

@@ -501,10 +501,17 @@ impl<M: Model> Instance<M> {
         )
     }
 
+    /// Whether a call for `requested` serves a variable of type `var`: its own
+    /// type, and in FMI 2.0 an Enumeration through the Integer functions.
+    fn serves(&self, requested: VarType, var: VarType) -> bool {
+        requested == var
+            || (self.api == Api::Fmi2 && requested == VarType::Integer && var == VarType::Enumeration)
+    }
+
     fn lookup(&self, func: &str, vr: u32, ty: VarType) -> Result<&'static VarInfo, Status> {
         match <M::Vars as VarTable>::info(vr) {
             None => Err(self.error(func, &format!("unknown value reference {vr}"))),
-            Some(i) if i.ty != ty => Err(self.error(
+            Some(i) if !self.serves(ty, i.ty) => Err(self.error(
                 func,
                 &format!(
                     "value reference {vr} is {} of type {:?}, not {ty:?}",
@@ -610,6 +617,12 @@ impl<M: Model> Instance<M> {
             v.get_integer(r)
         })
     }
+    /// FMI 3.0's fmi3GetInt64: the Enumerations.
+    pub fn get_enumeration(&mut self, vrs: &[u32], out: &mut [i64]) -> Status {
+        self.get("fmi3GetInt64", VarType::Enumeration, vrs, out, |v, r| {
+            v.get_integer(r).map(i64::from)
+        })
+    }
     /// Into `bool` or the C Boolean (`api::CBoolean`).
     pub fn get_boolean<B: From<bool>>(&mut self, vrs: &[u32], out: &mut [B]) -> Status {
         self.get("fmi2GetBoolean", VarType::Boolean, vrs, out, |v, r| {
@@ -653,6 +666,18 @@ impl<M: Model> Instance<M> {
             values,
             |x| Some(f64::from(x)),
             |v, r, x| v.set_integer(r, x),
+        )
+    }
+    /// FMI 3.0's fmi3SetInt64: the Enumerations, each within the range of its
+    /// items (checked before it is narrowed to the `i32` that holds it).
+    pub fn set_enumeration(&mut self, vrs: &[u32], values: &[i64]) -> Status {
+        self.set(
+            "fmi3SetInt64",
+            VarType::Enumeration,
+            vrs,
+            values,
+            |x| Some(x as f64),
+            |v, r, x| v.set_integer(r, x as i32),
         )
     }
     /// From `bool` or the C Boolean (`api::CBoolean`).

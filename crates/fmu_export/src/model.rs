@@ -9,6 +9,9 @@ pub enum VarType {
     Integer,
     Boolean,
     String,
+    /// Held as an `i32` within the range of its items; read and written with
+    /// FMI 2.0's Integer functions and FMI 3.0's Int64 functions.
+    Enumeration,
 }
 
 /// The standard's vocabulary, declared once in `fmi2_abi`.
@@ -370,7 +373,7 @@ pub fn parameter_out_of_range<V: VarTable>(vars: &V) -> Option<String> {
         .find_map(|i| {
             let value = match i.ty {
                 VarType::Real => vars.get_real(i.vr),
-                VarType::Integer => vars.get_integer(i.vr).map(f64::from),
+                VarType::Integer | VarType::Enumeration => vars.get_integer(i.vr).map(f64::from),
                 VarType::Boolean | VarType::String => None,
             };
             value.and_then(|x| i.out_of_range(x))
