@@ -379,4 +379,6 @@ mod envelope_tests;
 #[cfg(test)]
 mod probe_tests;
 #[cfg(test)]
+mod regression_tests;
+#[cfg(test)]
 mod tests;
