@@ -3,9 +3,9 @@
 //! would (Jacobi, both sides hold their inputs over a communication step).
 
 use crate::control_laws::aero_torque;
-use crate::controller::{
-    idx, AeroTorqueModel, ControlLaw, Controller, ControllerOutputs, ControllerParams,
-};
+use crate::controller::{AeroTorqueModel, ControlLaw, Controller, ControllerOutputs};
+use crate::params::{check, default_power_coefficient};
+use crate::Params;
 use numerics::{integrate, OdeSystem, Tolerances};
 
 const RHO: f64 = 1.225;
@@ -95,7 +95,7 @@ impl Sample {
 /// Co-simulates `t_end` seconds at communication step `h`; one sample per
 /// communication point including both ends.
 fn simulate(
-    params: ControllerParams,
+    params: Params,
     turbine: Turbine,
     wind: &dyn Fn(f64) -> f64,
     omega_start: f64,
@@ -111,7 +111,7 @@ fn simulate(
     for k in 0..=n {
         let t = k as f64 * h;
         let v = wind(t);
-        controller.set_inputs(omega[0], v).unwrap();
+        controller.set_inputs(omega[0], v);
         let out = controller.outputs();
         samples.push(Sample {
             t,
@@ -141,17 +141,17 @@ fn simulate(
 /// and speed out of reach, so that the tests of the paper's equations see
 /// none of the operating-region limits; wide estimate bounds ([0.2, 5] J_T,
 /// [0, 10] K_T) so that the convergence tests can start far off.
-fn paper_literal() -> ControllerParams {
-    ControllerParams {
-        adaptation: crate::controller::AdaptationLaw::Paper,
+fn paper_literal() -> Params {
+    Params {
+        adaptation: crate::controller::AdaptationLaw::Paper.code(),
         braking_limits: false,
-        p_rated: 1e12,
+        P_rated: 1e12,
         omega_rated: 1e3,
-        j_t_hat_min: 0.2 * J_T,
-        j_t_hat_max: 5.0 * J_T,
-        k_t_hat_min: 0.0,
-        k_t_hat_max: 10.0 * K_T,
-        ..ControllerParams::from_start_values()
+        J_T_hat_min: 0.2 * J_T,
+        J_T_hat_max: 5.0 * J_T,
+        K_T_hat_min: 0.0,
+        K_T_hat_max: 10.0 * K_T,
+        ..Params::default()
     }
 }
 
@@ -163,8 +163,8 @@ fn omega_opt(v: f64) -> f64 {
 fn isc_steady_state_at_constant_wind_sits_on_the_cp_peak() {
     // The ISC loop's pole at 7 m/s is 3 K_opt ω / J_T ≈ 0.18 1/s (5.5 s):
     // 150 s is 27 time constants, so what is left is integration error.
-    let params = ControllerParams {
-        law: ControlLaw::IndirectSpeedControl,
+    let params = Params {
+        law: ControlLaw::IndirectSpeedControl.code(),
         ..paper_literal()
     };
     for start in [0.7, 1.3] {
@@ -207,7 +207,7 @@ fn hsspfc_tracks_the_reference_through_a_wind_ramp() {
     // rad/s (under 1 % of ω), with margin for the filter start-up transients.
     // (The lag, hence the error, scales with τ_v + τ_d: this derivation uses
     // τ_v = 1 s; the default 4 s gives about 3.4 times more.)
-    let params = ControllerParams {
+    let params = Params {
         tau_v: 1.0,
         ..paper_literal()
     };
@@ -234,8 +234,8 @@ fn hsspfc_tracks_the_reference_through_a_wind_ramp() {
 
     // ISC, the baseline, on the same ramp: its 5.5 s pole lags the ramp by
     // up to 5.5 s × dω_ref/dt = 5.5 × 0.036 ≈ 0.2 rad/s (measured 0.15).
-    let isc = ControllerParams {
-        law: ControlLaw::IndirectSpeedControl,
+    let isc = Params {
+        law: ControlLaw::IndirectSpeedControl.code(),
         tau_v: 1.0,
         ..paper_literal()
     };
@@ -270,7 +270,7 @@ struct FreeResponseCheck {
     worst_output_gap: f64,
 }
 
-fn free_response_hamiltonian(params: ControllerParams, turbine: Turbine) -> FreeResponseCheck {
+fn free_response_hamiltonian(params: Params, turbine: Turbine) -> FreeResponseCheck {
     let (v, h, e0) = (7.0, 0.001, 0.2);
     let run = simulate(params, turbine, &|_| v, omega_opt(v) + e0, 15.0, h);
     let h0 = run[0].out.hamiltonian;
@@ -336,10 +336,10 @@ fn hamiltonian_is_non_increasing_and_dh_dt_is_minus_kd_e_squared() {
             Turbine::matched(),
         ),
         (
+            // The controller's C_P curve, default_power_coefficient, is test_cp.
             "model 2, plant T_a from the same C_P curve",
-            ControllerParams {
-                aero_torque_model: AeroTorqueModel::WindEstimate,
-                power_coefficient: test_cp,
+            Params {
+                aero_torque_model: AeroTorqueModel::WindEstimate.code(),
                 ..paper_literal()
             },
             Turbine::with_cp_curve(),
@@ -391,9 +391,9 @@ fn estimates_converge_to_the_true_values_under_persistent_excitation() {
     // K̂_T by several %: bound 10 %.
     // (Derived for τ_v = 1 s: a slower estimator smooths dω_ref/dt and with it
     // the excitation of J̃.)
-    let params = ControllerParams {
-        j_t_hat_start: 0.5 * J_T,
-        k_t_hat_start: 3.0 * K_T,
+    let params = Params {
+        J_T_hat_start: 0.5 * J_T,
+        K_T_hat_start: 3.0 * K_T,
         tau_v: 1.0,
         ..paper_literal()
     };
@@ -433,7 +433,7 @@ fn estimates_converge_to_the_true_values_under_persistent_excitation() {
     // With ω_ref built from v̂ itself (not the filter's low-pass state) the
     // fed-forward dω_ref/dt lags the reference by τ_d, and J_hat is biased
     // (measured ≈ +5 % and still drifting at 1200 s).
-    let literal = ControllerParams {
+    let literal = Params {
         consistent_reference: false,
         ..params
     };
@@ -454,9 +454,9 @@ fn estimates_converge_to_the_true_values_under_persistent_excitation() {
 fn estimates_stay_bounded_and_frozen_while_the_torque_saturates() {
     // (Derived for τ_v = 1 s: a slower estimator smooths dω_ref/dt and with it
     // the excitation of J̃.)
-    let params = ControllerParams {
-        j_t_hat_start: 0.5 * J_T,
-        k_t_hat_start: 3.0 * K_T,
+    let params = Params {
+        J_T_hat_start: 0.5 * J_T,
+        K_T_hat_start: 3.0 * K_T,
         tau_v: 1.0,
         ..paper_literal()
     };
@@ -477,10 +477,10 @@ fn estimates_stay_bounded_and_frozen_while_the_torque_saturates() {
     );
     for s in &run {
         let o = &s.out;
-        assert!(o.saturated && o.u > p.t_g_max, "t = {}: u = {}", s.t, o.u);
-        assert_eq!(o.j_t_hat, p.j_t_hat_start);
-        assert_eq!(o.k_t_hat, p.k_t_hat_start);
-        assert_eq!(o.t_g, p.t_g_max);
+        assert!(o.saturated && o.u > p.T_g_max, "t = {}: u = {}", s.t, o.u);
+        assert_eq!(o.j_t_hat, p.J_T_hat_start);
+        assert_eq!(o.k_t_hat, p.K_T_hat_start);
+        assert_eq!(o.t_g, p.T_g_max);
     }
     let last = run.last().unwrap();
     eprintln!(
@@ -510,16 +510,16 @@ fn estimates_stay_bounded_and_frozen_while_the_torque_saturates() {
     for s in &run {
         let o = &s.out;
         assert!(
-            (p.j_t_hat_min..=p.j_t_hat_max).contains(&o.j_t_hat),
+            (p.J_T_hat_min..=p.J_T_hat_max).contains(&o.j_t_hat),
             "J_hat {}",
             o.j_t_hat
         );
         assert!(
-            (p.k_t_hat_min..=p.k_t_hat_max).contains(&o.k_t_hat),
+            (p.K_T_hat_min..=p.K_T_hat_max).contains(&o.k_t_hat),
             "K_hat {}",
             o.k_t_hat
         );
-        assert!((0.0..=p.t_g_max).contains(&o.t_g), "T_g {}", o.t_g);
+        assert!((0.0..=p.T_g_max).contains(&o.t_g), "T_g {}", o.t_g);
     }
     let o = run.last().unwrap().out;
     eprintln!(
@@ -538,8 +538,8 @@ fn one_long_step_equals_many_short_ones_for_held_inputs() {
     // tolerance: the global error grows as rtol^(2/3) ≈ 2e-5 for rtol 1e-7
     // (numerics::ode docs), and the rate limit, active at the start after the
     // input jump, releases at a kink inside the step. Bound 1e-4 relative.
-    let params = ControllerParams {
-        j_t_hat_start: 0.7 * J_T,
+    let params = Params {
+        J_T_hat_start: 0.7 * J_T,
         ..paper_literal()
     };
     let mut long = Controller::new(params, 2.4, 6.0).unwrap();
@@ -549,7 +549,7 @@ fn one_long_step_equals_many_short_ones_for_held_inputs() {
         short.step(k as f64 * 1e-3, 1e-3, 2.7, 8.0).unwrap();
     }
     for i in 0..crate::controller::N_STATES {
-        let (a, b) = (long.state()[i], short.state()[i]);
+        let (a, b) = (long.state().to_array()[i], short.state().to_array()[i]);
         assert!(
             (a - b).abs() <= 1e-4 * a.abs().max(1.0),
             "state {i}: {a} vs {b}"
@@ -594,26 +594,26 @@ fn closed_loop_result_at_1_ms_and_100_ms_communication_steps_agree() {
     }
     eprintln!("1 ms vs 100 ms: max |d omega| {d_omega:.2e} rad/s, max |d T_g| {d_tg:.1} N.m, max |d J_hat| {d_j:.1}");
     assert!(d_omega < 0.01, "omega differs by {d_omega} rad/s");
-    assert!(d_tg < 0.02 * params.t_g_max, "T_g differs by {d_tg} N.m");
+    assert!(d_tg < 0.02 * params.T_g_max, "T_g differs by {d_tg} N.m");
 }
 
 #[test]
 fn validate_refuses_bad_parameters() {
     let good = paper_literal();
-    assert!(good.validate().is_ok());
-    type Edit = fn(&mut ControllerParams);
+    assert!(check(&good, default_power_coefficient).is_ok());
+    type Edit = fn(&mut Params);
     // The ranges of single parameters are the XML's, enforced by the export
     // layer (tests::invalid_parameters_are_refused_by_name); these are relations.
     let bad: [(&str, Edit); 4] = [
-        ("J_T_hat", |p| p.j_t_hat_start = 10.0 * J_T),
-        ("K_T_hat", |p| p.k_t_hat_min = 2.0 * p.k_t_hat_max),
+        ("J_T_hat", |p| p.J_T_hat_start = 10.0 * J_T),
+        ("K_T_hat", |p| p.K_T_hat_min = 2.0 * p.K_T_hat_max),
         ("beta_min", |p| p.beta_min = p.beta_max),
         ("beta_min", |p| p.beta_min = p.beta_max + 0.1),
     ];
     for (name, edit) in bad {
         let mut p = good;
         edit(&mut p);
-        let msg = p.validate().expect_err(name);
+        let msg = check(&p, default_power_coefficient).expect_err(name);
         assert!(msg.contains(name), "message for {name}: {msg}");
         assert!(Controller::new(p, 2.0, 7.0).is_err());
     }
@@ -635,7 +635,6 @@ fn bad_inputs_are_refused_and_leave_the_state_unchanged() {
     assert!(c.step(time, 0.01, 2.5, f64::INFINITY).is_err());
     assert!(c.step(time, -0.01, 2.5, 7.0).is_err());
     assert!(c.step(f64::NAN, 0.01, 2.5, 7.0).is_err());
-    assert!(c.set_inputs(f64::NAN, 7.0).is_err());
     assert_eq!(*c.state(), before);
     assert_eq!(c.time(), time);
     assert!(c.outputs().t_g.is_finite());
@@ -650,5 +649,5 @@ fn starts_in_equilibrium_without_a_torque_step() {
     let o = c.outputs();
     assert_eq!(o.t_g, o.u.clamp(0.0, 162e3));
     assert!(o.omega_error.abs() < 1e-12 && o.domega_ref_dt == 0.0 && !o.saturated);
-    assert_eq!(c.state()[idx::V_HAT], 7.0);
+    assert_eq!(c.state().v_hat, 7.0);
 }

@@ -53,24 +53,20 @@ pub fn hsspfc_torque(
 }
 
 /// Inertia adaptation rate (Sec. III, update laws) [kg.m²/s]:
-/// `dĴ_T/dt = -γ1 (dω_ref/dt) (ω - ω_ref)`.
+/// `dĴ_T/dt = -γ1 (dω_ref/dt) e` with the tracking error `e = ω - ω_ref`
+/// [rad/s] (or the part of it the robust law adapts on).
 ///
 /// - `gamma_1` adaptation gain γ1 [kg.m².s²/rad² per s, i.e. (kg.m²/s)/(rad²/s³)]
-pub fn inertia_adaptation_rate(
-    gamma_1: f64,
-    domega_ref_dt: f64,
-    omega: f64,
-    omega_ref: f64,
-) -> f64 {
-    -gamma_1 * domega_ref_dt * (omega - omega_ref)
+pub fn inertia_adaptation_rate(gamma_1: f64, domega_ref_dt: f64, e: f64) -> f64 {
+    -gamma_1 * domega_ref_dt * e
 }
 
 /// Damping adaptation rate (Sec. III, update laws) [N.m.s/rad per s]:
-/// `dK̂_T/dt = -γ2 ω (ω - ω_ref)`.
+/// `dK̂_T/dt = -γ2 ω e` with the tracking error `e = ω - ω_ref` [rad/s].
 ///
 /// - `gamma_2` adaptation gain γ2 [(N.m.s/rad per s)/(rad²/s²)]
-pub fn damping_adaptation_rate(gamma_2: f64, omega: f64, omega_ref: f64) -> f64 {
-    -gamma_2 * omega * (omega - omega_ref)
+pub fn damping_adaptation_rate(gamma_2: f64, omega: f64, e: f64) -> f64 {
+    -gamma_2 * omega * e
 }
 
 /// The Hamiltonian of Eq. (2) [J]:
@@ -177,8 +173,8 @@ mod tests {
         let (omega, omega_ref, dref) = (2.6, 2.4, 0.07);
         let e = omega - omega_ref;
         let j_de = (kh - k) * omega + (jh - j) * dref - kd * e;
-        let djh = inertia_adaptation_rate(g1, dref, omega, omega_ref);
-        let dkh = damping_adaptation_rate(g2, omega, omega_ref);
+        let djh = inertia_adaptation_rate(g1, dref, e);
+        let dkh = damping_adaptation_rate(g2, omega, e);
         let dh = e * j_de + (jh - j) * djh / g1 + (kh - k) * dkh / g2;
         let expected = passivity_rate(kd, omega, omega_ref);
         assert!(

@@ -40,7 +40,7 @@
 //! while the continuous states are integrated, as a turbine controller
 //! sampled at its own rate (ROSCO's structure).
 //!
-//! With [`ControllerParams::consistent_reference`] (the default) `v_ref` is
+//! With the parameter `consistent_reference` (the default) `v_ref` is
 //! the low-pass companion of the derivative filter, i.e. v̂ delayed by τ_d, so
 //! that the `dω_ref/dt` fed forward is *exactly* the derivative of the `ω_ref`
 //! tracked. Only then does the Hamiltonian argument of Eqs. (2)-(4)
@@ -51,8 +51,8 @@
 //! and biases K̂_T under periodic wind (the tests measure it).
 
 use crate::control_blocks::{
-    at_rate_limit, dead_zone, first_order_rate, low_pass, ramp, rate_limited_lag, smooth_ceiling,
-    PiController,
+    at_rate_limit, dead_zone, first_order_rate, low_pass, ramp, rate_limited_lag, saturate,
+    smooth_ceiling, PiController,
 };
 use crate::control_laws::{
     aero_torque, damping_adaptation_rate, hamiltonian, hsspfc_torque, inertia_adaptation_rate,
@@ -60,32 +60,68 @@ use crate::control_laws::{
 };
 use crate::frequency_support::{SampleInputs, SupportState};
 pub use crate::params::{
-    default_power_coefficient, AdaptationLaw, AeroTorqueModel, ControlLaw, ControllerParams,
-    PowerCoefficientFn, BETZ_LIMIT,
+    check, default_power_coefficient, effective_k_opt, AdaptationLaw, AeroTorqueModel, ControlLaw,
+    Modes, PowerCoefficientFn, BETZ_LIMIT,
 };
 use crate::pitch_schedule::{PitchSchedule, ScheduleInputs};
 use crate::wind_estimator::{RotorModel, WindEstimate};
+use crate::Params;
 use numerics::{integrate, OdeStats, OdeSystem, Tolerances};
 
 /// Number of controller states.
 pub const N_STATES: usize = 5;
 
-/// The controller's continuous states; see [`idx`] for the layout.
+/// The integrator's view of the continuous states: [`Continuous`] as an
+/// array, in field order.
 pub type ControllerState = [f64; N_STATES];
 
-/// Indices into [`ControllerState`].
-pub mod idx {
+/// The controller's continuous states.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Continuous {
     /// First-order wind-speed estimate v̂ [m/s].
-    pub const V_HAT: usize = 0;
+    pub v_hat: f64,
     /// Low-pass state of the derivative filter, v̂ filtered by 1/(τ_d s + 1) [m/s].
-    pub const V_HAT_LOWPASS: usize = 1;
+    pub v_hat_lowpass: f64,
     /// Inertia estimate Ĵ_T [kg.m²].
-    pub const J_T_HAT: usize = 2;
+    pub j_t_hat: f64,
     /// Damping estimate K̂_T [N.m.s/rad].
-    pub const K_T_HAT: usize = 3;
+    pub k_t_hat: f64,
     /// Applied generator torque T_g [N.m] on the rotor shaft.
-    pub const T_G: usize = 4;
+    pub t_g: f64,
 }
+
+impl Continuous {
+    #[inline]
+    pub fn from_array(y: ControllerState) -> Self {
+        let [v_hat, v_hat_lowpass, j_t_hat, k_t_hat, t_g] = y;
+        Self {
+            v_hat,
+            v_hat_lowpass,
+            j_t_hat,
+            k_t_hat,
+            t_g,
+        }
+    }
+
+    #[inline]
+    pub fn to_array(self) -> ControllerState {
+        [
+            self.v_hat,
+            self.v_hat_lowpass,
+            self.j_t_hat,
+            self.k_t_hat,
+            self.t_g,
+        ]
+    }
+}
+
+fmu_export::model_state!(Continuous {
+    v_hat,
+    v_hat_lowpass,
+    j_t_hat,
+    k_t_hat,
+    t_g
+});
 
 /// Law 3's torque-loop speed reference ceiling as a fraction of ω_rated
 /// (see [`Controller::torque_loop_reference`]).
@@ -113,42 +149,93 @@ pub const REGION3_BLEND: f64 = 0.017453292519943295;
 /// delivering nothing (the zero-power time).
 pub const ZERO_TORQUE: f64 = 100.0;
 
-/// Number of sampled states (updated once per communication step, as a
-/// turbine controller sampled at its own rate).
-pub const N_DISCRETE: usize = 13;
-
-/// The sampled states; see [`didx`].
-pub type DiscreteState = [f64; N_DISCRETE];
-
-/// Indices into [`DiscreteState`].
-pub mod didx {
+/// The sampled states (updated once per communication step, as a turbine
+/// controller sampled at its own rate).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DiscreteState {
     /// Pitch actuator position β [rad] (the output `beta`).
-    pub const BETA: usize = 0;
+    pub beta: f64,
     /// Pitch command β_cmd [rad] of the PI controller.
-    pub const BETA_CMD: usize = 1;
+    pub beta_cmd: f64,
     /// Integral part of the pitch PI controller [rad].
-    pub const PITCH_INTEGRAL: usize = 2;
+    pub pitch_integral: f64,
     /// Integral part of law 3's torque PI controller [N.m].
-    pub const TORQUE_INTEGRAL: usize = 3;
+    pub torque_integral: f64,
     /// Excitation monitor: low-pass mean square of dω_ref/dt [rad²/s⁴].
-    pub const EXCITATION: usize = 4;
-    /// Time [s] with T_g ≤ [`super::ZERO_TORQUE`] while ω > ω_cut_in.
-    pub const TIME_ZERO_POWER: usize = 5;
-    /// Time [s] with u at or below the torque floor (law 2's braking limit, or 0).
-    pub const TIME_TORQUE_FLOOR: usize = 6;
-    /// Time [s] with u at or above the rated-power ceiling P_rated/ω.
-    pub const TIME_POWER_LIMIT: usize = 7;
-    /// Time [s] with u at or above T_g_max (below the power ceiling).
-    pub const TIME_TORQUE_MAX: usize = 8;
-    /// Time [s] at the torque rate limit.
-    pub const TIME_TORQUE_RATE_LIMIT: usize = 9;
-    /// Time [s] with the inertia feedforward at its bound.
-    pub const TIME_FEEDFORWARD_LIMIT: usize = 10;
-    /// Time [s] with the pitch actuator at its rate limit.
-    pub const TIME_PITCH_RATE_LIMIT: usize = 11;
-    /// Time [s] with the adaptation frozen by the excitation monitor (law 2).
-    pub const TIME_ADAPTATION_FROZEN: usize = 12;
+    pub excitation: f64,
+    /// The time counters (outputs `time_*`).
+    pub times: TimeCounters,
 }
+
+/// Time [s] spent in each limit (the outputs `time_*`, in their XML order).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TimeCounters {
+    /// With T_g ≤ [`ZERO_TORQUE`] while ω > ω_cut_in.
+    pub zero_power: f64,
+    /// With u at or below the torque floor (law 2's braking limit, or 0).
+    pub at_torque_floor: f64,
+    /// With u at or above the rated-power ceiling P_rated/ω.
+    pub at_power_limit: f64,
+    /// With u at or above T_g_max (below the power ceiling).
+    pub at_torque_max: f64,
+    /// At the torque rate limit.
+    pub at_torque_rate_limit: f64,
+    /// With the inertia feedforward at its bound.
+    pub at_feedforward_limit: f64,
+    /// With the pitch actuator at its rate limit.
+    pub at_pitch_rate_limit: f64,
+    /// With the adaptation frozen by the excitation monitor (law 2).
+    pub adaptation_frozen: f64,
+}
+
+impl TimeCounters {
+    pub fn to_array(self) -> [f64; 8] {
+        [
+            self.zero_power,
+            self.at_torque_floor,
+            self.at_power_limit,
+            self.at_torque_max,
+            self.at_torque_rate_limit,
+            self.at_feedforward_limit,
+            self.at_pitch_rate_limit,
+            self.adaptation_frozen,
+        ]
+    }
+}
+
+impl DiscreteState {
+    fn is_finite(&self) -> bool {
+        [
+            self.beta,
+            self.beta_cmd,
+            self.pitch_integral,
+            self.torque_integral,
+            self.excitation,
+        ]
+        .iter()
+        .chain(self.times.to_array().iter())
+        .all(|x| x.is_finite())
+    }
+}
+
+fmu_export::model_state!(TimeCounters {
+    zero_power,
+    at_torque_floor,
+    at_power_limit,
+    at_torque_max,
+    at_torque_rate_limit,
+    at_feedforward_limit,
+    at_pitch_rate_limit,
+    adaptation_frozen
+});
+fmu_export::model_state!(DiscreteState {
+    beta,
+    beta_cmd,
+    pitch_integral,
+    torque_integral,
+    excitation,
+    times
+});
 
 /// Rotor speed floor [rad/s] below which the wind-based torque estimate
 /// (`aero_torque_model = 2`) stops dividing by ω.
@@ -226,8 +313,8 @@ pub struct ControllerOutputs {
     pub excitation_rms: f64,
     /// `adaptation_gate`: the excitation gate in [0, 1].
     pub adaptation_gate: f64,
-    /// The time counters [s], [`didx`] `TIME_*` in order.
-    pub times: [f64; 8],
+    /// The time counters [s].
+    pub times: TimeCounters,
     /// `rocof`: the filtered rate of change of the grid frequency [Hz/s].
     pub rocof: f64,
     /// `P_support`: power the frequency support adds to the law's [W].
@@ -262,19 +349,41 @@ struct Evaluation {
     feedforward_limited: bool,
     t_lower: f64,
     t_upper: f64,
-    derivative: ControllerState,
+    derivative: Continuous,
 }
 
-/// The power-flow controller: parameters, states, held inputs and the
-/// integrator's step-size memory. `Copy`, so an FMU state is a plain copy.
+/// What the controller takes besides its [`Params`]: the relative
+/// tolerance of its integration (the master's, or `tolerance`) and the C_P(λ)
+/// of `aero_torque_model = 2`.
+#[derive(Clone, Copy, Debug)]
+pub struct Setup {
+    pub rtol: f64,
+    pub power_coefficient: PowerCoefficientFn,
+}
+
+impl Setup {
+    /// The parameter `tolerance` and [`default_power_coefficient`].
+    pub fn of(p: &Params) -> Self {
+        Self {
+            rtol: p.tolerance,
+            power_coefficient: default_power_coefficient,
+        }
+    }
+}
+
+/// The power-flow controller: parameters, what is derived from them, states,
+/// held inputs and the integrator's step-size memory. `Copy`.
 #[derive(Clone, Copy, Debug)]
 pub struct Controller {
-    params: ControllerParams,
+    params: Params,
+    /// The decoded mode switches of `params`.
+    modes: Modes,
+    setup: Setup,
     reciprocals: Reciprocals,
     k_opt: f64,
-    state: ControllerState,
+    state: Continuous,
     /// The sampled (once per communication step) states: pitch loop, law 3's
-    /// integral, the excitation monitor and the time counters ([`didx`]).
+    /// integral, the excitation monitor and the time counters.
     discrete: DiscreteState,
     /// The pitch gain schedule, computed from the parameters.
     schedule: PitchSchedule,
@@ -291,10 +400,9 @@ pub struct Controller {
     h_guess: f64,
 }
 
-/// The divisions of the right-hand side, done once per parameter set: it
-/// runs seven times per step, and dividing there costs the controller about
-/// 25 % per doStep (`cargo bench -p cosim --bench fmus`: 658-675 ns without,
-/// 527-538 ns with). The blocks take them as arguments
+/// The divisions of the right-hand side, done once per parameter set (it
+/// runs seven times per step; docs/benchmarks.md has what that saves). The
+/// blocks take them as arguments
 /// ([`first_order_rate`], [`ramp`], [`omega_reference_by_ratio`]), and their
 /// tests compare them with the plain forms.
 #[derive(Clone, Copy, Debug)]
@@ -311,37 +419,49 @@ struct Reciprocals {
 }
 
 impl Reciprocals {
-    fn of(p: &ControllerParams) -> Self {
+    fn of(p: &Params) -> Self {
         Self {
             inv_tau_v: 1.0 / p.tau_v,
             inv_tau_d: 1.0 / p.tau_d,
             inv_tau_g: 1.0 / p.tau_g,
-            lambda_over_radius: p.lambda_opt / p.radius,
-            inv_torque_margin: 1.0 / (FREEZE_TORQUE_MARGIN * p.t_g_max),
-            inv_rate_margin: 1.0 / (FREEZE_RATE_MARGIN * p.t_g_rate_max),
+            lambda_over_radius: p.lambda_opt / p.R,
+            inv_torque_margin: 1.0 / (FREEZE_TORQUE_MARGIN * p.T_g_max),
+            inv_rate_margin: 1.0 / (FREEZE_RATE_MARGIN * p.T_g_rate_max),
         }
     }
 }
 
 impl Controller {
-    /// Validates `params` and starts in equilibrium with the given inputs:
-    /// v̂ = v_meas with zero derivative, the estimates at their start values
-    /// and T_g at the law's saturated command (no start-up torque step).
-    pub fn new(params: ControllerParams, omega_start: f64, v_start: f64) -> Result<Self, String> {
-        params.validate()?;
+    /// [`Controller::with_setup`] with [`Setup::of`] the parameters.
+    pub fn new(params: Params, omega_start: f64, v_start: f64) -> Result<Self, String> {
+        Self::with_setup(params, Setup::of(&params), omega_start, v_start)
+    }
+
+    /// Checks the relations of `params` and starts in equilibrium with the
+    /// given inputs: v̂ = v_meas with zero derivative, the estimates at their
+    /// start values and T_g at the law's saturated command (no start-up
+    /// torque step).
+    pub fn with_setup(
+        params: Params,
+        setup: Setup,
+        omega_start: f64,
+        v_start: f64,
+    ) -> Result<Self, String> {
         let mut controller = Self {
             params,
+            modes: check(&params, setup.power_coefficient)?,
+            setup,
             reciprocals: Reciprocals::of(&params),
-            k_opt: params.effective_k_opt(),
-            state: [0.0; N_STATES],
-            discrete: [0.0; N_DISCRETE],
+            k_opt: effective_k_opt(&params),
+            state: Continuous::default(),
+            discrete: DiscreteState::default(),
             schedule: pitch_schedule(&params)?,
             omega: 0.0,
             v_meas: 0.0,
-            f_grid: params.support.f_n,
-            p_ref: params.p_rated,
-            support: SupportState::new(0.0, params.support.f_n, params.p_rated, params.p_rated),
-            estimate: WindEstimate::new(v_start, omega_start, params.estimator.gamma),
+            f_grid: params.f_n,
+            p_ref: params.P_rated,
+            support: SupportState::new(0.0, params.f_n, params.P_rated, params.P_rated),
+            estimate: WindEstimate::new(v_start, omega_start, params.gamma_wse),
             time: 0.0,
             h_guess: 0.0,
         };
@@ -356,25 +476,25 @@ impl Controller {
     /// excitation monitor at its threshold's (half-open gate) and the time
     /// counters at zero.
     pub fn reinitialize(&mut self, t: f64, omega: f64, v_meas: f64) -> Result<(), String> {
-        check_inputs(t, omega, v_meas)?;
+        finite_inputs(t, omega, v_meas)?;
         let p = self.params;
-        self.support = SupportState::new(t, self.f_grid, p.p_rated, self.p_ref);
-        self.estimate = WindEstimate::new(v_meas, omega, p.estimator.gamma);
-        let mut state = [0.0; N_STATES];
-        state[idx::V_HAT] = v_meas;
-        state[idx::V_HAT_LOWPASS] = v_meas;
-        state[idx::J_T_HAT] = p.j_t_hat_start;
-        state[idx::K_T_HAT] = p.k_t_hat_start;
-        let mut discrete = [0.0; N_DISCRETE];
-        let beta = self
-            .schedule
-            .steady_pitch(v_meas)
-            .clamp(p.beta_min, p.beta_max);
-        discrete[didx::BETA] = beta;
-        discrete[didx::BETA_CMD] = beta;
-        discrete[didx::PITCH_INTEGRAL] = beta;
-        discrete[didx::EXCITATION] = (1.5 * p.pe_threshold).powi(2);
-        self.discrete = discrete;
+        self.support = SupportState::new(t, self.f_grid, p.P_rated, self.p_ref);
+        self.estimate = WindEstimate::new(v_meas, omega, p.gamma_wse);
+        let mut state = Continuous {
+            v_hat: v_meas,
+            v_hat_lowpass: v_meas,
+            j_t_hat: p.J_T_hat_start,
+            k_t_hat: p.K_T_hat_start,
+            t_g: 0.0,
+        };
+        let beta = saturate(self.schedule.steady_pitch(v_meas), p.beta_min, p.beta_max);
+        self.discrete = DiscreteState {
+            beta,
+            beta_cmd: beta,
+            pitch_integral: beta,
+            excitation: (1.5 * p.pe_threshold).powi(2),
+            ..DiscreteState::default()
+        };
         let omega_ref_start = smooth_ceiling(
             omega_reference_by_ratio(self.reciprocals.lambda_over_radius, v_meas),
             p.omega_rated,
@@ -383,14 +503,14 @@ impl Controller {
         .0;
         let (lower, upper) = self.torque_limits(omega, omega_ref_start);
         // Law 3 in equilibrium: its integral carries the optimal-curve torque.
-        self.discrete[didx::TORQUE_INTEGRAL] =
-            isc_torque(self.k_opt, p.k_t, omega).clamp(lower, upper);
+        self.discrete.torque_integral =
+            saturate(isc_torque(self.k_opt, p.K_T, omega), lower, upper);
         let eval = self.evaluate(&state, omega, v_meas);
         // The law's own command: the region-3 hand-over, which may ask the full
         // power ceiling at once, acts through the actuator from the first step
         // (so a start whose speed input is not yet the rotor's cannot ask more).
-        state[idx::T_G] = eval.u_law.clamp(eval.t_lower, eval.t_upper);
-        if !state.iter().all(|s| s.is_finite()) {
+        state.t_g = saturate(eval.u_law, eval.t_lower, eval.t_upper);
+        if !state.to_array().iter().all(|s| s.is_finite()) {
             return Err(format!("initial state is not finite: {state:?}"));
         }
         self.state = state;
@@ -402,16 +522,21 @@ impl Controller {
     }
 
     /// The parameters in use.
-    pub fn params(&self) -> &ControllerParams {
+    pub fn params(&self) -> &Params {
         &self.params
+    }
+
+    /// The mode switches in use.
+    pub fn modes(&self) -> &Modes {
+        &self.modes
     }
 
     /// Changes the parameters that may change between steps: the law and the
     /// gains K_D, γ1, γ2. They take effect from the next step (and in
     /// [`Controller::outputs`] at once); the states carry over, so a law
     /// switch is bumpless through the actuator state T_g and its rate limit.
-    /// Refused (controller unchanged) if the new set does not validate.
-    /// Allocates only to build an error message.
+    /// None of them enters a relation between parameters, so any set the
+    /// export layer accepts is taken.
     pub fn set_tunables(
         &mut self,
         law: ControlLaw,
@@ -420,31 +545,26 @@ impl Controller {
         gamma_2: f64,
     ) -> Result<(), String> {
         let p = &self.params;
-        if p.law == law
-            && p.k_d.to_bits() == k_d.to_bits()
+        if self.modes.law == law
+            && p.K_D.to_bits() == k_d.to_bits()
             && p.gamma_1.to_bits() == gamma_1.to_bits()
             && p.gamma_2.to_bits() == gamma_2.to_bits()
         {
             return Ok(());
         }
-        let next = ControllerParams {
-            law,
-            k_d,
-            gamma_1,
-            gamma_2,
-            ..*p
-        };
-        next.validate()?;
-        if law == ControlLaw::TsrTrackingPi && p.law != law {
+        if law == ControlLaw::TsrTrackingPi && self.modes.law != law {
             // Bumpless into law 3: the integral takes the applied torque less
             // the proportional part.
             let eval = self.evaluate(&self.state, self.omega, self.wind_input());
             let omega_ref_vs = self.torque_loop_reference(eval.omega_ref);
             let (k_p, _) = self.torque_pi_gains(omega_ref_vs);
-            self.discrete[didx::TORQUE_INTEGRAL] =
-                self.state[idx::T_G] - k_p * (self.omega - omega_ref_vs);
+            self.discrete.torque_integral = self.state.t_g - k_p * (self.omega - omega_ref_vs);
         }
-        self.params = next;
+        self.modes.law = law;
+        self.params.law = law.code();
+        self.params.K_D = k_d;
+        self.params.gamma_1 = gamma_1;
+        self.params.gamma_2 = gamma_2;
         Ok(())
     }
 
@@ -458,12 +578,13 @@ impl Controller {
         (self.omega, self.v_meas)
     }
 
-    /// Rebuilds a controller from saved parts (an FMU state): validates
-    /// `params` and checks that the parts are finite and within the bounds.
+    /// This controller (its parameters and what is derived from them) with
+    /// saved parts of an FMU state, checked to be finite and within the
+    /// bounds of the parameters: a forged or foreign state is refused.
     #[allow(clippy::too_many_arguments)]
     pub fn restore(
-        params: ControllerParams,
-        state: ControllerState,
+        &self,
+        state: Continuous,
         discrete: DiscreteState,
         time: f64,
         h_guess: f64,
@@ -473,11 +594,11 @@ impl Controller {
         support: SupportState,
         estimate: WindEstimate,
     ) -> Result<Self, String> {
-        params.validate()?;
-        check_inputs(time, omega, v_meas)?;
-        check_grid_inputs(grid.0, grid.1)?;
-        if !(state.iter().all(|s| s.is_finite())
-            && discrete.iter().all(|s| s.is_finite())
+        let params = &self.params;
+        finite_inputs(time, omega, v_meas)?;
+        check_saved_grid_inputs(grid.0, grid.1)?;
+        if !(state.to_array().iter().all(|s| s.is_finite())
+            && discrete.is_finite()
             && estimate.xi.is_finite()
             && estimate.v.is_finite()
             && h_guess.is_finite()
@@ -487,22 +608,18 @@ impl Controller {
                 "saved controller state is not finite: {state:?}, h = {h_guess}"
             ));
         }
-        let in_bounds = (params.j_t_hat_min..=params.j_t_hat_max).contains(&state[idx::J_T_HAT])
-            && (params.k_t_hat_min..=params.k_t_hat_max).contains(&state[idx::K_T_HAT])
-            && (0.0..=params.t_g_max).contains(&state[idx::T_G])
-            && (params.beta_min..=params.beta_max).contains(&discrete[didx::BETA]);
+        let in_bounds = (params.J_T_hat_min..=params.J_T_hat_max).contains(&state.j_t_hat)
+            && (params.K_T_hat_min..=params.K_T_hat_max).contains(&state.k_t_hat)
+            && (0.0..=params.T_g_max).contains(&state.t_g)
+            && (params.beta_min..=params.beta_max).contains(&discrete.beta);
         if !in_bounds {
             return Err(format!(
                 "saved controller state {state:?} lies outside the parameter bounds"
             ));
         }
         Ok(Self {
-            params,
-            reciprocals: Reciprocals::of(&params),
-            k_opt: params.effective_k_opt(),
             state,
             discrete,
-            schedule: pitch_schedule(&params)?,
             omega,
             v_meas,
             f_grid: grid.0,
@@ -511,16 +628,16 @@ impl Controller {
             estimate,
             time,
             h_guess,
+            ..*self
         })
     }
 
     /// Sets the held grid inputs: the frequency `f_grid` [Hz] (> 0) and the
-    /// power reference `p_ref` [W] (≥ 0). They act from the next step.
-    pub fn set_grid_inputs(&mut self, f_grid: f64, p_ref: f64) -> Result<(), String> {
-        check_grid_inputs(f_grid, p_ref)?;
+    /// power reference `p_ref` [W] (≥ 0), as the XML's ranges hold them. They
+    /// act from the next step.
+    pub fn set_grid_inputs(&mut self, f_grid: f64, p_ref: f64) {
         self.f_grid = f_grid;
         self.p_ref = p_ref;
-        Ok(())
     }
 
     /// The held grid inputs (f_grid [Hz], P_ref [W]).
@@ -542,7 +659,7 @@ impl Controller {
     /// estimate with `wind_estimator`, else the measured `v_meas`.
     #[inline]
     fn wind_input(&self) -> f64 {
-        if self.params.estimator.enabled {
+        if self.modes.wind_estimator {
             self.estimate.v
         } else {
             self.v_meas
@@ -553,14 +670,14 @@ impl Controller {
         let p = &self.params;
         RotorModel {
             rho: p.rho,
-            radius: p.radius,
-            j_t: p.j_t,
-            k_t: p.k_t,
+            radius: p.R,
+            j_t: p.J_T,
+            k_t: p.K_T,
             cp: aero::cp,
         }
     }
 
-    /// The sampled states ([`didx`]).
+    /// The sampled states.
     pub fn discrete_state(&self) -> &DiscreteState {
         &self.discrete
     }
@@ -576,7 +693,7 @@ impl Controller {
     }
 
     /// The current states.
-    pub fn state(&self) -> &ControllerState {
+    pub fn state(&self) -> &Continuous {
         &self.state
     }
 
@@ -586,12 +703,11 @@ impl Controller {
     }
 
     /// Sets the held inputs without advancing time (outputs such as H and
-    /// ω_ref depend directly on them; T_g does not).
-    pub fn set_inputs(&mut self, omega: f64, v_meas: f64) -> Result<(), String> {
-        check_inputs(self.time, omega, v_meas)?;
+    /// ω_ref depend directly on them; T_g does not). A step with inputs
+    /// that are not finite fails and leaves the controller as it was.
+    pub fn set_inputs(&mut self, omega: f64, v_meas: f64) {
         self.omega = omega;
         self.v_meas = v_meas;
-        Ok(())
     }
 
     /// Advances from `t` to `t + h` with `omega` [rad/s] and `v_meas` [m/s]
@@ -610,40 +726,58 @@ impl Controller {
         omega: f64,
         v_meas: f64,
     ) -> Result<OdeStats, String> {
-        check_inputs(t, omega, v_meas)?;
+        // The pure API's guard (the FMU's inputs are the layer's, held
+        // finite): `saturate` takes NaN to a bound, so a NaN input would
+        // otherwise pass as a limit.
+        finite_inputs(t, omega, v_meas)?;
         if !(h.is_finite() && h >= 0.0) {
             return Err(format!(
-                "communication step h = {h} s must be finite and non-negative"
+                "no step over h = {h} s (a step needs a finite h >= 0)"
             ));
         }
-        let mut next = *self;
-        next.omega = omega;
-        next.v_meas = v_meas;
-        next.sample(h);
-        let mut y = self.state;
+        // The sampled states and the held inputs change first (the
+        // integration runs on them); kept to be put back on an error.
+        let before = (
+            self.omega,
+            self.v_meas,
+            self.discrete,
+            self.support,
+            self.estimate,
+        );
+        self.omega = omega;
+        self.v_meas = v_meas;
+        self.sample(h);
+        let mut y = self.state.to_array();
         let mut h_guess = self.h_guess;
-        let stats = integrate(
-            &next,
-            t,
-            t + h,
-            &mut y,
-            &tolerances(self.params.rtol),
-            &mut h_guess,
-        )
-        .map_err(|e| format!("controller integration failed: {e}"))?;
+        let tolerances = tolerances(self.setup.rtol);
+        let result = integrate(&*self, t, t + h, &mut y, &tolerances, &mut h_guess);
+        let finite = y.iter().all(|s| s.is_finite()) && self.discrete.is_finite();
+        let stats = match result {
+            Ok(stats) if finite => stats,
+            failed => {
+                (
+                    self.omega,
+                    self.v_meas,
+                    self.discrete,
+                    self.support,
+                    self.estimate,
+                ) = before;
+                return Err(match failed {
+                    Err(e) => format!("controller integration failed: {e}"),
+                    Ok(_) => format!("controller state became non-finite: {y:?}"),
+                });
+            }
+        };
         // Projection: the rates are projected inside the right-hand side;
         // this removes the integrator's small overshoot past a bound.
         let p = &self.params;
-        y[idx::J_T_HAT] = y[idx::J_T_HAT].clamp(p.j_t_hat_min, p.j_t_hat_max);
-        y[idx::K_T_HAT] = y[idx::K_T_HAT].clamp(p.k_t_hat_min, p.k_t_hat_max);
-        y[idx::T_G] = y[idx::T_G].clamp(0.0, p.t_g_max);
-        if !y.iter().chain(next.discrete.iter()).all(|s| s.is_finite()) {
-            return Err(format!("controller state became non-finite: {y:?}"));
-        }
-        next.state = y;
-        next.time = t + h;
-        next.h_guess = h_guess;
-        *self = next;
+        let mut y = Continuous::from_array(y);
+        y.j_t_hat = saturate(y.j_t_hat, p.J_T_hat_min, p.J_T_hat_max);
+        y.k_t_hat = saturate(y.k_t_hat, p.K_T_hat_min, p.K_T_hat_max);
+        y.t_g = saturate(y.t_g, 0.0, p.T_g_max);
+        self.state = y;
+        self.time = t + h;
+        self.h_guess = h_guess;
         Ok(stats)
     }
 
@@ -661,50 +795,48 @@ impl Controller {
             t: self.time,
             f: self.f_grid,
             p_ref: self.p_ref,
-            p_rated: p.p_rated,
             omega: self.omega,
-            p_delivered: self.state[idx::T_G] * self.omega,
+            p_delivered: self.state.t_g * self.omega,
         };
-        self.support.sample_cap(&p.support, &grid);
-        if p.estimator.enabled {
+        let support_on = self.modes.frequency_support;
+        self.support.sample_cap(&p, support_on, &grid);
+        if self.modes.wind_estimator {
             let model = self.rotor_model();
-            let (t_g, beta) = (self.state[idx::T_G], self.discrete[didx::BETA]);
+            let (t_g, beta) = (self.state.t_g, self.discrete.beta);
             self.estimate
-                .sample(&p.estimator, &model, self.omega, t_g, beta, h);
+                .sample(p.gamma_wse, &model, self.omega, t_g, beta, h);
         }
         let eval = self.evaluate(&self.state, self.omega, self.wind_input());
-        self.support
-            .sample_command(&p.support, &grid, eval.u_sat * self.omega, h);
+        let p_law = eval.u_sat * self.omega;
+        self.support.sample_command(&p, support_on, &grid, p_law, h);
         let d = &mut self.discrete;
-        let count = |d: &mut DiscreteState, i: usize, on: bool| {
+        let count = |time: &mut f64, on: bool| {
             if on {
-                d[i] += h;
+                *time += h;
             }
         };
-        let t_g = self.state[idx::T_G];
+        let t_g = self.state.t_g;
         count(
-            d,
-            didx::TIME_ZERO_POWER,
+            &mut d.times.zero_power,
             t_g <= ZERO_TORQUE && self.omega > p.omega_cut_in,
         );
-        count(d, didx::TIME_TORQUE_FLOOR, eval.u <= eval.t_lower);
-        let power_ceiling = p.p_rated / self.omega.max(OMEGA_FLOOR);
-        count(d, didx::TIME_POWER_LIMIT, eval.u >= power_ceiling);
+        count(&mut d.times.at_torque_floor, eval.u <= eval.t_lower);
+        let power_ceiling = p.P_rated / self.omega.max(OMEGA_FLOOR);
+        count(&mut d.times.at_power_limit, eval.u >= power_ceiling);
         count(
-            d,
-            didx::TIME_TORQUE_MAX,
-            eval.u >= p.t_g_max && p.t_g_max < power_ceiling,
+            &mut d.times.at_torque_max,
+            eval.u >= p.T_g_max && p.T_g_max < power_ceiling,
         );
-        count(d, didx::TIME_TORQUE_RATE_LIMIT, eval.rate_limited);
-        count(d, didx::TIME_FEEDFORWARD_LIMIT, eval.feedforward_limited);
+        count(&mut d.times.at_torque_rate_limit, eval.rate_limited);
+        count(&mut d.times.at_feedforward_limit, eval.feedforward_limited);
 
         // Excitation monitor (law 2): mean square of the regressor dω_ref/dt.
-        if p.law == ControlLaw::AdaptiveHsspfc {
+        if self.modes.law == ControlLaw::AdaptiveHsspfc {
             let gate = self.excitation_gate();
             let d = &mut self.discrete;
-            count(d, didx::TIME_ADAPTATION_FROZEN, gate <= 0.0);
-            d[didx::EXCITATION] = low_pass(
-                d[didx::EXCITATION],
+            count(&mut d.times.adaptation_frozen, gate <= 0.0);
+            d.excitation = low_pass(
+                d.excitation,
                 eval.domega_ref_dt * eval.domega_ref_dt,
                 p.pe_time_constant,
                 h,
@@ -716,16 +848,16 @@ impl Controller {
         let (_, k_i) = self.torque_pi_gains(omega_ref_vs);
         let e = self.omega - omega_ref_vs;
         let mut torque_pi = PiController {
-            integral: self.discrete[didx::TORQUE_INTEGRAL],
+            integral: self.discrete.torque_integral,
         };
         torque_pi.update(e, 0.0, k_i, h, eval.t_lower, eval.t_upper);
-        self.discrete[didx::TORQUE_INTEGRAL] = torque_pi.integral;
+        self.discrete.torque_integral = torque_pi.integral;
 
         // Pitch: gain-scheduled PI on the speed above rated, then the actuator.
         let d = &mut self.discrete;
-        let beta = d[didx::BETA];
+        let beta = d.beta;
         let (k_p, k_i) = self.schedule.gains(beta);
-        let integral_before = d[didx::PITCH_INTEGRAL];
+        let integral_before = d.pitch_integral;
         let mut pitch_pi = PiController {
             integral: integral_before,
         };
@@ -738,15 +870,18 @@ impl Controller {
             // or the pitch overshoots far past its steady value once the
             // speed error reverses (a start at fine pitch in a strong wind).
             pitch_pi.integral = integral_before;
-            beta_cmd = (k_p * e + integral_before).clamp(p.beta_min, p.beta_max);
+            beta_cmd = saturate(k_p * e + integral_before, p.beta_min, p.beta_max);
         }
-        d[didx::PITCH_INTEGRAL] = pitch_pi.integral;
-        d[didx::BETA_CMD] = beta_cmd;
+        d.pitch_integral = pitch_pi.integral;
+        d.beta_cmd = beta_cmd;
         if rate_limited {
-            d[didx::TIME_PITCH_RATE_LIMIT] += h;
+            d.times.at_pitch_rate_limit += h;
         }
-        d[didx::BETA] = rate_limited_lag(beta, beta_cmd, p.tau_beta, p.beta_rate_max, h)
-            .clamp(p.beta_min, p.beta_max);
+        d.beta = saturate(
+            rate_limited_lag(beta, beta_cmd, p.tau_beta, p.beta_rate_max, h),
+            p.beta_min,
+            p.beta_max,
+        );
     }
 
     /// The outputs at the current state and held inputs.
@@ -754,32 +889,32 @@ impl Controller {
         let p = &self.params;
         let y = &self.state;
         let eval = self.evaluate(y, self.omega, self.wind_input());
-        let (j_hat, k_hat) = (y[idx::J_T_HAT], y[idx::K_T_HAT]);
+        let (j_hat, k_hat) = (y.j_t_hat, y.k_t_hat);
         let omega = self.omega;
         let e = omega - eval.omega_ref;
         // dH/dt along J_T dω/dt = M ω² - K_T ω - T_g (the controller's model).
-        let model_domega_dt = (eval.aero_torque_estimate - p.k_t * omega - y[idx::T_G]) / p.j_t;
-        let mut hamiltonian_rate = e * p.j_t * (model_domega_dt - eval.domega_ref_dt_exact);
+        let model_domega_dt = (eval.aero_torque_estimate - p.K_T * omega - y.t_g) / p.J_T;
+        let mut hamiltonian_rate = e * p.J_T * (model_domega_dt - eval.domega_ref_dt_exact);
         if p.gamma_1 > 0.0 {
-            hamiltonian_rate += (j_hat - p.j_t) * eval.derivative[idx::J_T_HAT] / p.gamma_1;
+            hamiltonian_rate += (j_hat - p.J_T) * eval.derivative.j_t_hat / p.gamma_1;
         }
         if p.gamma_2 > 0.0 {
-            hamiltonian_rate += (k_hat - p.k_t) * eval.derivative[idx::K_T_HAT] / p.gamma_2;
+            hamiltonian_rate += (k_hat - p.K_T) * eval.derivative.k_t_hat / p.gamma_2;
         }
         ControllerOutputs {
-            t_g: y[idx::T_G],
+            t_g: y.t_g,
             u: eval.u,
             omega_ref: eval.omega_ref,
             domega_ref_dt: eval.domega_ref_dt,
             omega_error: e,
-            v_hat: y[idx::V_HAT],
+            v_hat: y.v_hat,
             dv_hat_dt: eval.dv_hat_dt_filtered,
             j_t_hat: j_hat,
             k_t_hat: k_hat,
             aero_torque_estimate: eval.aero_torque_estimate,
             hamiltonian: hamiltonian(
-                p.j_t,
-                p.k_t,
+                p.J_T,
+                p.K_T,
                 j_hat,
                 k_hat,
                 p.gamma_1,
@@ -788,15 +923,15 @@ impl Controller {
                 eval.omega_ref,
             ),
             hamiltonian_rate,
-            passivity_rate: passivity_rate(p.k_d, omega, eval.omega_ref),
+            passivity_rate: passivity_rate(p.K_D, omega, eval.omega_ref),
             saturated: eval.saturated,
-            beta: self.discrete[didx::BETA],
-            beta_cmd: self.discrete[didx::BETA_CMD],
-            k_p_pitch: self.schedule.gains(self.discrete[didx::BETA]).0,
-            k_i_pitch: self.schedule.gains(self.discrete[didx::BETA]).1,
-            excitation_rms: self.discrete[didx::EXCITATION].max(0.0).sqrt(),
+            beta: self.discrete.beta,
+            beta_cmd: self.discrete.beta_cmd,
+            k_p_pitch: self.schedule.gains(self.discrete.beta).0,
+            k_i_pitch: self.schedule.gains(self.discrete.beta).1,
+            excitation_rms: self.discrete.excitation.max(0.0).sqrt(),
             adaptation_gate: self.excitation_gate(),
-            times: std::array::from_fn(|i| self.discrete[didx::TIME_ZERO_POWER + i]),
+            times: self.discrete.times,
             rocof: self.support.rocof,
             p_support: self.support.p_support,
             support_phase: self.support.phase.code(),
@@ -809,15 +944,15 @@ impl Controller {
     /// The controller's `M ω²` [N.m] (see [`AeroTorqueModel`]).
     fn aero_torque_estimate(&self, omega: f64, v_hat: f64) -> f64 {
         let p = &self.params;
-        match p.aero_torque_model {
+        match self.modes.aero_torque_model {
             AeroTorqueModel::OptimalCurve => self.k_opt * omega * omega,
             AeroTorqueModel::WindEstimate => {
                 if v_hat <= V_FLOOR {
                     return 0.0;
                 }
-                let lambda_hat = (omega * p.radius / v_hat).max(0.0);
-                let cp = (p.power_coefficient)(lambda_hat);
-                aero_torque(p.rho, p.radius, cp, v_hat, omega, OMEGA_FLOOR)
+                let lambda_hat = (omega * p.R / v_hat).max(0.0);
+                let cp = (self.setup.power_coefficient)(lambda_hat);
+                aero_torque(p.rho, p.R, cp, v_hat, omega, OMEGA_FLOOR)
             }
         }
     }
@@ -836,12 +971,15 @@ impl Controller {
     /// choice of this controller, not ROSCO's default).
     pub fn torque_limits(&self, omega: f64, omega_ref: f64) -> (f64, f64) {
         let p = &self.params;
-        let upper = p.t_g_max.min(self.support.p_cap / omega.max(OMEGA_FLOOR));
-        let lower = if tracking_law(p.law) && p.braking_limits {
-            let release = if p.law == ControlLaw::AdaptiveHsspfc {
-                ((omega / omega_ref.max(OMEGA_FLOOR) - FLOOR_RELEASE_END)
-                    / (FLOOR_RELEASE_START - FLOOR_RELEASE_END))
-                    .clamp(0.0, 1.0)
+        let upper = p.T_g_max.min(self.support.p_cap / omega.max(OMEGA_FLOOR));
+        let lower = if tracking_law(self.modes.law) && p.braking_limits {
+            let release = if self.modes.law == ControlLaw::AdaptiveHsspfc {
+                saturate(
+                    (omega / omega_ref.max(OMEGA_FLOOR) - FLOOR_RELEASE_END)
+                        / (FLOOR_RELEASE_START - FLOOR_RELEASE_END),
+                    0.0,
+                    1.0,
+                )
             } else {
                 1.0
             };
@@ -856,7 +994,7 @@ impl Controller {
     /// [`REGION3_BLEND`] above it and beyond.
     pub fn region3_weight(&self) -> f64 {
         let p = &self.params;
-        ((self.discrete[didx::BETA] - p.beta_min) / REGION3_BLEND).clamp(0.0, 1.0)
+        saturate((self.discrete.beta - p.beta_min) / REGION3_BLEND, 0.0, 1.0)
     }
 
     /// The persistency-of-excitation gate in [0, 1] from the monitor's mean
@@ -865,11 +1003,11 @@ impl Controller {
     /// adaptation law or a zero threshold.
     pub fn excitation_gate(&self) -> f64 {
         let p = &self.params;
-        if p.adaptation == AdaptationLaw::Paper || p.pe_threshold <= 0.0 {
+        if self.modes.adaptation == AdaptationLaw::Paper || p.pe_threshold <= 0.0 {
             return 1.0;
         }
-        let rms = self.discrete[didx::EXCITATION].max(0.0).sqrt();
-        (rms / p.pe_threshold - 1.0).clamp(0.0, 1.0)
+        let rms = self.discrete.excitation.max(0.0).sqrt();
+        saturate(rms / p.pe_threshold - 1.0, 0.0, 1.0)
     }
 
     /// Law 3's speed reference [rad/s]: ω_ref with its ceiling at
@@ -891,30 +1029,69 @@ impl Controller {
     /// the poles `s² + 2 ζ ω_n s + ω_n²` (ROSCO's VS PI tuning).
     pub fn torque_pi_gains(&self, omega_ref: f64) -> (f64, f64) {
         let p = &self.params;
-        let k_p = (2.0 * p.vs_zeta * p.vs_omega_n * p.j_t - self.k_opt * omega_ref).max(0.0);
-        (k_p, p.vs_omega_n * p.vs_omega_n * p.j_t)
+        let k_p = (2.0 * p.vs_zeta * p.vs_omega_n * p.J_T - self.k_opt * omega_ref).max(0.0);
+        (k_p, p.vs_omega_n * p.vs_omega_n * p.J_T)
     }
 
-    /// Evaluates the laws and the state derivatives at `y` with held inputs.
-    fn evaluate(&self, y: &ControllerState, omega: f64, v_meas: f64) -> Evaluation {
-        let p = &self.params;
-        let v_hat = y[idx::V_HAT];
-        let v_lowpass = y[idx::V_HAT_LOWPASS];
-        let (j_hat, k_hat, t_g) = (y[idx::J_T_HAT], y[idx::K_T_HAT], y[idx::T_G]);
+    /// The signal chain at the states `x` with the held inputs: the speed
+    /// reference, the law's command, the torque limits, the actuator and the
+    /// adaptation, with the state derivatives.
+    fn evaluate(&self, x: &Continuous, omega: f64, v_meas: f64) -> Evaluation {
+        let r = self.reference(x, v_meas);
+        let aero_torque_estimate = self.aero_torque_estimate(omega, x.v_hat);
+        let law = self.law_command(self.modes.law, omega, x, &r, aero_torque_estimate);
+        let (t_lower, t_upper) = self.torque_limits(omega, r.omega_ref);
+        let u = self.region3_handover(law.u, &r, t_upper);
+        let actuator = self.actuator(u, x.t_g, omega, t_lower, t_upper);
+        let e = omega - r.omega_ref;
+        let (dj_hat, dk_hat) = self.adaptation_rates(
+            e,
+            omega,
+            x,
+            &r,
+            u,
+            (t_lower, t_upper),
+            actuator.demanded_rate,
+        );
+        Evaluation {
+            omega_ref: r.omega_ref,
+            domega_ref_dt: r.domega_ref_dt,
+            domega_ref_dt_exact: r.domega_ref_dt_exact,
+            dv_hat_dt_filtered: r.dv_hat_dt_filtered,
+            aero_torque_estimate,
+            u,
+            u_law: law.u,
+            u_sat: actuator.u_sat,
+            saturated: !(t_lower..=t_upper).contains(&u) || actuator.rate_limited,
+            rate_limited: actuator.rate_limited,
+            feedforward_limited: law.feedforward_limited,
+            t_lower,
+            t_upper,
+            derivative: Continuous {
+                v_hat: r.dv_hat_dt,
+                v_hat_lowpass: r.dv_hat_dt_filtered,
+                j_t_hat: dj_hat,
+                k_t_hat: dk_hat,
+                t_g: actuator.rate,
+            },
+        }
+    }
 
-        // Wind estimator, and the derivative filter s/(τ_d s + 1) on v̂.
-        let r = &self.reciprocals;
-        let dv_hat_dt = first_order_rate(v_hat, v_meas, r.inv_tau_v);
-        let dv_hat_dt_filtered = first_order_rate(v_lowpass, v_hat, r.inv_tau_d);
+    /// The wind filters and the speed reference: v̂'s rate, the derivative
+    /// filter s/(τ_d s + 1) on v̂, and ω_ref = λ_opt v_ref / R under a C¹
+    /// ceiling at ω_rated. Below the blend ω_ref is linear in v_ref, so its
+    /// derivatives are the same map of the wind's; in it they are scaled by
+    /// the ceiling's slope, and at the ceiling (region 3 tracks ω_rated)
+    /// they are zero.
+    fn reference(&self, x: &Continuous, v_meas: f64) -> Reference {
+        let (p, r) = (&self.params, &self.reciprocals);
+        let dv_hat_dt = first_order_rate(x.v_hat, v_meas, r.inv_tau_v);
+        let dv_hat_dt_filtered = first_order_rate(x.v_hat_lowpass, x.v_hat, r.inv_tau_d);
         let (v_ref, dv_ref_dt_exact) = if p.consistent_reference {
-            (v_lowpass, dv_hat_dt_filtered)
+            (x.v_hat_lowpass, dv_hat_dt_filtered)
         } else {
-            (v_hat, dv_hat_dt)
+            (x.v_hat, dv_hat_dt)
         };
-        // ω_ref = λ_opt v_ref / R under a C¹ ceiling at ω_rated. Below the
-        // blend ω_ref is linear in v_ref, so its derivatives are the same map
-        // of the wind's; in it they are scaled by the ceiling's slope, and at
-        // the ceiling (region 3 tracks ω_rated) they are zero.
         let omega_ref_free = omega_reference_by_ratio(r.lambda_over_radius, v_ref);
         let (omega_ref, slope) =
             smooth_ceiling(omega_ref_free, p.omega_rated, CEILING_BLEND * p.omega_rated);
@@ -926,137 +1103,226 @@ impl Controller {
         } else {
             (0.0, 0.0)
         };
-        let e = omega - omega_ref;
+        Reference {
+            omega_ref,
+            slope,
+            domega_ref_dt,
+            domega_ref_dt_exact,
+            dv_hat_dt,
+            dv_hat_dt_filtered,
+        }
+    }
 
-        let (t_lower, t_upper) = self.torque_limits(omega, omega_ref);
-        let aero_torque_estimate = self.aero_torque_estimate(omega, v_hat);
+    /// The torque command of the law in use, before the limits.
+    fn law_command(
+        &self,
+        law: ControlLaw,
+        omega: f64,
+        x: &Continuous,
+        r: &Reference,
+        aero_torque_estimate: f64,
+    ) -> LawCommand {
+        match law {
+            ControlLaw::IndirectSpeedControl => LawCommand::of(self.isc_law(omega)),
+            ControlLaw::ReducedGainKOmega2 => LawCommand::of(self.reduced_gain_law(omega)),
+            ControlLaw::TsrTrackingPi => LawCommand::of(self.tsr_pi_law(omega, r.omega_ref)),
+            ControlLaw::AdaptiveHsspfc => self.hsspfc_law(omega, x, r, aero_torque_estimate),
+        }
+    }
+
+    /// Law 1, ISC: `K_opt ω² - K_T ω`.
+    fn isc_law(&self, omega: f64) -> f64 {
+        isc_torque(self.k_opt, self.params.K_T, omega)
+    }
+
+    /// Law 4: `K_reduction K_opt ω² - K_T ω`.
+    fn reduced_gain_law(&self, omega: f64) -> f64 {
+        let p = &self.params;
+        isc_torque(p.K_reduction * self.k_opt, p.K_T, omega)
+    }
+
+    /// Law 3, ROSCO's TSR-tracking PI on the torque loop's reference: the
+    /// proportional part here, the integral sampled ([`Controller::sample`]).
+    fn tsr_pi_law(&self, omega: f64, omega_ref: f64) -> f64 {
+        let omega_ref_vs = self.torque_loop_reference(omega_ref);
+        let (k_p, _) = self.torque_pi_gains(omega_ref_vs);
+        k_p * (omega - omega_ref_vs) + self.discrete.torque_integral
+    }
+
+    /// Law 2, the adaptive HSSPFC, with the inertia feedforward Ĵ_T dω_ref/dt
+    /// bounded unless the paper's literal law is asked for.
+    fn hsspfc_law(
+        &self,
+        omega: f64,
+        x: &Continuous,
+        r: &Reference,
+        aero_torque_estimate: f64,
+    ) -> LawCommand {
+        let p = &self.params;
+        let mut feedforward = x.j_t_hat * r.domega_ref_dt;
         let mut feedforward_limited = false;
-        let u = match p.law {
-            ControlLaw::IndirectSpeedControl => isc_torque(self.k_opt, p.k_t, omega),
-            ControlLaw::ReducedGainKOmega2 => isc_torque(p.k_reduction * self.k_opt, p.k_t, omega),
-            ControlLaw::TsrTrackingPi => {
-                let omega_ref_vs = self.torque_loop_reference(omega_ref);
-                let (k_p, _) = self.torque_pi_gains(omega_ref_vs);
-                k_p * (omega - omega_ref_vs) + self.discrete[didx::TORQUE_INTEGRAL]
-            }
-            ControlLaw::AdaptiveHsspfc => {
-                // The inertia feedforward Ĵ_T dω_ref/dt, bounded unless the
-                // paper's literal law is asked for.
-                let mut feedforward = j_hat * domega_ref_dt;
-                if p.braking_limits {
-                    feedforward_limited = feedforward.abs() > p.feedforward_max;
-                    feedforward = feedforward.clamp(-p.feedforward_max, p.feedforward_max);
-                }
-                hsspfc_torque(
-                    aero_torque_estimate,
-                    k_hat,
-                    feedforward,
-                    p.k_d,
-                    omega,
-                    omega_ref,
-                )
-            }
-        };
-        // Region 3: with the pitch active, or the speed reference at its
-        // ceiling (the slope of the C¹ ceiling gone to 0), the tracking laws
-        // hand over to the constant-power ceiling (the pitch is held over the
-        // step); a command above the ceiling is saturated anyway and stays the
-        // law's.
-        let region3 = self.region3_weight();
-        // ... and while the reference asks for the power ceiling: its power on
-        // the optimal curve from 90 % to 100 % of P_cap (region 2½, where
-        // accelerating the rotor gives up power that the pitch then sheds).
+        if p.braking_limits {
+            feedforward_limited = feedforward.abs() > p.feedforward_max;
+            feedforward = saturate(feedforward, -p.feedforward_max, p.feedforward_max);
+        }
+        let u = hsspfc_torque(
+            aero_torque_estimate,
+            x.k_t_hat,
+            feedforward,
+            p.K_D,
+            omega,
+            r.omega_ref,
+        );
+        LawCommand {
+            u,
+            feedforward_limited,
+        }
+    }
+
+    /// Region 3: with the pitch active, or the speed reference at its
+    /// ceiling (the slope of the C¹ ceiling gone to 0), the tracking laws
+    /// hand over to the constant-power ceiling (the pitch is held over the
+    /// step); and while the reference asks for the power ceiling: its power
+    /// on the optimal curve from 90 % to 100 % of P_cap (region 2½, where
+    /// accelerating the rotor gives up power that the pitch then sheds). A
+    /// command above the ceiling is saturated anyway and stays the law's.
+    fn region3_handover(&self, u: f64, r: &Reference, t_upper: f64) -> f64 {
+        let omega_ref = r.omega_ref;
         let reference_power = self.k_opt * omega_ref * omega_ref * omega_ref;
-        let at_ceiling =
-            ((reference_power / self.support.p_cap.max(1.0) - 0.9) / 0.1).clamp(0.0, 1.0);
-        let handover = region3.max(1.0 - slope).max(at_ceiling);
-        let u_law = u;
-        let u = if handover > 0.0 && tracking_law(p.law) && u < t_upper {
+        let at_ceiling = saturate(
+            (reference_power / self.support.p_cap.max(1.0) - 0.9) / 0.1,
+            0.0,
+            1.0,
+        );
+        let handover = self.region3_weight().max(1.0 - r.slope).max(at_ceiling);
+        if handover > 0.0 && tracking_law(self.modes.law) && u < t_upper {
             u + handover * (t_upper - u)
         } else {
             u
-        };
-        // Torque limits, then the actuator with its rate limit.
-        let u_sat = u.clamp(t_lower, t_upper);
+        }
+    }
+
+    /// The torque limits, the frequency support's command in place of the
+    /// law's while it acts, and the actuator's rate limit.
+    fn actuator(&self, u: f64, t_g: f64, omega: f64, t_lower: f64, t_upper: f64) -> Actuator {
+        let p = &self.params;
+        let u_sat = saturate(u, t_lower, t_upper);
         let command = self.support.command;
         let u_cmd = if command.is_law() {
             u_sat
         } else {
             let omega = omega.max(OMEGA_FLOOR);
-            let overload = p.p_rated * (1.0 + p.support.dp_max) / omega;
-            command
-                .torque(u_sat, omega)
-                .clamp(0.0, p.t_g_max.min(overload))
+            let overload = p.P_rated * (1.0 + p.dP_support_max) / omega;
+            saturate(command.torque(u_sat, omega), 0.0, p.T_g_max.min(overload))
         };
-        let demanded_rate = first_order_rate(t_g, u_cmd, r.inv_tau_g);
-        let rate_limited = demanded_rate.abs() > p.t_g_rate_max;
-        let saturated = !(t_lower..=t_upper).contains(&u) || rate_limited;
+        let demanded_rate = first_order_rate(t_g, u_cmd, self.reciprocals.inv_tau_g);
+        Actuator {
+            u_sat,
+            demanded_rate,
+            rate_limited: demanded_rate.abs() > p.T_g_rate_max,
+            rate: saturate(demanded_rate, -p.T_g_rate_max, p.T_g_rate_max),
+        }
+    }
 
-        // Adaptation, frozen while the applied torque is not u (limits or
-        // rate limit) and projected onto the bounds. The freeze is a
-        // continuous weight (1 inside, 0 at and beyond a limit, linear over a
-        // thin margin) rather than a switch: a switch that the adaptation
-        // itself can toggle makes a discontinuous right-hand side, on which the
-        // error-controlled integrator chatters to a halt. The robust law
-        // multiplies it by the excitation gate (held over the step).
-        let adaptation_weight = match p.law {
+    /// The adaptation rates `(dĴ_T/dt, dK̂_T/dt)` from the tracking error
+    /// `e`: law 2's, frozen while the applied torque is not u (limits or rate
+    /// limit) and projected onto the bounds. The freeze is a continuous
+    /// weight (1 inside, 0 at and beyond a limit, linear over a thin margin)
+    /// rather than a switch: a switch that the adaptation itself can toggle
+    /// makes a discontinuous right-hand side, on which the error-controlled
+    /// integrator chatters to a halt. The robust law multiplies it by the
+    /// excitation gate (held over the step), and adapts on the dead-zoned
+    /// error with σ-modification leakage toward the nominal values.
+    #[allow(clippy::too_many_arguments)]
+    fn adaptation_rates(
+        &self,
+        e: f64,
+        omega: f64,
+        x: &Continuous,
+        r: &Reference,
+        u: f64,
+        (t_lower, t_upper): (f64, f64),
+        demanded_rate: f64,
+    ) -> (f64, f64) {
+        let (p, inv) = (&self.params, &self.reciprocals);
+        let weight = match self.modes.law {
             // The frequency support sets the torque: the law's is not applied.
-            ControlLaw::AdaptiveHsspfc if command.is_law() => {
-                let below_upper = ramp(t_upper - u, r.inv_torque_margin);
-                let above_lower = ramp(u - t_lower, r.inv_torque_margin);
-                let below_rate = ramp(p.t_g_rate_max - demanded_rate.abs(), r.inv_rate_margin);
-                below_upper * above_lower * below_rate * self.excitation_gate() * (1.0 - region3)
+            ControlLaw::AdaptiveHsspfc if self.support.command.is_law() => {
+                let below_upper = ramp(t_upper - u, inv.inv_torque_margin);
+                let above_lower = ramp(u - t_lower, inv.inv_torque_margin);
+                let below_rate = ramp(p.T_g_rate_max - demanded_rate.abs(), inv.inv_rate_margin);
+                below_upper
+                    * above_lower
+                    * below_rate
+                    * self.excitation_gate()
+                    * (1.0 - self.region3_weight())
             }
             _ => 0.0,
         };
-        let (mut dj_hat, mut dk_hat) = (0.0, 0.0);
-        if adaptation_weight > 0.0 {
-            let (mut rate_j, mut rate_k) = match p.adaptation {
-                AdaptationLaw::Paper => (
-                    inertia_adaptation_rate(p.gamma_1, domega_ref_dt, omega, omega_ref),
-                    damping_adaptation_rate(p.gamma_2, omega, omega_ref),
-                ),
-                AdaptationLaw::Robust => {
-                    // Dead zone on the error, then σ-modification leakage
-                    // toward the nominal values (module docs).
-                    let e_dz = dead_zone(e, p.dead_zone);
-                    (
-                        inertia_adaptation_rate(p.gamma_1, domega_ref_dt, e_dz, 0.0)
-                            - p.sigma * (j_hat - p.j_t),
-                        damping_adaptation_rate(p.gamma_2, omega, omega - e_dz)
-                            - p.sigma * (k_hat - p.k_t),
-                    )
-                }
-            };
-            rate_j *= adaptation_weight;
-            rate_k *= adaptation_weight;
-            dj_hat = project(rate_j, j_hat, p.j_t_hat_min, p.j_t_hat_max);
-            dk_hat = project(rate_k, k_hat, p.k_t_hat_min, p.k_t_hat_max);
+        if !(weight > 0.0) {
+            return (0.0, 0.0);
         }
+        let (rate_j, rate_k) = match self.modes.adaptation {
+            AdaptationLaw::Paper => (
+                inertia_adaptation_rate(p.gamma_1, r.domega_ref_dt, e),
+                damping_adaptation_rate(p.gamma_2, omega, e),
+            ),
+            AdaptationLaw::Robust => {
+                let e_dz = dead_zone(e, p.dead_zone);
+                // The damping law's error as it has always been formed,
+                // rounded through ω (it was `ω - ω_ref` with ω_ref = ω - e_dz):
+                // `e_dz` itself differs by up to an ulp of ω, which moves
+                // the results at rounding level.
+                let e_k = omega - (omega - e_dz);
+                (
+                    inertia_adaptation_rate(p.gamma_1, r.domega_ref_dt, e_dz)
+                        - p.sigma * (x.j_t_hat - p.J_T),
+                    damping_adaptation_rate(p.gamma_2, omega, e_k) - p.sigma * (x.k_t_hat - p.K_T),
+                )
+            }
+        };
+        (
+            project(rate_j * weight, x.j_t_hat, p.J_T_hat_min, p.J_T_hat_max),
+            project(rate_k * weight, x.k_t_hat, p.K_T_hat_min, p.K_T_hat_max),
+        )
+    }
+}
 
-        let mut derivative = [0.0; N_STATES];
-        derivative[idx::V_HAT] = dv_hat_dt;
-        derivative[idx::V_HAT_LOWPASS] = dv_hat_dt_filtered;
-        derivative[idx::J_T_HAT] = dj_hat;
-        derivative[idx::K_T_HAT] = dk_hat;
-        derivative[idx::T_G] = demanded_rate.clamp(-p.t_g_rate_max, p.t_g_rate_max);
-        Evaluation {
-            omega_ref,
-            domega_ref_dt,
-            domega_ref_dt_exact,
-            dv_hat_dt_filtered,
-            aero_torque_estimate,
+/// The speed reference and the wind filters' rates at one evaluation.
+#[derive(Clone, Copy, Debug)]
+struct Reference {
+    omega_ref: f64,
+    /// d ω_ref / d(λ_opt v_ref / R): 1 below the ceiling's blend, 0 at it.
+    slope: f64,
+    domega_ref_dt: f64,
+    domega_ref_dt_exact: f64,
+    dv_hat_dt: f64,
+    dv_hat_dt_filtered: f64,
+}
+
+/// A law's torque command [N.m] and whether law 2's feedforward was bounded.
+#[derive(Clone, Copy, Debug)]
+struct LawCommand {
+    u: f64,
+    feedforward_limited: bool,
+}
+
+impl LawCommand {
+    fn of(u: f64) -> Self {
+        Self {
             u,
-            u_law,
-            u_sat,
-            saturated,
-            rate_limited,
-            feedforward_limited,
-            t_lower,
-            t_upper,
-            derivative,
+            feedforward_limited: false,
         }
     }
+}
+
+/// The actuator stage: the limited command, the rate it asks and the rate applied.
+#[derive(Clone, Copy, Debug)]
+struct Actuator {
+    u_sat: f64,
+    demanded_rate: f64,
+    rate_limited: bool,
+    rate: f64,
 }
 
 impl OdeSystem<N_STATES> for Controller {
@@ -1077,7 +1343,11 @@ impl OdeSystem<N_STATES> for Controller {
 
     /// The controller's dynamics with the held inputs stored in `self`.
     fn rhs(&self, _t: f64, y: &ControllerState, dy: &mut ControllerState) {
-        *dy = self.evaluate(y, self.omega, self.wind_input()).derivative;
+        let x = Continuous::from_array(*y);
+        *dy = self
+            .evaluate(&x, self.omega, self.wind_input())
+            .derivative
+            .to_array();
     }
 }
 
@@ -1090,9 +1360,9 @@ fn project(rate: f64, value: f64, min: f64, max: f64) -> f64 {
         return 0.0;
     }
     if rate > 0.0 {
-        rate * ((max - value) / margin).clamp(0.0, 1.0)
+        rate * saturate((max - value) / margin, 0.0, 1.0)
     } else {
-        rate * ((value - min) / margin).clamp(0.0, 1.0)
+        rate * saturate((value - min) / margin, 0.0, 1.0)
     }
 }
 
@@ -1102,43 +1372,40 @@ fn tracking_law(law: ControlLaw) -> bool {
     matches!(law, ControlLaw::AdaptiveHsspfc | ControlLaw::TsrTrackingPi)
 }
 
-fn check_grid_inputs(f_grid: f64, p_ref: f64) -> Result<(), String> {
-    if !(f_grid.is_finite() && f_grid > 0.0) {
-        return Err(format!(
-            "input f_grid = {f_grid} Hz must be a positive, finite frequency"
-        ));
+/// A saved grid input is a frequency above 0 and a power reference at or
+/// above 0 (the XML's ranges, which the export layer holds the inputs to;
+/// a restored FMU state comes from bytes it cannot check).
+fn check_saved_grid_inputs(f_grid: f64, p_ref: f64) -> Result<(), String> {
+    if f_grid.is_finite() && f_grid > 0.0 && p_ref.is_finite() && p_ref >= 0.0 {
+        return Ok(());
     }
-    if !(p_ref.is_finite() && p_ref >= 0.0) {
-        return Err(format!(
-            "input P_ref = {p_ref} W must be finite and non-negative"
-        ));
-    }
-    Ok(())
+    Err(format!(
+        "saved inputs f_grid = {f_grid} Hz, P_ref = {p_ref} W are outside their ranges"
+    ))
 }
 
-fn check_inputs(t: f64, omega: f64, v_meas: f64) -> Result<(), String> {
-    if !t.is_finite() {
-        return Err(format!("time t = {t} s must be finite"));
+/// A step, a start or a saved state has a finite time and finite inputs
+/// (the FMU's inputs are held so by the export layer; the pure API and a
+/// restored FMU state from bytes are not).
+fn finite_inputs(t: f64, omega: f64, v_meas: f64) -> Result<(), String> {
+    if t.is_finite() && omega.is_finite() && v_meas.is_finite() {
+        return Ok(());
     }
-    if !omega.is_finite() {
-        return Err(format!("input omega_r = {omega} rad/s must be finite"));
-    }
-    if !v_meas.is_finite() {
-        return Err(format!("input v_meas = {v_meas} m/s must be finite"));
-    }
-    Ok(())
+    Err(format!(
+        "time t = {t} s, inputs omega_r = {omega} rad/s, v_meas = {v_meas} m/s: not all finite"
+    ))
 }
 
 /// The pitch gain schedule of `p` over the built-in CART C_P surface. If no
 /// pitch angle holds P_rated at ω_rated (a rating out of the rotor's reach),
 /// the schedule is one point at `beta_min` with zero gains: the pitch stays
 /// at fine pitch.
-fn pitch_schedule(p: &ControllerParams) -> Result<PitchSchedule, String> {
+fn pitch_schedule(p: &Params) -> Result<PitchSchedule, String> {
     let mut s = ScheduleInputs {
         rho: p.rho,
-        radius: p.radius,
-        j_t: p.j_t,
-        p_rated: p.p_rated,
+        radius: p.R,
+        j_t: p.J_T,
+        p_rated: p.P_rated,
         omega_rated: p.omega_rated,
         beta_min: p.beta_min,
         beta_max: p.beta_max,

@@ -8,7 +8,8 @@
 //! controller): the optimal curve below rated, the constant-power transition
 //! and the pitch that holds rated speed and power above rated.
 
-use crate::controller::{didx, AdaptationLaw, ControlLaw, Controller, ControllerParams};
+use crate::controller::{AdaptationLaw, ControlLaw, Controller};
+use crate::Params;
 use numerics::{integrate, OdeSystem, Tolerances};
 use std::f64::consts::PI;
 
@@ -69,7 +70,7 @@ impl Sample {
 /// Co-simulates `t_end` s at step `h` from rotor speed `omega_start`; returns
 /// the samples and the controller at the end.
 fn simulate(
-    params: ControllerParams,
+    params: Params,
     wind: &dyn Fn(f64) -> f64,
     omega_start: f64,
     t_end: f64,
@@ -78,10 +79,10 @@ fn simulate(
     simulate_from(params, wind, wind(0.0), omega_start, t_end, h)
 }
 
-fn params(law: ControlLaw) -> ControllerParams {
-    ControllerParams {
-        law,
-        ..ControllerParams::from_start_values()
+fn params(law: ControlLaw) -> Params {
+    Params {
+        law: law.code(),
+        ..Params::default()
     }
 }
 
@@ -132,12 +133,10 @@ fn expected_operating_point(v: f64, k_curve: Option<f64>) -> (f64, f64, f64) {
 }
 
 fn k_curve(law: ControlLaw) -> Option<f64> {
-    let k_opt = ControllerParams::from_start_values().effective_k_opt();
+    let k_opt = crate::params::effective_k_opt(&Params::default());
     match law {
         ControlLaw::IndirectSpeedControl => Some(k_opt),
-        ControlLaw::ReducedGainKOmega2 => {
-            Some(ControllerParams::from_start_values().k_reduction * k_opt)
-        }
+        ControlLaw::ReducedGainKOmega2 => Some(Params::default().K_reduction * k_opt),
         _ => None,
     }
 }
@@ -189,11 +188,7 @@ fn steady_operating_points_from_3_to_25_m_s_match_the_cp_surface_under_every_law
                 );
                 assert!(s.omega <= OMEGA_RATED * 1.06 && s.omega > 0.5 * omega_e.min(OMEGA_RATED));
             }
-            assert_eq!(
-                c.discrete_state()[didx::TIME_ZERO_POWER],
-                0.0,
-                "{law:?} {v}"
-            );
+            assert_eq!(c.discrete_state().times.zero_power, 0.0, "{law:?} {v}");
         }
     }
     eprintln!(
@@ -307,7 +302,7 @@ fn stats(run: &[Sample], c: &Controller, t_skip: f64) -> RunStats {
             run.iter().map(|s| s.k_t_hat).fold(f64::INFINITY, f64::min) / K_T,
             run.iter().map(|s| s.k_t_hat).fold(0.0, f64::max) / K_T,
         ),
-        zero_power_time: c.discrete_state()[didx::TIME_ZERO_POWER],
+        zero_power_time: c.discrete_state().times.zero_power,
     }
 }
 
@@ -323,13 +318,13 @@ fn probe_recorded_wind() {
         .map(|s| s.parse().unwrap())
         .unwrap_or(wind.duration());
     let omega0 = LAMBDA_OPT * 7.0 / RADIUS;
-    let mut cases: Vec<(String, ControllerParams)> = LAWS
+    let mut cases: Vec<(String, Params)> = LAWS
         .iter()
         .map(|&l| (format!("{l:?}"), params(l)))
         .collect();
     cases.push((
         "HSSPFC non-adaptive".into(),
-        ControllerParams {
+        Params {
             gamma_1: 0.0,
             gamma_2: 0.0,
             ..params(ControlLaw::AdaptiveHsspfc)
@@ -337,15 +332,15 @@ fn probe_recorded_wind() {
     ));
     cases.push((
         "HSSPFC paper adaptation".into(),
-        ControllerParams {
-            adaptation: AdaptationLaw::Paper,
+        Params {
+            adaptation: AdaptationLaw::Paper.code(),
             ..params(ControlLaw::AdaptiveHsspfc)
         },
     ));
     cases.push((
         "HSSPFC literal".into(),
-        ControllerParams {
-            adaptation: AdaptationLaw::Paper,
+        Params {
+            adaptation: AdaptationLaw::Paper.code(),
             braking_limits: false,
             ..params(ControlLaw::AdaptiveHsspfc)
         },
@@ -364,8 +359,8 @@ fn probe_recorded_wind() {
                     "gamma_1" => p.gamma_1 = x,
                     "gamma_2" => p.gamma_2 = x,
                     "K_reduction" => {
-                        p.law = ControlLaw::ReducedGainKOmega2;
-                        p.k_reduction = x
+                        p.law = ControlLaw::ReducedGainKOmega2.code();
+                        p.K_reduction = x
                     }
                     "floor" => p.torque_floor_fraction = x,
                     "ff" => p.feedforward_max = x,
@@ -382,9 +377,9 @@ fn probe_recorded_wind() {
             "{name:26} P {:7.2} kW  max P {:6.1} kW  w [{:.3}, {:.3}]  beta max {:5.2}  J [{:.3}, {:.3}]  K [{:.3}, {:.3}]  zero-power {:.2} s  frozen {:.0} s  floor {:.1} s  ff {:.1} s",
             s.mean_power / 1e3, s.max_power / 1e3, s.min_omega, s.max_omega, s.max_beta_deg,
             s.j_range.0, s.j_range.1, s.k_range.0, s.k_range.1, s.zero_power_time,
-            c.discrete_state()[didx::TIME_ADAPTATION_FROZEN],
-            c.discrete_state()[didx::TIME_TORQUE_FLOOR],
-            c.discrete_state()[didx::TIME_FEEDFORWARD_LIMIT],
+            c.discrete_state().times.adaptation_frozen,
+            c.discrete_state().times.at_torque_floor,
+            c.discrete_state().times.at_feedforward_limit,
         );
     }
 }
@@ -447,7 +442,7 @@ fn probe_turbulent_pitch() {
     for mean in [11.5, 13.0, 16.0, 20.0, 25.0] {
         let wind = KaimalWind::new(mean, 1, 600.0, 0.02, 1.0);
         for law in [ControlLaw::IndirectSpeedControl, ControlLaw::AdaptiveHsspfc] {
-            let p = ControllerParams {
+            let p = Params {
                 pitch_omega_n: env("WN", 0.6),
                 pitch_zeta: env("ZETA", 0.7),
                 beta_rate_max: env("RATE", 10.0).to_radians(),
@@ -460,7 +455,7 @@ fn probe_turbulent_pitch() {
             eprintln!(
                 "{mean:5.1} m/s {law:?}: P {:.1} kW (max {:.1}), w max {:.3} ({:.1} %), beta max {:.1} deg, rate-limited {:.0} s",
                 s.mean_power / 1e3, s.max_power / 1e3, s.max_omega, (s.max_omega / OMEGA_RATED - 1.0) * 100.0, s.max_beta_deg,
-                c.discrete_state()[didx::TIME_PITCH_RATE_LIMIT]
+                c.discrete_state().times.at_pitch_rate_limit
             );
         }
     }
@@ -478,16 +473,16 @@ fn estimates_stay_within_30_percent_over_an_hour_of_turbulent_wind() {
     for seed in 1..=3 {
         let wind = KaimalWind::new(7.0, seed, 3600.0, 0.05, 1.0);
         let omega_0 = LAMBDA_OPT * 7.0 / RADIUS;
-        let run_with = |p: ControllerParams| {
+        let run_with = |p: Params| {
             let (run, c) = simulate(p, &|t| wind.at(t), omega_0, 3600.0, 0.05);
             stats(&run, &c, 60.0)
         };
         let robust = run_with(params(ControlLaw::AdaptiveHsspfc));
-        let paper = run_with(ControllerParams {
-            adaptation: AdaptationLaw::Paper,
+        let paper = run_with(Params {
+            adaptation: AdaptationLaw::Paper.code(),
             ..params(ControlLaw::AdaptiveHsspfc)
         });
-        let fixed = run_with(ControllerParams {
+        let fixed = run_with(Params {
             gamma_1: 0.0,
             gamma_2: 0.0,
             ..params(ControlLaw::AdaptiveHsspfc)
@@ -519,15 +514,15 @@ fn no_zero_power_windows_in_turbulent_wind_unless_the_literal_law_is_asked_for()
         for law in LAWS {
             let (_, c) = simulate(params(law), &|t| wind.at(t), omega_0, 600.0, 0.02);
             let d = c.discrete_state();
-            assert_eq!(d[didx::TIME_ZERO_POWER], 0.0, "seed {seed} {law:?}");
+            assert_eq!(d.times.zero_power, 0.0, "seed {seed} {law:?}");
         }
-        let literal = ControllerParams {
-            adaptation: AdaptationLaw::Paper,
+        let literal = Params {
+            adaptation: AdaptationLaw::Paper.code(),
             braking_limits: false,
             ..params(ControlLaw::AdaptiveHsspfc)
         };
         let (_, c) = simulate(literal, &|t| wind.at(t), omega_0, 600.0, 0.02);
-        literal_zero += c.discrete_state()[didx::TIME_ZERO_POWER];
+        literal_zero += c.discrete_state().times.zero_power;
     }
     eprintln!("literal law: {literal_zero:.2} s at zero power over 3 x 600 s");
     assert!(literal_zero > 1.0, "{literal_zero}");
@@ -540,8 +535,8 @@ fn the_excitation_monitor_freezes_the_adaptation_in_steady_wind() {
     // while the paper's law reads it as a damping error at once.
     let (v, omega) = (7.0, LAMBDA_OPT * 7.0 / RADIUS);
     let run = |adaptation| {
-        let p = ControllerParams {
-            adaptation,
+        let p = Params {
+            adaptation: AdaptationLaw::code(adaptation),
             ..params(ControlLaw::AdaptiveHsspfc)
         };
         let mut c = Controller::new(p, omega, v).unwrap();
@@ -555,7 +550,7 @@ fn the_excitation_monitor_freezes_the_adaptation_in_steady_wind() {
         (
             before,
             c.outputs(),
-            c.discrete_state()[didx::TIME_ADAPTATION_FROZEN],
+            c.discrete_state().times.adaptation_frozen,
         )
     };
     let (before, after, frozen) = run(AdaptationLaw::Robust);
@@ -627,7 +622,7 @@ fn the_hsspfc_command_never_steps_where_the_reference_meets_its_ceiling() {
 /// Co-simulates as [`simulate`] with the controller started for the wind
 /// `v_start` (fine pitch below rated) while the turbine meets `wind`.
 fn simulate_from(
-    params: ControllerParams,
+    params: Params,
     wind: &dyn Fn(f64) -> f64,
     v_start: f64,
     omega_start: f64,
@@ -643,7 +638,7 @@ fn simulate_from(
     for k in 0..=n {
         let t = k as f64 * h;
         let v = wind(t);
-        c.set_inputs(omega[0], v).unwrap();
+        c.set_inputs(omega[0], v);
         let o = c.outputs();
         out.push(Sample {
             t,
@@ -734,11 +729,9 @@ fn probe_start_from_fine_pitch() {
 
 #[test]
 fn the_wind_estimator_finds_the_rotor_wind_and_law_2_runs_on_it() {
-    let p = ControllerParams {
-        estimator: crate::wind_estimator::EstimatorParams {
-            enabled: true,
-            gamma: 15.0,
-        },
+    let p = Params {
+        wind_estimator: 1,
+        gamma_wse: 15.0,
         ..params(ControlLaw::AdaptiveHsspfc)
     };
     // Steady 9 m/s with the estimator seeded at 5 m/s: it converges (the
@@ -750,7 +743,7 @@ fn the_wind_estimator_finds_the_rotor_wind_and_law_2_runs_on_it() {
     let tol = Tolerances::new(1e-8, [1e-9]);
     for k in 0..12_000 {
         let t = f64::from(k) * 0.01;
-        c.set_inputs(omega[0], 5.0).unwrap();
+        c.set_inputs(omega[0], 5.0);
         let o = c.outputs();
         let plant = HeldTurbine {
             v: 9.0,
@@ -775,7 +768,7 @@ fn the_wind_estimator_finds_the_rotor_wind_and_law_2_runs_on_it() {
     for k in 0..60_000 {
         let t = f64::from(k) * 0.01;
         let v = wind.at(t);
-        c.set_inputs(omega[0], v).unwrap();
+        c.set_inputs(omega[0], v);
         let o = c.outputs();
         if t > 60.0 {
             sq += (o.v_est - v).powi(2);
@@ -822,20 +815,20 @@ fn probe_region_two_and_a_half() {
 #[ignore = "probe: which part of HSSPFC costs power around rated"]
 fn probe_region_two_and_a_half_variants() {
     let base = params(ControlLaw::AdaptiveHsspfc);
-    let variants: Vec<(&str, ControllerParams)> = vec![
+    let variants: Vec<(&str, Params)> = vec![
         ("base", base),
-        ("K_D 5e4", ControllerParams { k_d: 5e4, ..base }),
+        ("K_D 5e4", Params { K_D: 5e4, ..base }),
         (
             "no feedforward",
-            ControllerParams {
+            Params {
                 feedforward_max: 1e-9,
                 ..base
             },
         ),
-        ("tau_v 1", ControllerParams { tau_v: 1.0, ..base }),
+        ("tau_v 1", Params { tau_v: 1.0, ..base }),
         (
             "no floor",
-            ControllerParams {
+            Params {
                 braking_limits: false,
                 ..base
             },

@@ -31,38 +31,8 @@
 //! With `frequency_support = 0` (the default) only `P_ref` acts, and with
 //! `P_ref = P_rated` the controller is bit for bit the paper's.
 
-/// The support loop's parameters (FMI names in the field docs).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SupportParams {
-    /// `frequency_support`: 0 = off, 1 = inertia, droop and LFSM-O.
-    pub enabled: bool,
-    /// `f_n`: nominal grid frequency [Hz].
-    pub f_n: f64,
-    /// `K_inertia`: ΔP/P_rated per (df/dt)/f_n [s] (twice the inertia
-    /// constant H of the emulated machine).
-    pub k_inertia: f64,
-    /// `tau_rocof`: time constant of the df/dt filter [s].
-    pub tau_rocof: f64,
-    /// `droop`: frequency-sensitive droop [-] (0.05 = 5 %).
-    pub droop: f64,
-    /// `f_deadband`: half-width of the droop's dead band [Hz].
-    pub f_deadband: f64,
-    /// `f_lfsm_o`: LFSM-O threshold above f_n [Hz].
-    pub f_lfsm_o: f64,
-    /// `droop_lfsm_o`: LFSM-O droop [-].
-    pub droop_lfsm_o: f64,
-    /// `dP_support_max`: bound of |ΔP_in| as a fraction of P_rated [-].
-    pub dp_max: f64,
-    /// `t_support_max`: longest inertial support [s].
-    pub t_support_max: f64,
-    /// `omega_support_min`: rotor speed below which support stops [rad/s].
-    pub omega_min: f64,
-    /// `recovery_rate`: power ramp after support, fraction of P_rated per s [1/s].
-    pub recovery_rate: f64,
-    /// `recovery_dip_max`: largest dip below the pre-event power during
-    /// recovery, fraction of P_rated [-].
-    pub recovery_dip_max: f64,
-}
+use crate::control_blocks::{dead_zone, saturate};
+use crate::Params;
 
 /// The inertial response's phase (FMI output `support_phase`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -261,23 +231,21 @@ pub fn rocof_lowpass(x: f64, f0: f64, f1: f64, tau: f64, dt: f64) -> f64 {
 
 /// Synthetic inertia [W]: `-K_inertia P_rated RoCoF / f_n`, bounded by
 /// `±dP_support_max P_rated`.
-pub fn inertia_power(s: &SupportParams, p_rated: f64, rocof: f64) -> f64 {
-    let bound = s.dp_max * p_rated;
-    (-s.k_inertia * p_rated * rocof / s.f_n).clamp(-bound, bound)
+pub fn inertia_power(p: &Params, rocof: f64) -> f64 {
+    let bound = p.dP_support_max * p.P_rated;
+    saturate(-p.K_inertia * p.P_rated * rocof / p.f_n, -bound, bound)
 }
 
 /// Droop with dead band [W]: `-P_rated dz(f - f_n, f_deadband)/(droop f_n)`.
-pub fn droop_power(s: &SupportParams, p_rated: f64, f: f64) -> f64 {
-    let df = f - s.f_n;
-    let beyond = df - df.clamp(-s.f_deadband, s.f_deadband);
-    -p_rated * beyond / (s.droop * s.f_n)
+pub fn droop_power(p: &Params, f: f64) -> f64 {
+    -p.P_rated * dead_zone(f - p.f_n, p.f_deadband) / (p.droop * p.f_n)
 }
 
 /// The LFSM-O power limit [W] at `f` from the power `p_threshold` [W]
 /// delivered when the frequency crossed `f_n + f_lfsm_o`.
-pub fn lfsm_o_limit(s: &SupportParams, p_rated: f64, f: f64, p_threshold: f64) -> f64 {
-    let excess = f - s.f_n - s.f_lfsm_o;
-    p_threshold - p_rated * excess / (s.droop_lfsm_o * s.f_n)
+pub fn lfsm_o_limit(p: &Params, f: f64, p_threshold: f64) -> f64 {
+    let excess = f - p.f_n - p.f_lfsm_o;
+    p_threshold - p.P_rated * excess / (p.droop_lfsm_o * p.f_n)
 }
 
 /// What the controller knows at a sample, for [`SupportState::sample`].
@@ -287,8 +255,6 @@ pub struct SampleInputs {
     pub t: f64,
     pub f: f64,
     pub p_ref: f64,
-    /// Rated power [W].
-    pub p_rated: f64,
     /// Rotor speed [rad/s].
     pub omega: f64,
     /// Power delivered now, applied torque times speed [W].
@@ -296,8 +262,9 @@ pub struct SampleInputs {
 }
 
 impl SupportState {
-    /// Step 1 of a sample: the frequency filter and the power ceiling.
-    pub fn sample_cap(&mut self, s: &SupportParams, x: &SampleInputs) {
+    /// Step 1 of a sample: the frequency filter and the power ceiling
+    /// (`P_ref` alone unless `enabled`, the parameter `frequency_support`).
+    pub fn sample_cap(&mut self, s: &Params, enabled: bool, x: &SampleInputs) {
         let dt = x.t - self.t_last;
         if dt > 0.0 {
             self.f_lowpass = rocof_lowpass(self.f_lowpass, self.f_last, x.f, s.tau_rocof, dt);
@@ -305,11 +272,11 @@ impl SupportState {
         self.f_last = x.f;
         self.t_last = x.t;
         self.rocof = (x.f - self.f_lowpass) / s.tau_rocof;
-        if !s.enabled {
-            self.p_cap = power_cap(x.p_rated, x.p_ref);
+        if !enabled {
+            self.p_cap = power_cap(s.P_rated, x.p_ref);
             return;
         }
-        let mut cap = x.p_rated.min(x.p_ref + droop_power(s, x.p_rated, x.f));
+        let mut cap = s.P_rated.min(x.p_ref + droop_power(s, x.f));
         if x.f > s.f_n + s.f_lfsm_o {
             if self.p_threshold.is_nan() {
                 // The tracking law's power at the last sample: what the plant
@@ -317,7 +284,7 @@ impl SupportState {
                 // lowered the delivered power by the transient inertial response).
                 self.p_threshold = self.p_law;
             }
-            cap = cap.min(lfsm_o_limit(s, x.p_rated, x.f, self.p_threshold));
+            cap = cap.min(lfsm_o_limit(s, x.f, self.p_threshold));
         } else {
             self.p_threshold = f64::NAN;
         }
@@ -327,16 +294,23 @@ impl SupportState {
     /// Step 2 of a sample: the inertial response's phase and the torque
     /// command over the coming step of `h` [s], given the law's power
     /// `p_law` [W] (its saturated torque times ω, under the new ceiling).
-    pub fn sample_command(&mut self, s: &SupportParams, x: &SampleInputs, p_law: f64, h: f64) {
+    pub fn sample_command(
+        &mut self,
+        s: &Params,
+        enabled: bool,
+        x: &SampleInputs,
+        p_law: f64,
+        h: f64,
+    ) {
         self.p_law = p_law;
-        if !s.enabled {
+        if !enabled {
             self.command = TorqueCommand::Add(0.0);
             self.p_support = 0.0;
             return;
         }
-        let dp_inertia = inertia_power(s, x.p_rated, self.rocof);
-        let threshold = INERTIA_THRESHOLD * x.p_rated;
-        let can_support = x.omega > s.omega_min;
+        let dp_inertia = inertia_power(s, self.rocof);
+        let threshold = INERTIA_THRESHOLD * s.P_rated;
+        let can_support = x.omega > s.omega_support_min;
         // The support holds while the frequency stays below the droop's dead
         // band, not only while it falls: ending it at the nadir would start the
         // speed recovery (a dip in power) while the grid is still short.
@@ -360,8 +334,8 @@ impl SupportState {
             _ => {}
         }
         if self.phase == Phase::Recovery {
-            let floor = (self.p_before - s.recovery_dip_max * x.p_rated)
-                .max(self.p_release - s.recovery_rate * x.p_rated * self.phase_time);
+            let floor = (self.p_before - s.recovery_dip_max * s.P_rated)
+                .max(self.p_release - s.recovery_rate * s.P_rated * self.phase_time);
             if p_law >= floor || !can_support || self.phase_time >= RECOVERY_TIME_MAX {
                 self.phase = Phase::Idle;
                 self.phase_time = 0.0;
@@ -397,21 +371,22 @@ impl SupportState {
 mod tests {
     use super::*;
 
-    fn params() -> SupportParams {
-        SupportParams {
-            enabled: true,
+    fn params() -> Params {
+        Params {
+            P_rated: 600e3,
             f_n: 50.0,
-            k_inertia: 10.0,
+            K_inertia: 10.0,
             tau_rocof: 0.1,
             droop: 0.05,
             f_deadband: 0.036,
             f_lfsm_o: 0.2,
             droop_lfsm_o: 0.05,
-            dp_max: 0.1,
+            dP_support_max: 0.1,
             t_support_max: 10.0,
-            omega_min: 1.6,
+            omega_support_min: 1.6,
             recovery_rate: 0.05,
             recovery_dip_max: 0.05,
+            ..Params::default()
         }
     }
 
@@ -444,19 +419,16 @@ mod tests {
     #[test]
     fn the_droop_is_zero_inside_its_dead_band_and_linear_outside() {
         let s = params();
-        assert_eq!(droop_power(&s, 600e3, 50.03), 0.0);
+        assert_eq!(droop_power(&s, 50.03), 0.0);
         // 0.5 Hz above: (0.5 - 0.036)/(0.05 * 50) of P_rated less.
-        let dp = droop_power(&s, 600e3, 50.5);
+        let dp = droop_power(&s, 50.5);
         assert!((dp + 600e3 * 0.464 / 2.5).abs() < 1e-6, "{dp}");
-        assert!(
-            (droop_power(&s, 600e3, 49.5) + dp).abs() < 1e-6,
-            "symmetric"
-        );
+        assert!((droop_power(&s, 49.5) + dp).abs() < 1e-6, "symmetric");
     }
 
     #[test]
     fn lfsm_o_lowers_the_cap_from_the_power_at_the_threshold() {
-        let s = SupportParams {
+        let s = Params {
             f_deadband: 0.5,
             ..params()
         };
@@ -466,15 +438,14 @@ mod tests {
             t: 0.0,
             f: 50.1,
             p_ref: 600e3,
-            p_rated: 600e3,
             omega: 3.0,
             p_delivered: 300e3,
         };
-        st.sample_cap(&s, &x);
+        st.sample_cap(&s, true, &x);
         assert!(st.p_threshold.is_nan() && st.p_cap == 600e3);
         x.t = 1.0;
         x.f = 50.5;
-        st.sample_cap(&s, &x);
+        st.sample_cap(&s, true, &x);
         // 0.3 Hz beyond the threshold at 5 %: 12 % of P_rated below 300 kW.
         assert!(
             (st.p_cap - (300e3 - 0.12 * 600e3)).abs() < 1e-6,
@@ -484,11 +455,11 @@ mod tests {
         // The latch holds although the law's power has dropped meanwhile.
         x.t = 2.0;
         st.p_law = 228e3;
-        st.sample_cap(&s, &x);
+        st.sample_cap(&s, true, &x);
         assert!((st.p_cap - 228e3).abs() < 1e-6);
         x.t = 3.0;
         x.f = 50.0;
-        st.sample_cap(&s, &x);
+        st.sample_cap(&s, true, &x);
         assert!(st.p_threshold.is_nan() && st.p_cap == 600e3);
     }
 
@@ -502,32 +473,31 @@ mod tests {
             t: 0.0,
             f: 49.9,
             p_ref: p_rated,
-            p_rated,
             omega: 3.0,
             p_delivered: 300e3,
         };
         let h = 0.1;
-        st.sample_command(&s, &x, 300e3, h);
+        st.sample_command(&s, true, &x, 300e3, h);
         assert_eq!(st.phase, Phase::Inertia);
         // 10 s x 0.5 Hz/s / 50 Hz: 10 % of P_rated on top of 300 kW.
         assert_eq!(st.command, TorqueCommand::Floor(360e3));
         let mut steps = 1;
         while st.phase == Phase::Inertia {
             x.p_delivered = 360e3;
-            st.sample_command(&s, &x, 250e3, h);
+            st.sample_command(&s, true, &x, 250e3, h);
             steps += 1;
         }
         assert_eq!(steps, 101, "the phase lasts t_support_max = 10 s");
         let mut lowest = f64::INFINITY;
         for _ in 0..100 {
-            st.sample_command(&s, &x, 250e3, h);
+            st.sample_command(&s, true, &x, 250e3, h);
             if let TorqueCommand::Floor(p) = st.command {
                 lowest = lowest.min(p);
             }
         }
         assert!((lowest - (300e3 - 0.05 * p_rated)).abs() < 1e-6, "{lowest}");
         // The law's power back above the floor ends the recovery.
-        st.sample_command(&s, &x, 280e3, h);
+        st.sample_command(&s, true, &x, 280e3, h);
         assert_eq!(st.phase, Phase::Idle);
         assert_eq!(st.command, TorqueCommand::Add(0.0));
     }
@@ -541,24 +511,23 @@ mod tests {
             t: 0.0,
             f: 49.8,
             p_ref: p_rated,
-            p_rated,
             omega: 3.0,
             p_delivered: 300e3,
         };
         st.rocof = -0.5;
-        st.sample_command(&s, &x, 300e3, 0.1);
+        st.sample_command(&s, true, &x, 300e3, 0.1);
         assert_eq!(st.phase, Phase::Inertia);
         // The frequency stops falling at 49.8 Hz (below the 36 mHz band): held,
         // at the pre-event power, not below it.
         st.rocof = 0.0;
         for _ in 0..20 {
-            st.sample_command(&s, &x, 280e3, 0.1);
+            st.sample_command(&s, true, &x, 280e3, 0.1);
         }
         assert_eq!(st.phase, Phase::Inertia);
         assert_eq!(st.command, TorqueCommand::Floor(300e3));
         // Back within the band: the speed recovery begins.
         x.f = 49.99;
-        st.sample_command(&s, &x, 280e3, 0.1);
+        st.sample_command(&s, true, &x, 280e3, 0.1);
         assert_eq!(st.phase, Phase::Recovery);
     }
 

@@ -24,25 +24,11 @@ pub mod params;
 pub mod pitch_schedule;
 pub mod wind_estimator;
 
-use controller::{
-    default_power_coefficient, AdaptationLaw, AeroTorqueModel, ControlLaw, Controller,
-    ControllerParams,
-};
+use controller::{default_power_coefficient, ControlLaw, Controller, Setup};
 use fmu_export::{Environment, Model, Report};
-use frequency_support::{SupportParams, SupportState};
+use frequency_support::SupportState;
 
 fmu_export::variables!();
-
-impl ControllerParams {
-    /// The parameters of the XML's start values, the defaults: the FMU's
-    /// parameters before a master sets any (with the start value of
-    /// `tolerance` as `rtol`, and [`default_power_coefficient`]).
-    pub fn from_start_values() -> Self {
-        let v = Vars::default();
-        PowerFlowController::params_from_vars(&v, v.tolerance)
-            .expect("the start values of modelDescription/PowerFlowController.xml are valid")
-    }
-}
 
 /// The FMU model: once prepared, the controller.
 #[derive(Clone, Debug, Default)]
@@ -55,7 +41,7 @@ pub struct PowerFlowController {
 /// and the wind estimator's states.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct State {
-    x: controller::ControllerState,
+    x: controller::Continuous,
     discrete: controller::DiscreteState,
     time: f64,
     h_guess: f64,
@@ -81,97 +67,6 @@ fmu_export::model_state!(State {
 });
 
 impl PowerFlowController {
-    /// The controller's parameters from the FMU variables, with the relative
-    /// tolerance `rtol` of the internal integration. Messages name the FMU
-    /// variable at fault.
-    pub fn params_from_vars(v: &Vars, rtol: f64) -> Result<ControllerParams, String> {
-        let p = ControllerParams {
-            law: ControlLaw::from_code(v.law)?,
-            aero_torque_model: AeroTorqueModel::from_code(v.aero_torque_model)?,
-            consistent_reference: v.consistent_reference,
-            rho: v.rho,
-            radius: v.R,
-            lambda_opt: v.lambda_opt,
-            cp_max: v.C_p_max,
-            k_opt: v.K_opt,
-            j_t: v.J_T,
-            k_t: v.K_T,
-            j_t_hat_start: v.J_T_hat_start,
-            k_t_hat_start: v.K_T_hat_start,
-            j_t_hat_min: v.J_T_hat_min,
-            j_t_hat_max: v.J_T_hat_max,
-            k_t_hat_min: v.K_T_hat_min,
-            k_t_hat_max: v.K_T_hat_max,
-            k_d: v.K_D,
-            gamma_1: v.gamma_1,
-            gamma_2: v.gamma_2,
-            tau_v: v.tau_v,
-            tau_d: v.tau_d,
-            tau_g: v.tau_g,
-            t_g_max: v.T_g_max,
-            t_g_rate_max: v.T_g_rate_max,
-            rtol,
-            p_rated: v.P_rated,
-            omega_rated: v.omega_rated,
-            omega_cut_in: v.omega_cut_in,
-            k_reduction: v.K_reduction,
-            vs_omega_n: v.vs_omega_n,
-            vs_zeta: v.vs_zeta,
-            beta_min: v.beta_min,
-            beta_max: v.beta_max,
-            beta_rate_max: v.beta_rate_max,
-            tau_beta: v.tau_beta,
-            pitch_omega_n: v.pitch_omega_n,
-            pitch_zeta: v.pitch_zeta,
-            braking_limits: v.braking_limits,
-            feedforward_max: v.feedforward_max,
-            torque_floor_fraction: v.torque_floor_fraction,
-            adaptation: AdaptationLaw::from_code(v.adaptation)?,
-            sigma: v.sigma,
-            dead_zone: v.dead_zone,
-            pe_time_constant: v.pe_time_constant,
-            pe_threshold: v.pe_threshold,
-            power_coefficient: default_power_coefficient,
-            support: SupportParams {
-                enabled: match v.frequency_support {
-                    0 => false,
-                    1 => true,
-                    code => {
-                        return Err(format!(
-                            "frequency_support = {code} is not a mode: use 0 (off) or 1 (inertia, droop and LFSM-O)"
-                        ))
-                    }
-                },
-                f_n: v.f_n,
-                k_inertia: v.K_inertia,
-                tau_rocof: v.tau_rocof,
-                droop: v.droop,
-                f_deadband: v.f_deadband,
-                f_lfsm_o: v.f_lfsm_o,
-                droop_lfsm_o: v.droop_lfsm_o,
-                dp_max: v.dP_support_max,
-                t_support_max: v.t_support_max,
-                omega_min: v.omega_support_min,
-                recovery_rate: v.recovery_rate,
-                recovery_dip_max: v.recovery_dip_max,
-            },
-            estimator: wind_estimator::EstimatorParams {
-                enabled: match v.wind_estimator {
-                    0 => false,
-                    1 => true,
-                    code => {
-                        return Err(format!(
-                            "wind_estimator = {code} is not a mode: use 0 (the measured v_meas) or 1 (the I&I estimate)"
-                        ))
-                    }
-                },
-                gamma: v.gamma_wse,
-            },
-        };
-        p.validate()?;
-        Ok(p)
-    }
-
     /// The controller, once initialized.
     pub fn controller(&self) -> Option<&Controller> {
         self.controller.as_ref()
@@ -180,8 +75,7 @@ impl PowerFlowController {
     /// Applies the tunable parameters (law, K_D, gamma_1, gamma_2) the master
     /// may have changed since the last step. No allocation unless refused.
     fn apply_tunables(v: &Vars, c: &mut Controller) -> Result<(), String> {
-        let law = ControlLaw::from_code(v.law)?;
-        c.set_tunables(law, v.K_D, v.gamma_1, v.gamma_2)
+        c.set_tunables(ControlLaw::from_code(v.law)?, v.K_D, v.gamma_1, v.gamma_2)
     }
 
     fn write_outputs(&self, v: &mut Vars) {
@@ -209,16 +103,14 @@ impl PowerFlowController {
         v.K_i_pitch = o.k_i_pitch;
         v.excitation_rms = o.excitation_rms;
         v.adaptation_gate = o.adaptation_gate;
-        [
-            v.time_zero_power,
-            v.time_at_torque_floor,
-            v.time_at_power_limit,
-            v.time_at_torque_max,
-            v.time_at_torque_rate_limit,
-            v.time_at_feedforward_limit,
-            v.time_at_pitch_rate_limit,
-            v.time_adaptation_frozen,
-        ] = o.times;
+        v.time_zero_power = o.times.zero_power;
+        v.time_at_torque_floor = o.times.at_torque_floor;
+        v.time_at_power_limit = o.times.at_power_limit;
+        v.time_at_torque_max = o.times.at_torque_max;
+        v.time_at_torque_rate_limit = o.times.at_torque_rate_limit;
+        v.time_at_feedforward_limit = o.times.at_feedforward_limit;
+        v.time_at_pitch_rate_limit = o.times.at_pitch_rate_limit;
+        v.time_adaptation_frozen = o.times.adaptation_frozen;
         v.K_opt_used = c.k_opt();
         v.rocof = o.rocof;
         v.P_support = o.p_support;
@@ -233,14 +125,16 @@ impl Model for PowerFlowController {
     type Vars = Vars;
     type State = State;
 
-    /// Builds the parameters from the variables (a tolerance from
-    /// fmi2SetupExperiment overrides `tolerance`), validates them and builds
-    /// the controller for the current inputs.
+    /// The controller of the parameters (a tolerance from
+    /// fmi2SetupExperiment overrides `tolerance`), their relations checked,
+    /// for the current inputs.
     fn prepare(&mut self, v: &Vars, env: &Environment) -> Result<(), String> {
-        let rtol = env.relative_tolerance(v.tolerance)?;
-        let p = Self::params_from_vars(v, rtol)?;
-        let mut c = Controller::new(p, v.omega_r, v.v_meas)?;
-        c.set_grid_inputs(v.f_grid, v.P_ref)?;
+        let setup = Setup {
+            rtol: env.relative_tolerance(v.tolerance)?,
+            power_coefficient: default_power_coefficient,
+        };
+        let mut c = Controller::with_setup(Params::of(v), setup, v.omega_r, v.v_meas)?;
+        c.set_grid_inputs(v.f_grid, v.P_ref);
         self.controller = Some(c);
         Ok(())
     }
@@ -258,8 +152,8 @@ impl Model for PowerFlowController {
             .controller
             .as_mut()
             .ok_or("the controller is not prepared")?;
-        let f_n = c.params().support.f_n;
-        if c.params().support.enabled && (v.f_grid - f_n).abs() > 0.1 * f_n {
+        let f_n = v.f_n;
+        if c.modes().frequency_support && (v.f_grid - f_n).abs() > 0.1 * f_n {
             return Err(format!(
                 "f_grid = {} Hz is more than 10 % from f_n = {f_n} Hz with frequency_support on: connect f_grid to the grid's frequency (or set its start)",
                 v.f_grid
@@ -284,19 +178,16 @@ impl Model for PowerFlowController {
             if let Err(e) = Self::apply_tunables(v, c) {
                 report.warning(&format!("{e}; the previous values stay in use"));
             }
-            let grid = c.set_grid_inputs(v.f_grid, v.P_ref);
-            if let Err(e) = grid.and_then(|()| c.set_inputs(v.omega_r, v.v_meas)) {
-                report.warning(&format!(
-                    "{e}; the outputs keep the previous inputs (the next step will fail)"
-                ));
-            }
+            c.set_grid_inputs(v.f_grid, v.P_ref);
+            c.set_inputs(v.omega_r, v.v_meas);
         }
         self.write_outputs(v);
     }
 
-    /// Integrates the controller over `[t, t + h]` with the inputs held.
-    /// Works on a copy: on any error (refused tunable, integration failure)
-    /// the state is left as it was.
+    /// Integrates the controller over `[t, t + h]` with the inputs held. On
+    /// an error (a refused tunable, an integration failure) the controller's
+    /// states are left as they were; the tunables and inputs taken are the
+    /// variables', which the next step takes again.
     fn do_step(
         &mut self,
         v: &mut Vars,
@@ -304,11 +195,13 @@ impl Model for PowerFlowController {
         h: f64,
         report: &mut dyn Report,
     ) -> Result<(), String> {
-        let mut c = self.controller.ok_or("the controller is not initialized")?;
-        Self::apply_tunables(v, &mut c)?;
-        c.set_grid_inputs(v.f_grid, v.P_ref)?;
+        let c = self
+            .controller
+            .as_mut()
+            .ok_or("the controller is not initialized")?;
+        Self::apply_tunables(v, c)?;
+        c.set_grid_inputs(v.f_grid, v.P_ref);
         c.step(t, h, v.omega_r, v.v_meas)?;
-        self.controller = Some(c);
         let was_saturated = v.saturated;
         self.write_outputs(v);
         if was_saturated != v.saturated && report.events_enabled() {
@@ -354,8 +247,7 @@ impl Model for PowerFlowController {
             xi: s.estimate.0,
             v: s.estimate.1,
         };
-        self.controller = Some(Controller::restore(
-            *c.params(),
+        self.controller = Some(c.restore(
             s.x,
             s.discrete,
             s.time,

@@ -7,7 +7,8 @@
 //! rejections per communication step and the time per controller step;
 //! `PFC_PROBE_OUT=<file>` writes the trajectory for comparisons.
 
-use crate::controller::{Controller, ControllerParams, N_STATES};
+use crate::controller::{Controller, N_STATES};
+use crate::Params;
 use numerics::{integrate, OdeSystem, Tolerances};
 use std::time::Instant;
 
@@ -55,12 +56,7 @@ struct Probe {
     saturated_steps: u64,
 }
 
-fn run(
-    params: ControllerParams,
-    t_end: f64,
-    h: f64,
-    trajectory: &mut Vec<[f64; N_STATES + 1]>,
-) -> Probe {
+fn run(params: Params, t_end: f64, h: f64, trajectory: &mut Vec<[f64; N_STATES + 1]>) -> Probe {
     let mut wind = Wind {
         state: 12345,
         ou: 0.0,
@@ -76,7 +72,7 @@ fn run(
     let mut ns = 0u128;
     for k in 0..n {
         let t = k as f64 * h;
-        c.set_inputs(omega[0], v).unwrap();
+        c.set_inputs(omega[0], v);
         let out = c.outputs();
         if out.saturated {
             probe.saturated_steps += 1;
@@ -103,7 +99,7 @@ fn run(
             );
         }
         let mut row = [0.0; N_STATES + 1];
-        row[..N_STATES].copy_from_slice(c.state());
+        row[..N_STATES].copy_from_slice(&c.state().to_array());
         row[N_STATES] = omega[0];
         trajectory.push(row);
         v = wind.next(t, h);
@@ -118,12 +114,12 @@ fn probe_internal_steps_per_communication_step() {
     let h = 0.01;
     let n = 60000.0;
     for (name, params) in [
-        ("default", ControllerParams::from_start_values()),
+        ("default", Params::default()),
         (
             "law 1 (ISC)",
-            ControllerParams {
-                law: crate::controller::ControlLaw::IndirectSpeedControl,
-                ..ControllerParams::from_start_values()
+            Params {
+                law: crate::controller::ControlLaw::IndirectSpeedControl.code(),
+                ..Params::default()
             },
         ),
     ] {
@@ -157,9 +153,9 @@ fn probe_internal_steps_per_communication_step() {
 #[ignore]
 fn probe_micro_costs() {
     use numerics::linalg::Lu;
-    let params = ControllerParams::from_start_values();
+    let params = Params::default();
     let c = Controller::new(params, 2.5, 7.0).unwrap();
-    let y = *c.state();
+    let y = c.state().to_array();
     let n = 1_000_000;
     let mut acc = 0.0;
     let t0 = Instant::now();
@@ -212,7 +208,7 @@ fn probe_micro_costs() {
     for k in 0..n {
         let mut cc = c;
         cc.step(0.0, 0.01, 2.5 + 1e-9 * k as f64, 7.0).unwrap();
-        acc += cc.state()[4];
+        acc += cc.state().t_g;
     }
     let step_ns = t0.elapsed().as_nanos() as f64 / n as f64;
     eprintln!("rhs {rhs_ns:.1} ns, jacobian {jac_ns:.1} ns, LU + 3 solves {lu_ns:.1} ns, powf {pow_ns:.1} ns, one step at constant inputs from equilibrium {step_ns:.1} ns ({acc:e} {e})");
@@ -224,9 +220,9 @@ fn probe_tolerance_effect() {
     let n = 60000.0;
     let mut reference = Vec::with_capacity(60000);
     run(
-        ControllerParams {
-            rtol: 1e-10,
-            ..ControllerParams::from_start_values()
+        Params {
+            tolerance: 1e-10,
+            ..Params::default()
         },
         600.0,
         0.01,
@@ -235,9 +231,9 @@ fn probe_tolerance_effect() {
     for rtol in [1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3] {
         let mut traj = Vec::with_capacity(60000);
         let p = run(
-            ControllerParams {
-                rtol,
-                ..ControllerParams::from_start_values()
+            Params {
+                tolerance: rtol,
+                ..Params::default()
             },
             600.0,
             0.01,

@@ -227,8 +227,7 @@ fn run(case: &Case) -> (u64, String) {
     record(&mut i, &mut y, &mut hash, &mut trace);
     for k in 0..STEPS {
         let t = k as f64 * H;
-        if case.switch.is_some() && k == 20_000 {
-            let (law, k_d) = case.switch.unwrap();
+        if let (Some((law, k_d)), 20_000) = (case.switch, k) {
             assert_eq!(i.set_integer(&[vr::law], &[law]), Status::Ok);
             assert_eq!(i.set_real(&[vr::K_D], &[k_d]), Status::Ok);
         }

@@ -18,15 +18,6 @@
 /// Wind speed [m/s] below which the estimate is held: λ = ωR/v̂ would blow up.
 pub const V_EST_MIN: f64 = 0.5;
 
-/// The estimator's parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EstimatorParams {
-    /// `wind_estimator`: true = the controller uses v̂ instead of `v_meas`.
-    pub enabled: bool,
-    /// `gamma_wse`: the estimator gain γ [m/rad] (v̂ per rad/s of rotor speed).
-    pub gamma: f64,
-}
-
 /// The estimator's state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WindEstimate {
@@ -76,21 +67,14 @@ impl WindEstimate {
         }
     }
 
-    /// The sample at rotor speed `omega` [rad/s], applied torque `t_g` [N.m]
+    /// The sample with the gain `gamma` [m/rad] (`gamma_wse`, v̂ per rad/s of
+    /// rotor speed) at rotor speed `omega` [rad/s], applied torque `t_g` [N.m]
     /// and pitch `beta` [rad]: the estimate for the coming step of `h` [s],
     /// then ξ advanced over it.
-    pub fn sample(
-        &mut self,
-        p: &EstimatorParams,
-        m: &RotorModel,
-        omega: f64,
-        t_g: f64,
-        beta: f64,
-        h: f64,
-    ) {
-        self.v = (self.xi + p.gamma * omega).max(V_EST_MIN);
+    pub fn sample(&mut self, gamma: f64, m: &RotorModel, omega: f64, t_g: f64, beta: f64, h: f64) {
+        self.v = (self.xi + gamma * omega).max(V_EST_MIN);
         let residual = m.torque(omega, self.v, beta) - m.k_t * omega - t_g;
-        self.xi -= p.gamma / m.j_t * residual * h;
+        self.xi -= gamma / m.j_t * residual * h;
     }
 }
 
@@ -113,17 +97,14 @@ mod tests {
         // The rotor held at 2.8 rad/s in 8 m/s with the torque that balances it
         // (so that ω stays constant): the estimate, started at 5 m/s, converges.
         let m = model();
-        let p = EstimatorParams {
-            enabled: true,
-            gamma: 15.0,
-        };
+        let gamma = 15.0;
         let (omega, v, beta) = (2.8, 8.0, 0.0);
         let t_g = m.torque(omega, v, beta) - m.k_t * omega;
-        let mut e = WindEstimate::new(5.0, omega, p.gamma);
+        let mut e = WindEstimate::new(5.0, omega, gamma);
         let mut t: f64 = 0.0;
         let mut after_2s = 0.0;
         while t < 20.0 {
-            e.sample(&p, &m, omega, t_g, beta, 0.01);
+            e.sample(gamma, &m, omega, t_g, beta, 0.01);
             t += 0.01;
             if (t - 2.0).abs() < 0.005 {
                 after_2s = e.v;
