@@ -401,7 +401,7 @@ pub struct Controller {
 }
 
 /// The divisions of the right-hand side, done once per parameter set (it
-/// runs seven times per step; docs/benchmarks.md has what that saves). The
+/// runs seven times per step; the crate's docs/benchmarks.md has what that saves). The
 /// blocks take them as arguments
 /// ([`first_order_rate`], [`ramp`], [`omega_reference_by_ratio`]), and their
 /// tests compare them with the plain forms.
