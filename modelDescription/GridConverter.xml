@@ -32,6 +32,15 @@
     <Unit name="J"><BaseUnit kg="1" m="2" s="-2"/><DisplayUnit name="MJ" factor="1e-06"/></Unit>
     <Unit name="pu"/>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="ReactivePowerMode" description="Reactive-power control">
+      <Enumeration>
+        <Item name="Q_ref" value="0" description="Q = Q_ref"/>
+        <Item name="power_factor" value="1" description="constant power factor power_factor"/>
+        <Item name="Q_V_droop" value="2" description="Q(V) droop about V_ref"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logStatusError" description="Errors: refused calls and arguments, invalid parameters and inputs"/>
     <Category name="logStatusWarning" description="Warnings"/>
@@ -48,7 +57,7 @@
     <!-- 6 --><ScalarVariable name="S_n" valueReference="5" causality="parameter" variability="fixed" description="Converter rating per turbine (600 kW at power factor 0.9)"><Real unit="VA" start="666700" min="1" displayUnit="MVA"/></ScalarVariable>
     <!-- 7 --><ScalarVariable name="S_base" valueReference="6" causality="parameter" variability="fixed" description="System base of P_inj and Q_inj (and of Q_ref)"><Real unit="VA" start="100000000" min="1" displayUnit="MVA"/></ScalarVariable>
     <!-- 8 --><ScalarVariable name="f_n" valueReference="7" causality="parameter" variability="fixed" description="Nominal grid frequency (50 or 60 Hz)"><Real unit="Hz" start="60" min="1"/></ScalarVariable>
-    <!-- 9 --><ScalarVariable name="q_mode" valueReference="8" causality="parameter" variability="fixed" description="Reactive power: 0 = Q_ref; 1 = constant power factor power_factor; 2 = Q(V) droop about V_ref"><Integer start="0" min="0" max="2"/></ScalarVariable>
+    <!-- 9 --><ScalarVariable name="q_mode" valueReference="8" causality="parameter" variability="fixed" description="Reactive power: 0 = Q_ref; 1 = constant power factor power_factor; 2 = Q(V) droop about V_ref"><Enumeration declaredType="ReactivePowerMode" start="0"/></ScalarVariable>
     <!-- 10 --><ScalarVariable name="power_factor" valueReference="9" causality="parameter" variability="fixed" description="q_mode 1: power factor, positive = injects Q (over-excited), negative = absorbs; |power_factor| at least 0.1"><Real unit="1" start="1" min="-1" max="1"/></ScalarVariable>
     <!-- 11 --><ScalarVariable name="V_ref" valueReference="10" causality="parameter" variability="fixed" description="q_mode 2: voltage set point of the Q(V) droop"><Real unit="pu" start="1" min="0"/></ScalarVariable>
     <!-- 12 --><ScalarVariable name="Q_V_droop" valueReference="11" causality="parameter" variability="fixed" description="q_mode 2: voltage deviation that asks full reactive current, Q = (V_ref - V_t)/Q_V_droop pu of the rating; must be positive"><Real unit="1" start="0.05" min="0"/><Annotations><Tool name="fmu_export"><Bounds minExclusive="true"/></Tool></Annotations></ScalarVariable>

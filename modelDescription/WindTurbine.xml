@@ -37,6 +37,14 @@
     <Unit name="W"><BaseUnit kg="1" m="2" s="-3"/><DisplayUnit name="kW" factor="0.001"/></Unit>
     <Unit name="pu"/>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="DriveTrain" description="Drive-train model">
+      <Enumeration>
+        <Item name="one_mass" value="1" description="one-mass, Eq. (1)"/>
+        <Item name="two_mass" value="2" description="two-mass with a flexible low-speed shaft (Sec. II, Fig. 2)"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logStatusError" description="Errors: refused calls and arguments, invalid parameters (named), non-finite inputs, unreadable or malformed C_P tables (file:line: reason)"/>
     <Category name="logStatusWarning" description="Warnings, once per episode: wind speed at or below 0.1 m/s, rotor stalled at standstill (negative net torque)"/>
@@ -56,7 +64,7 @@
     <!-- 9 --><ScalarVariable name="omega_r_start" valueReference="8" causality="parameter" variability="fixed" description="Initial rotor speed; the start value lies below the 7 m/s optimum 2.49 rad/s so that the reference run shows the approach to equilibrium; must be >= 0"><Real unit="rad/s" start="2.0" min="0"/></ScalarVariable>
     <!-- 10 --><ScalarVariable name="cp_table" valueReference="9" causality="parameter" variability="fixed" description="Empty: the built-in analytic CART C_P surface (Heier/Slootweg form scaled to peak at lambda = 7.7). Otherwise a ROSCO Cp_Ct_Cq.&lt;turbine&gt;.txt rotor-performance file (pitch in degrees); a relative path is resolved against the FMU's resources folder, which ships Cp_Ct_Cq.CART_analytic.txt; a regular file of at most 64 MiB (lines at most 64 KiB, at most 2^20 table entries), FIFOs, devices and folders are refused unread; bicubic-spline interpolation, edge values held outside the table"><String start=""/></ScalarVariable>
     <!-- 11 --><ScalarVariable name="P_base" valueReference="10" causality="parameter" variability="fixed" description="Power base of P_e_pu (paper Table I: 600 kW generator electric power); must be > 0"><Real unit="W" start="600e3" min="0"/><Annotations><Tool name="fmu_export"><Bounds minExclusive="true"/></Tool></Annotations></ScalarVariable>
-    <!-- 12 --><ScalarVariable name="drive_train" valueReference="11" causality="parameter" variability="fixed" description="Drive-train model: 1 = one-mass, Eq. (1); 2 = two-mass of Sec. II, Fig. 2 (J_r = J_T - n_g^2 J_g, K_r = K_T - n_g^2 K_g, flexible low-speed shaft k_s, c_s)"><Integer start="1" min="1" max="2"/></ScalarVariable>
+    <!-- 12 --><ScalarVariable name="drive_train" valueReference="11" causality="parameter" variability="fixed" description="Drive-train model: 1 = one-mass, Eq. (1); 2 = two-mass of Sec. II, Fig. 2 (J_r = J_T - n_g^2 J_g, K_r = K_T - n_g^2 K_g, flexible low-speed shaft k_s, c_s)"><Enumeration declaredType="DriveTrain" start="1"/></ScalarVariable>
     <!-- 13 --><ScalarVariable name="J_g" valueReference="12" causality="parameter" variability="fixed" description="Generator inertia on the high-speed shaft (NREL CART published studies: about 46 kg.m2, 8.6e4 kg.m2 referred to the rotor); two-mass model only; must be > 0 and n_g^2 J_g below J_T"><Real unit="kg.m2" start="46" min="0"/><Annotations><Tool name="fmu_export"><Bounds minExclusive="true"/></Tool></Annotations></ScalarVariable>
     <!-- 14 --><ScalarVariable name="K_g" valueReference="13" causality="parameter" variability="fixed" description="Generator external viscous damping on the high-speed shaft (assumption: 0, all of K_T lumped on the rotor shaft); two-mass model only; must be >= 0 and n_g^2 K_g at most K_T"><Real unit="N.m.s/rad" start="0" min="0"/></ScalarVariable>
     <!-- 15 --><ScalarVariable name="k_s" valueReference="14" causality="parameter" variability="fixed" description="Low-speed-shaft torsional stiffness, T_ls = k_s theta + c_s (omega_r - omega_g / n_g) (a chosen value that puts the free-free drive-train mode at 3.0 Hz; the CART's tuned structural model is in K. A. Stol, NREL/SR-500-32087, 2004); two-mass model only; must be > 0"><Real unit="N.m/rad" start="2.4e7" min="0"/><Annotations><Tool name="fmu_export"><Bounds minExclusive="true"/></Tool></Annotations></ScalarVariable>

@@ -552,6 +552,20 @@ impl Library {
             experiment: (None, 0.0, None),
             booleans: Vec::new(),
             terminate_requested: false,
+            enumerations: match self.api {
+                Functions::Fmi2(_) => Vec::new(),
+                Functions::Fmi3(_) => {
+                    let mut e: Vec<u32> = self
+                        .model()
+                        .variables
+                        .iter()
+                        .filter(|v| v.var_type == crate::VarType::Enumeration)
+                        .map(|v| v.value_reference)
+                        .collect();
+                    e.sort_unstable();
+                    e
+                }
+            },
         })
     }
 }
@@ -628,6 +642,9 @@ pub struct Instance {
     booleans: Vec<fmi3_abi::fmi3Boolean>,
     /// FMI 3.0: a step returned `terminateSimulation = true` (until the next reset).
     terminate_requested: bool,
+    /// FMI 3.0: the value references of the Enumerations (sorted), which the
+    /// Integer calls route through fmi3GetInt64/fmi3SetInt64.
+    enumerations: Vec<u32>,
 }
 
 // SAFETY: FMI 2.0 allows an instance to be used from another thread as long as calls
@@ -644,6 +661,9 @@ fn check3(status: fmi3_abi::fmi3Status) -> Result<(), Status> {
 
 macro_rules! get_set {
     ($get:ident, $set:ident, $get3:ident, $set3:ident, $t:ty) => {
+        get_set!($get, $set, $get, $set, $get3, $set3, $t);
+    };
+    ($get:ident, $set:ident, $get2:ident, $set2:ident, $get3:ident, $set3:ident, $t:ty) => {
         /// fmi2Get... / fmi3Get...: `values[i]` of `vrs[i]` (equal lengths or refused).
         pub fn $get(&mut self, vrs: &[u32], values: &mut [$t]) -> Result<(), Status> {
             if vrs.len() != values.len() {
@@ -652,7 +672,7 @@ macro_rules! get_set {
             match &self.library.api {
                 // SAFETY: both buffers hold vrs.len() elements.
                 Functions::Fmi2(api) => check(unsafe {
-                    (api.$get)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+                    (api.$get2)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
                 }),
                 // SAFETY: as above, scalars: nValues = nValueReferences.
                 Functions::Fmi3(api) => check3(unsafe {
@@ -675,7 +695,7 @@ macro_rules! get_set {
             match &self.library.api {
                 // SAFETY: both buffers hold vrs.len() elements.
                 Functions::Fmi2(api) => check(unsafe {
-                    (api.$set)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+                    (api.$set2)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
                 }),
                 // SAFETY: as above, scalars: nValues = nValueReferences.
                 Functions::Fmi3(api) => check3(unsafe {
@@ -855,7 +875,73 @@ impl Instance {
     }
 
     get_set!(get_real, set_real, get_float64, set_float64, f64);
-    get_set!(get_integer, set_integer, get_int32, set_int32, i32);
+    get_set!(
+        get_int32_only,
+        set_int32_only,
+        get_integer,
+        set_integer,
+        get_int32,
+        set_int32,
+        i32
+    );
+
+    /// fmi2GetInteger, or in FMI 3.0 fmi3GetInt32 and for Enumerations
+    /// fmi3GetInt64 (one call per variable then).
+    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), Status> {
+        if self.enumerations.is_empty()
+            || !vrs
+                .iter()
+                .any(|v| self.enumerations.binary_search(v).is_ok())
+        {
+            return self.get_int32_only(vrs, values);
+        }
+        if vrs.len() != values.len() {
+            return Err(REFUSED);
+        }
+        for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+            if self.enumerations.binary_search(vr).is_err() {
+                self.get_int32_only(std::slice::from_ref(vr), std::slice::from_mut(value))?;
+                continue;
+            }
+            let Functions::Fmi3(api) = &self.library.api else {
+                return Err(REFUSED);
+            };
+            let get = api.get_int64.ok_or(REFUSED)?;
+            let mut x = 0i64;
+            // SAFETY: one reference, one value.
+            check3(unsafe { get(self.component, vr, 1, &mut x, 1) })?;
+            *value = i32::try_from(x).map_err(|_| REFUSED)?;
+        }
+        Ok(())
+    }
+
+    /// fmi2SetInteger, or in FMI 3.0 fmi3SetInt32 and for Enumerations fmi3SetInt64.
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), Status> {
+        if self.enumerations.is_empty()
+            || !vrs
+                .iter()
+                .any(|v| self.enumerations.binary_search(v).is_ok())
+        {
+            return self.set_int32_only(vrs, values);
+        }
+        if vrs.len() != values.len() {
+            return Err(REFUSED);
+        }
+        for (vr, value) in vrs.iter().zip(values) {
+            if self.enumerations.binary_search(vr).is_err() {
+                self.set_int32_only(std::slice::from_ref(vr), std::slice::from_ref(value))?;
+                continue;
+            }
+            let Functions::Fmi3(api) = &self.library.api else {
+                return Err(REFUSED);
+            };
+            let set = api.set_int64.ok_or(REFUSED)?;
+            let x = i64::from(*value);
+            // SAFETY: one reference, one value.
+            check3(unsafe { set(self.component, vr, 1, &x, 1) })?;
+        }
+        Ok(())
+    }
 
     /// fmi2GetBoolean / fmi3GetBoolean (FMI 3.0's one-byte Booleans as 0 and 1).
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), Status> {

@@ -428,7 +428,10 @@ impl Checker<'_> {
                 .filter(|c| c.name == "Item")
                 .map(|item| crate::EnumItem {
                     name: item.get("name").unwrap_or_default().to_owned(),
-                    value: item.get("value").and_then(|v| v.trim().parse().ok()).unwrap_or_default(),
+                    value: item
+                        .get("value")
+                        .and_then(|v| v.trim().parse().ok())
+                        .unwrap_or_default(),
                     description: item.get("description").map(str::to_owned),
                 })
                 .collect();
@@ -534,9 +537,11 @@ impl Checker<'_> {
             Ty::Int(lo, hi) if (lo, hi) == (i32::MIN as i128, i32::MAX as i128) => VarType::Integer,
             Ty::Boolean => VarType::Boolean,
             Ty::String => VarType::String,
+            // Exchanged through fmi3GetInt64/fmi3SetInt64, as an Integer within its items.
+            Ty::Enumeration => VarType::Enumeration,
             _ => {
                 return unsupported(format!(
-                "an FMI 3.0 {} variable (the master exchanges Float64, Int32, Boolean and String)",
+                "an FMI 3.0 {} variable (the master exchanges Float64, Int32, Enumeration, Boolean and String)",
                 el.name
             ))
             }

@@ -887,7 +887,10 @@ impl Checker<'_> {
                 .filter(|c| c.name == "Item")
                 .map(|item| EnumItem {
                     name: item.get("name").unwrap_or_default().to_owned(),
-                    value: item.get("value").and_then(|v| v.trim().parse().ok()).unwrap_or_default(),
+                    value: item
+                        .get("value")
+                        .and_then(|v| v.trim().parse().ok())
+                        .unwrap_or_default(),
                     description: item.get("description").map(str::to_owned),
                 })
                 .collect();

@@ -17,9 +17,14 @@
 //!   `<ContinuousStateDerivative>` and `<InitialUnknown>` elements, the
 //!   latter also for every calculated parameter, as FMI 3.0 asks.
 //!
-//! What the project's XMLs do not use and FMI 3.0 spells differently
-//! (`<TypeDefinitions>`, Enumerations, `<VendorAnnotations>`, Model Exchange)
-//! is refused with a named error rather than translated approximately.
+//! - an FMI 2.0 `<SimpleType>` with an `<Enumeration>` becomes an FMI 3.0
+//!   `<EnumerationType>` with the same items, and an Enumeration variable an
+//!   `<Enumeration declaredType="..">` (read and written with fmi3GetInt64 and
+//!   fmi3SetInt64).
+//!
+//! What the project's XMLs do not use and FMI 3.0 spells differently (other
+//! `<SimpleType>`s, `<VendorAnnotations>`, Model Exchange) is refused with a
+//! named error rather than translated approximately.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -226,6 +231,13 @@ const INTEGER_ATTRS: &[(&str, &str)] = &[
     ("start", "start"),
 ];
 const BOOLEAN_ATTRS: &[(&str, &str)] = &[("start", "start")];
+const ENUMERATION_ATTRS: &[(&str, &str)] = &[
+    ("declaredType", "declaredType"),
+    ("quantity", "quantity"),
+    ("min", "min"),
+    ("max", "max"),
+    ("start", "start"),
+];
 
 /// The independent variable's name and the unit it is declared in.
 pub const TIME_NAME: &str = "time";
@@ -266,6 +278,7 @@ pub fn model_description(fmi2_xml: &str) -> Result<String, String> {
                 );
             }
             "UnitDefinitions" => unit_definitions(&mut out, e, &md)?,
+            "TypeDefinitions" => type_definitions(&mut out, e)?,
             "LogCategories" => {
                 out.push_str("  <LogCategories>\n");
                 for c in &e.children {
@@ -362,6 +375,7 @@ fn variable(out: &mut String, sv: &Element, vrs: &[u32]) -> Result<(), String> {
         "Real" => ("Float64", REAL_ATTRS),
         "Integer" => ("Int32", INTEGER_ATTRS),
         "Boolean" => ("Boolean", BOOLEAN_ATTRS),
+        "Enumeration" => ("Enumeration", ENUMERATION_ATTRS),
         "String" => ("String", &[][..]),
         other => {
             return Err(format!(
@@ -427,6 +441,43 @@ fn annotations(name: &str, a: &Element) -> Result<String, String> {
     }
     out.push_str("      </Annotations>\n");
     Ok(out)
+}
+
+/// FMI 2.0's `<TypeDefinitions>` of Enumerations as FMI 3.0's
+/// `<EnumerationType>`s.
+fn type_definitions(out: &mut String, e: &Element) -> Result<(), String> {
+    out.push_str("  <TypeDefinitions>\n");
+    for st in &e.children {
+        let name = st.attr("name").unwrap_or("?");
+        let ([en], "SimpleType") = (st.children.as_slice(), st.name.as_str()) else {
+            return Err(format!(
+                "<TypeDefinitions><{}> {name}: not translated",
+                st.name
+            ));
+        };
+        if en.name != "Enumeration" {
+            return Err(format!(
+                "<SimpleType name=\"{name}\"><{}>: only Enumerations are translated",
+                en.name
+            ));
+        }
+        check_known(en, &[("quantity", "quantity")], &[])?;
+        let mut pairs = kept(st, &[("name", "name"), ("description", "description")]);
+        pairs.extend(kept(en, &[("quantity", "quantity")]));
+        let _ = writeln!(out, "    <EnumerationType{}>", attrs(pairs));
+        for item in &en.children {
+            let keep = [
+                ("name", "name"),
+                ("value", "value"),
+                ("description", "description"),
+            ];
+            check_known(item, &keep, &[])?;
+            let _ = writeln!(out, "      <Item{}/>", attrs(kept(item, &keep)));
+        }
+        out.push_str("    </EnumerationType>\n");
+    }
+    out.push_str("  </TypeDefinitions>\n");
+    Ok(())
 }
 
 /// The value reference of the variable a 1-based `<ModelVariables>` index names.

@@ -164,9 +164,7 @@ fn enumeration_of(v: &fmi2_schema::Variable) -> Result<Enumeration, String> {
     let mut items = v.items.clone();
     items.sort_by_key(|i| i.value);
     let consecutive = items.windows(2).all(|w| w[1].value == w[0].value + 1);
-    let in_i32 = items
-        .iter()
-        .all(|i| i32::try_from(i.value).is_ok());
+    let in_i32 = items.iter().all(|i| i32::try_from(i.value).is_ok());
     if items.is_empty() || !consecutive || !in_i32 {
         return Err(format!(
             "{}: the items of {type_name} must be consecutive 32-bit values",
@@ -802,18 +800,93 @@ mod tests {
         );
         let code = render(&md).unwrap();
         assert!(
-            code.contains("unit: \"\", min: Some(1.0), max: Some(9.0) }"),
+            code.contains("unit: \"\", min: Some(1.0), max: Some(9.0), min_exclusive: false, max_exclusive: false }"),
             "{code}"
         );
         assert!(
-            code.contains("unit: \"s\", min: Some(0.5), max: None }"),
+            code.contains("unit: \"s\", min: Some(0.5), max: None, min_exclusive: false, max_exclusive: false }"),
             "{code}"
         );
         assert!(
-            code.contains("unit: \"s\", min: None, max: None }"),
+            code.contains(
+                "unit: \"s\", min: None, max: None, min_exclusive: false, max_exclusive: false }"
+            ),
             "{code}"
         );
         assert_eq!(layout_hash(&md), layout_hash(&parse(GOOD).unwrap()));
+    }
+
+    #[test]
+    fn a_bounds_annotation_makes_a_bound_strict() {
+        let strict = GOOD.replace(
+            "<Real start=\"1\" unit=\"s\"/></ScalarVariable>",
+            "<Real start=\"1\" unit=\"s\" min=\"0\"/><Annotations><Tool name=\"fmu_export\"><Bounds minExclusive=\"true\"/></Tool></Annotations></ScalarVariable>",
+        );
+        let md = parse(&strict).unwrap();
+        assert!(md.variables[0].min_exclusive && !md.variables[0].max_exclusive);
+        assert!(render(&md)
+            .unwrap()
+            .contains("min: Some(0.0), max: None, min_exclusive: true"));
+        // The start must satisfy the strict bound; a strict bound needs its bound.
+        assert!(
+            parse(&strict.replace("start=\"1\" unit=\"s\" min", "start=\"0\" unit=\"s\" min"))
+                .unwrap_err()
+                .contains("outside")
+        );
+        let unbounded = strict.replace(" min=\"0\"", "");
+        assert!(parse(&unbounded).unwrap_err().contains("needs the bound"));
+        let unknown = strict.replace("minExclusive", "minimumExclusive");
+        assert!(parse(&unknown)
+            .unwrap_err()
+            .contains("knows minExclusive and maxExclusive"));
+        // The FMI 3.0 description carries the annotation for its own readers.
+        let fmi3 = fmi3::model_description(&strict).unwrap();
+        assert!(fmi3.contains("<Annotation type=\"fmu_export\">"), "{fmi3}");
+        assert!(fmi3.contains("<Bounds minExclusive=\"true\"/>"), "{fmi3}");
+    }
+
+    const WITH_ENUMERATION: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="M" guid="{1}">
+  <CoSimulation modelIdentifier="M"/>
+  <UnitDefinitions><Unit name="s"/></UnitDefinitions>
+  <TypeDefinitions><SimpleType name="Mode"><Enumeration><Item name="off" value="0"/><Item name="on" value="1" description="running"/><Item name="fast" value="2"/></Enumeration></SimpleType></TypeDefinitions>
+  <LogCategories><Category name="logStatusError"/><Category name="logStatusWarning"/><Category name="logEvents"/><Category name="logCalls"/></LogCategories>
+  <ModelVariables>
+    <ScalarVariable name="mode" valueReference="1" causality="parameter" variability="fixed" description="mode"><Enumeration declaredType="Mode" start="1"/></ScalarVariable>
+    <ScalarVariable name="y" valueReference="2" causality="output" description="out"><Real unit="s"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure><Outputs><Unknown index="2"/></Outputs><InitialUnknowns><Unknown index="2"/></InitialUnknowns></ModelStructure>
+</fmiModelDescription>"#;
+
+    #[test]
+    fn an_enumeration_is_an_integer_within_its_items_and_an_fmi3_enumeration() {
+        let md = parse(WITH_ENUMERATION).unwrap();
+        let mode = &md.variables[0];
+        assert_eq!(mode.ty, Ty::Integer);
+        assert_eq!((mode.min, mode.max), (Some(0.0), Some(2.0)));
+        let e = mode.enumeration.as_ref().unwrap();
+        assert_eq!(e.type_name, "Mode");
+        assert_eq!(e.items[1].name, "on");
+        let code = render(&md).unwrap();
+        assert!(
+            code.contains("ty: fmu_export::VarType::Enumeration"),
+            "{code}"
+        );
+        assert!(code.contains("pub mode: i32,"));
+        let gap = WITH_ENUMERATION.replace("value=\"2\"", "value=\"5\"");
+        assert!(parse(&gap).unwrap_err().contains("consecutive"));
+        let fmi3 = fmi3::model_description(WITH_ENUMERATION).unwrap();
+        assert!(fmi3.contains("<EnumerationType name=\"Mode\">"), "{fmi3}");
+        assert!(
+            fmi3.contains("<Item name=\"on\" value=\"1\" description=\"running\"/>"),
+            "{fmi3}"
+        );
+        assert!(fmi3.contains("<Enumeration name=\"mode\""), "{fmi3}");
+        assert!(fmi3.contains("declaredType=\"Mode\""), "{fmi3}");
+        // The FMI 3.0 reader reads it back as the same enumeration.
+        let back = fmi2_schema::ModelDescription::from_xml(&fmi3).unwrap();
+        let v = back.variable("mode").unwrap();
+        assert_eq!(v.items.len(), 3);
     }
 
     #[test]

@@ -505,7 +505,9 @@ impl<M: Model> Instance<M> {
     /// type, and in FMI 2.0 an Enumeration through the Integer functions.
     fn serves(&self, requested: VarType, var: VarType) -> bool {
         requested == var
-            || (self.api == Api::Fmi2 && requested == VarType::Integer && var == VarType::Enumeration)
+            || (self.api == Api::Fmi2
+                && requested == VarType::Integer
+                && var == VarType::Enumeration)
     }
 
     fn lookup(&self, func: &str, vr: u32, ty: VarType) -> Result<&'static VarInfo, Status> {

@@ -94,6 +94,9 @@ pub struct Cs {
     pub serialize_fmu_state: fmi3_abi::types::fmi3SerializeFMUState,
     pub deserialize_fmu_state: fmi3_abi::types::fmi3DeserializeFMUState,
     pub do_step: fmi3_abi::types::fmi3DoStep,
+    /// For Enumerations (which FMI 3.0 reads and writes as Int64).
+    pub get_int64: Option<fmi3_abi::types::fmi3GetInt64>,
+    pub set_int64: Option<fmi3_abi::types::fmi3SetInt64>,
 }
 
 impl Cs {
@@ -177,6 +180,8 @@ impl Cs {
             serialize_fmu_state,
             deserialize_fmu_state,
             do_step,
+            get_int64: api.get_int64,
+            set_int64: api.set_int64,
         })
     }
 }
