@@ -63,6 +63,9 @@ fn both_readers_see_the_same_fmi3_model() {
         ]
         .iter()
         .fold(xml.clone(), |x, key| without_attribute(&x, key));
+        // Nor the element content of tool annotations, which fmi3Annotation.xsd
+        // allows (xs:any): the project's strict-bound annotations go.
+        let stripped = without_annotations(&stripped);
         assert!(
             !stripped.contains(" unit=\"") && xml.contains(" unit=\""),
             "{id}"
@@ -80,9 +83,11 @@ fn both_readers_see_the_same_fmi3_model() {
             ours.cs_model_identifier,
             "{id}"
         );
+        // fmi-schema 0.8 lists no Enumeration variables among its model variables.
         let mut a: Vec<(String, u32, String, String)> = ours
             .variables
             .iter()
+            .filter(|v| v.var_type != fmi2_schema::VarType::Enumeration)
             .map(|v| {
                 (
                     v.name.clone(),
@@ -124,4 +129,19 @@ fn both_readers_see_the_same_fmi3_model() {
         assert_eq!(outputs_ours, outputs_theirs, "{id}: outputs");
         assert!(!outputs_ours.is_empty(), "{id}");
     }
+}
+
+/// `xml` without its `<Annotations>...</Annotations>` blocks.
+fn without_annotations(xml: &str) -> String {
+    let mut out = String::with_capacity(xml.len());
+    let mut rest = xml;
+    while let Some(start) = rest.find("<Annotations>") {
+        out.push_str(&rest[..start]);
+        let end = rest[start..]
+            .find("</Annotations>")
+            .expect("a closed <Annotations>");
+        rest = &rest[start + end + "</Annotations>".len()..];
+    }
+    out.push_str(rest);
+    out
 }
