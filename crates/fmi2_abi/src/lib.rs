@@ -82,6 +82,12 @@ pub struct fmi2CallbackFunctions {
 /// needs (extern functions, a struct of function pointers, a list of names)
 /// from this one table. The types are written with full paths into this crate.
 ///
+/// The table writes once what the header repeats: in a `component` group a row
+/// `name / snake(arguments);` takes the component first and returns
+/// `fmi2Status`; a `values` row `get / get_snake, set / set_snake: T;` is the
+/// getter and the setter of a `T` array (the getters first, in the table's
+/// order, then the setters); a bare `{ }` group holds full rows.
+///
 /// ```
 /// macro_rules! names {
 ///     (() $($name:ident / $snake:ident: fn($($arg:ident: $ty:ty),*) $(-> $ret:ty)?;)*) => {
@@ -95,177 +101,129 @@ pub struct fmi2CallbackFunctions {
 #[macro_export]
 macro_rules! fmi2_functions {
     ($($callback:ident)::+ ! ( $($extra:tt)* )) => {
-        $($callback)::+ ! {
-            ($($extra)*)
+        $crate::__fmi2_rows! {
+            [[$($callback)::+] ($($extra)*)] []
             // Common functions
-            fmi2GetTypesPlatform / get_types_platform: fn() -> *const ::core::ffi::c_char;
-            fmi2GetVersion / get_version: fn() -> *const ::core::ffi::c_char;
-            fmi2SetDebugLogging / set_debug_logging: fn(
-                c: $crate::fmi2Component,
-                loggingOn: $crate::fmi2Boolean,
-                nCategories: usize,
-                categories: *const $crate::fmi2String
-            ) -> $crate::fmi2Status;
-            fmi2Instantiate / instantiate: fn(
-                instanceName: $crate::fmi2String,
-                fmuType: $crate::fmi2Type,
-                fmuGUID: $crate::fmi2String,
-                fmuResourceLocation: $crate::fmi2String,
-                functions: *const $crate::fmi2CallbackFunctions,
-                visible: $crate::fmi2Boolean,
-                loggingOn: $crate::fmi2Boolean
-            ) -> $crate::fmi2Component;
-            fmi2FreeInstance / free_instance: fn(c: $crate::fmi2Component);
-            fmi2SetupExperiment / setup_experiment: fn(
-                c: $crate::fmi2Component,
-                toleranceDefined: $crate::fmi2Boolean,
-                tolerance: $crate::fmi2Real,
-                startTime: $crate::fmi2Real,
-                stopTimeDefined: $crate::fmi2Boolean,
-                stopTime: $crate::fmi2Real
-            ) -> $crate::fmi2Status;
-            fmi2EnterInitializationMode / enter_initialization_mode: fn(
-                c: $crate::fmi2Component
-            ) -> $crate::fmi2Status;
-            fmi2ExitInitializationMode / exit_initialization_mode: fn(
-                c: $crate::fmi2Component
-            ) -> $crate::fmi2Status;
-            fmi2Terminate / terminate: fn(c: $crate::fmi2Component) -> $crate::fmi2Status;
-            fmi2Reset / reset: fn(c: $crate::fmi2Component) -> $crate::fmi2Status;
-            fmi2GetReal / get_real: fn(
-                c: $crate::fmi2Component,
-                vr: *const $crate::fmi2ValueReference,
-                nvr: usize,
-                value: *mut $crate::fmi2Real
-            ) -> $crate::fmi2Status;
-            fmi2GetInteger / get_integer: fn(
-                c: $crate::fmi2Component,
-                vr: *const $crate::fmi2ValueReference,
-                nvr: usize,
-                value: *mut $crate::fmi2Integer
-            ) -> $crate::fmi2Status;
-            fmi2GetBoolean / get_boolean: fn(
-                c: $crate::fmi2Component,
-                vr: *const $crate::fmi2ValueReference,
-                nvr: usize,
-                value: *mut $crate::fmi2Boolean
-            ) -> $crate::fmi2Status;
-            fmi2GetString / get_string: fn(
-                c: $crate::fmi2Component,
-                vr: *const $crate::fmi2ValueReference,
-                nvr: usize,
-                value: *mut $crate::fmi2String
-            ) -> $crate::fmi2Status;
-            fmi2SetReal / set_real: fn(
-                c: $crate::fmi2Component,
-                vr: *const $crate::fmi2ValueReference,
-                nvr: usize,
-                value: *const $crate::fmi2Real
-            ) -> $crate::fmi2Status;
-            fmi2SetInteger / set_integer: fn(
-                c: $crate::fmi2Component,
-                vr: *const $crate::fmi2ValueReference,
-                nvr: usize,
-                value: *const $crate::fmi2Integer
-            ) -> $crate::fmi2Status;
-            fmi2SetBoolean / set_boolean: fn(
-                c: $crate::fmi2Component,
-                vr: *const $crate::fmi2ValueReference,
-                nvr: usize,
-                value: *const $crate::fmi2Boolean
-            ) -> $crate::fmi2Status;
-            fmi2SetString / set_string: fn(
-                c: $crate::fmi2Component,
-                vr: *const $crate::fmi2ValueReference,
-                nvr: usize,
-                value: *const $crate::fmi2String
-            ) -> $crate::fmi2Status;
-            fmi2GetFMUstate / get_fmu_state: fn(
-                c: $crate::fmi2Component,
-                FMUstate: *mut $crate::fmi2FMUstate
-            ) -> $crate::fmi2Status;
-            fmi2SetFMUstate / set_fmu_state: fn(
-                c: $crate::fmi2Component,
-                FMUstate: $crate::fmi2FMUstate
-            ) -> $crate::fmi2Status;
-            fmi2FreeFMUstate / free_fmu_state: fn(
-                c: $crate::fmi2Component,
-                FMUstate: *mut $crate::fmi2FMUstate
-            ) -> $crate::fmi2Status;
-            fmi2SerializedFMUstateSize / serialized_fmu_state_size: fn(
-                c: $crate::fmi2Component,
-                FMUstate: $crate::fmi2FMUstate,
-                size: *mut usize
-            ) -> $crate::fmi2Status;
-            fmi2SerializeFMUstate / serialize_fmu_state: fn(
-                c: $crate::fmi2Component,
-                FMUstate: $crate::fmi2FMUstate,
-                serializedState: *mut $crate::fmi2Byte,
-                size: usize
-            ) -> $crate::fmi2Status;
-            fmi2DeSerializeFMUstate / deserialize_fmu_state: fn(
-                c: $crate::fmi2Component,
-                serializedState: *const $crate::fmi2Byte,
-                size: usize,
-                FMUstate: *mut $crate::fmi2FMUstate
-            ) -> $crate::fmi2Status;
-            fmi2GetDirectionalDerivative / get_directional_derivative: fn(
-                c: $crate::fmi2Component,
-                vUnknown_ref: *const $crate::fmi2ValueReference,
-                nUnknown: usize,
-                vKnown_ref: *const $crate::fmi2ValueReference,
-                nKnown: usize,
-                dvKnown: *const $crate::fmi2Real,
-                dvUnknown: *mut $crate::fmi2Real
-            ) -> $crate::fmi2Status;
-            // Co-Simulation functions
-            fmi2SetRealInputDerivatives / set_real_input_derivatives: fn(
-                c: $crate::fmi2Component,
-                vr: *const $crate::fmi2ValueReference,
-                nvr: usize,
-                order: *const $crate::fmi2Integer,
-                value: *const $crate::fmi2Real
-            ) -> $crate::fmi2Status;
-            fmi2GetRealOutputDerivatives / get_real_output_derivatives: fn(
-                c: $crate::fmi2Component,
-                vr: *const $crate::fmi2ValueReference,
-                nvr: usize,
-                order: *const $crate::fmi2Integer,
-                value: *mut $crate::fmi2Real
-            ) -> $crate::fmi2Status;
-            fmi2DoStep / do_step: fn(
-                c: $crate::fmi2Component,
-                currentCommunicationPoint: $crate::fmi2Real,
-                communicationStepSize: $crate::fmi2Real,
-                noSetFMUStatePriorToCurrentPoint: $crate::fmi2Boolean
-            ) -> $crate::fmi2Status;
-            fmi2CancelStep / cancel_step: fn(c: $crate::fmi2Component) -> $crate::fmi2Status;
-            fmi2GetStatus / get_status: fn(
-                c: $crate::fmi2Component,
-                s: $crate::fmi2StatusKind,
-                value: *mut $crate::fmi2Status
-            ) -> $crate::fmi2Status;
-            fmi2GetRealStatus / get_real_status: fn(
-                c: $crate::fmi2Component,
-                s: $crate::fmi2StatusKind,
-                value: *mut $crate::fmi2Real
-            ) -> $crate::fmi2Status;
-            fmi2GetIntegerStatus / get_integer_status: fn(
-                c: $crate::fmi2Component,
-                s: $crate::fmi2StatusKind,
-                value: *mut $crate::fmi2Integer
-            ) -> $crate::fmi2Status;
-            fmi2GetBooleanStatus / get_boolean_status: fn(
-                c: $crate::fmi2Component,
-                s: $crate::fmi2StatusKind,
-                value: *mut $crate::fmi2Boolean
-            ) -> $crate::fmi2Status;
-            fmi2GetStringStatus / get_string_status: fn(
-                c: $crate::fmi2Component,
-                s: $crate::fmi2StatusKind,
-                value: *mut $crate::fmi2String
-            ) -> $crate::fmi2Status;
+            {
+                fmi2GetTypesPlatform / get_types_platform: fn() -> *const ::core::ffi::c_char;
+                fmi2GetVersion / get_version: fn() -> *const ::core::ffi::c_char;
+            }
+            component {
+                fmi2SetDebugLogging / set_debug_logging(
+                    loggingOn: $crate::fmi2Boolean,
+                    nCategories: usize,
+                    categories: *const $crate::fmi2String,
+                );
+            }
+            {
+                fmi2Instantiate / instantiate: fn(
+                    instanceName: $crate::fmi2String,
+                    fmuType: $crate::fmi2Type,
+                    fmuGUID: $crate::fmi2String,
+                    fmuResourceLocation: $crate::fmi2String,
+                    functions: *const $crate::fmi2CallbackFunctions,
+                    visible: $crate::fmi2Boolean,
+                    loggingOn: $crate::fmi2Boolean
+                ) -> $crate::fmi2Component;
+                fmi2FreeInstance / free_instance: fn(c: $crate::fmi2Component);
+            }
+            component {
+                fmi2SetupExperiment / setup_experiment(
+                    toleranceDefined: $crate::fmi2Boolean,
+                    tolerance: $crate::fmi2Real,
+                    startTime: $crate::fmi2Real,
+                    stopTimeDefined: $crate::fmi2Boolean,
+                    stopTime: $crate::fmi2Real,
+                );
+                fmi2EnterInitializationMode / enter_initialization_mode();
+                fmi2ExitInitializationMode / exit_initialization_mode();
+                fmi2Terminate / terminate();
+                fmi2Reset / reset();
+            }
+            values {
+                fmi2GetReal / get_real, fmi2SetReal / set_real: $crate::fmi2Real;
+                fmi2GetInteger / get_integer, fmi2SetInteger / set_integer: $crate::fmi2Integer;
+                fmi2GetBoolean / get_boolean, fmi2SetBoolean / set_boolean: $crate::fmi2Boolean;
+                fmi2GetString / get_string, fmi2SetString / set_string: $crate::fmi2String;
+            }
+            component {
+                fmi2GetFMUstate / get_fmu_state(FMUstate: *mut $crate::fmi2FMUstate);
+                fmi2SetFMUstate / set_fmu_state(FMUstate: $crate::fmi2FMUstate);
+                fmi2FreeFMUstate / free_fmu_state(FMUstate: *mut $crate::fmi2FMUstate);
+                fmi2SerializedFMUstateSize / serialized_fmu_state_size(FMUstate: $crate::fmi2FMUstate, size: *mut usize);
+                fmi2SerializeFMUstate / serialize_fmu_state(
+                    FMUstate: $crate::fmi2FMUstate,
+                    serializedState: *mut $crate::fmi2Byte,
+                    size: usize,
+                );
+                fmi2DeSerializeFMUstate / deserialize_fmu_state(
+                    serializedState: *const $crate::fmi2Byte,
+                    size: usize,
+                    FMUstate: *mut $crate::fmi2FMUstate,
+                );
+                fmi2GetDirectionalDerivative / get_directional_derivative(
+                    vUnknown_ref: *const $crate::fmi2ValueReference,
+                    nUnknown: usize,
+                    vKnown_ref: *const $crate::fmi2ValueReference,
+                    nKnown: usize,
+                    dvKnown: *const $crate::fmi2Real,
+                    dvUnknown: *mut $crate::fmi2Real,
+                );
+                // Co-Simulation functions
+                fmi2SetRealInputDerivatives / set_real_input_derivatives(
+                    vr: *const $crate::fmi2ValueReference,
+                    nvr: usize,
+                    order: *const $crate::fmi2Integer,
+                    value: *const $crate::fmi2Real,
+                );
+                fmi2GetRealOutputDerivatives / get_real_output_derivatives(
+                    vr: *const $crate::fmi2ValueReference,
+                    nvr: usize,
+                    order: *const $crate::fmi2Integer,
+                    value: *mut $crate::fmi2Real,
+                );
+                fmi2DoStep / do_step(
+                    currentCommunicationPoint: $crate::fmi2Real,
+                    communicationStepSize: $crate::fmi2Real,
+                    noSetFMUStatePriorToCurrentPoint: $crate::fmi2Boolean,
+                );
+                fmi2CancelStep / cancel_step();
+                fmi2GetStatus / get_status(s: $crate::fmi2StatusKind, value: *mut $crate::fmi2Status);
+                fmi2GetRealStatus / get_real_status(s: $crate::fmi2StatusKind, value: *mut $crate::fmi2Real);
+                fmi2GetIntegerStatus / get_integer_status(s: $crate::fmi2StatusKind, value: *mut $crate::fmi2Integer);
+                fmi2GetBooleanStatus / get_boolean_status(s: $crate::fmi2StatusKind, value: *mut $crate::fmi2Boolean);
+                fmi2GetStringStatus / get_string_status(s: $crate::fmi2StatusKind, value: *mut $crate::fmi2String);
+            }
         }
+    };
+}
+
+/// The expansion of [`fmi2_functions!`]: each group of rows is turned into
+/// full rows and appended, in order, to the second bracket, which goes to the
+/// callback once all groups are read.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_rows {
+    ([[$($callback:ident)::+] $extra:tt] [$($rows:tt)*]) => {
+        $($callback)::+ ! { $extra $($rows)* }
+    };
+    ($head:tt [$($rows:tt)*] { $($row:tt)* } $($groups:tt)*) => {
+        $crate::__fmi2_rows! { $head [$($rows)* $($row)*] $($groups)* }
+    };
+    ($head:tt [$($rows:tt)*] component {
+        $($name:ident / $snake:ident($($arg:ident: $ty:ty),* $(,)?);)*
+    } $($groups:tt)*) => {
+        $crate::__fmi2_rows! { $head [$($rows)* $(
+            $name / $snake: fn(c: $crate::fmi2Component $(, $arg: $ty)*) -> $crate::fmi2Status;
+        )*] $($groups)* }
+    };
+    ($head:tt $rows:tt values {
+        $($get:ident / $get_snake:ident, $set:ident / $set_snake:ident: $element:ty;)*
+    } $($groups:tt)*) => {
+        $crate::__fmi2_rows! { $head $rows component {
+            $($get / $get_snake(vr: *const $crate::fmi2ValueReference, nvr: usize, value: *mut $element);)*
+            $($set / $set_snake(vr: *const $crate::fmi2ValueReference, nvr: usize, value: *const $element);)*
+        } $($groups)* }
     };
 }
 

@@ -18,16 +18,17 @@ pub type fmi3Instance = *mut c_void;
 pub type fmi3InstanceEnvironment = *mut c_void;
 pub type fmi3FMUState = *mut c_void;
 pub type fmi3ValueReference = u32;
-pub type fmi3Float32 = f32;
-pub type fmi3Float64 = f64;
-pub type fmi3Int8 = i8;
-pub type fmi3UInt8 = u8;
-pub type fmi3Int16 = i16;
-pub type fmi3UInt16 = u16;
-pub type fmi3Int32 = i32;
-pub type fmi3UInt32 = u32;
-pub type fmi3Int64 = i64;
-pub type fmi3UInt64 = u64;
+/// The numeric types of `fmi3PlatformTypes.h`, each the Rust type of its size.
+macro_rules! numeric_types {
+    ($($fmi:ident = $rust:ty),* $(,)?) => {
+        $(#[doc = concat!("`", stringify!($rust), "`")] pub type $fmi = $rust;)*
+    };
+}
+numeric_types! {
+    fmi3Float32 = f32, fmi3Float64 = f64,
+    fmi3Int8 = i8, fmi3UInt8 = u8, fmi3Int16 = i16, fmi3UInt16 = u16,
+    fmi3Int32 = i32, fmi3UInt32 = u32, fmi3Int64 = i64, fmi3UInt64 = u64,
+}
 /// C's `bool`, one byte. Declared as `u8` rather than Rust's `bool`, so that a
 /// byte other than 0 or 1 from a master is read as true instead of being
 /// undefined behaviour.
@@ -80,7 +81,18 @@ pub type fmi3LockPreemptionCallback = unsafe extern "C" fn();
 pub type fmi3UnlockPreemptionCallback = unsafe extern "C" fn();
 
 /// The 75 functions of the FMI 3.0 API, in the order of `fmi3Functions.h`:
-/// each row is `name / snake_case_name: fn(arguments) -> result;`.
+/// each row the callback gets is `name / snake_case_name: fn(arguments) -> result;`.
+///
+/// The table writes once what the header repeats: an `instantiate` row lists
+/// the arguments after the five that the three `fmi3Instantiate*` share; in an
+/// `instance` group a row
+/// `name / snake(arguments);` takes the instance first and returns `fmi3Status`;
+/// in a `references` group the value references and their number follow the
+/// instance; a `values` row `get / get_snake, set / set_snake: T;` is the getter
+/// and the setter of a `T` array (`values`, `nValues`), the getters in the
+/// table's order followed by the `then_get` rows, then the setters and the
+/// `then_set` rows; a `shared(arguments)`
+/// group lists functions of one signature; a bare `{ }` group holds full rows.
 ///
 /// `fmi3_functions!(callback!(extra tokens))` expands to
 /// `callback! { (extra tokens) rows... }`, as `fmi2_abi::fmi2_functions!` does.
@@ -99,309 +111,115 @@ pub type fmi3UnlockPreemptionCallback = unsafe extern "C" fn();
 #[macro_export]
 macro_rules! fmi3_functions {
     ($($callback:ident)::+ ! ( $($extra:tt)* )) => {
-        $($callback)::+ ! {
-            ($($extra)*)
+        $crate::__fmi3_rows! {
+            [[$($callback)::+] ($($extra)*)] []
             // Common functions
-            fmi3GetVersion / get_version: fn() -> *const ::core::ffi::c_char;
-            fmi3SetDebugLogging / set_debug_logging: fn(
-                instance: $crate::fmi3Instance,
-                loggingOn: $crate::fmi3Boolean,
-                nCategories: usize,
-                categories: *const $crate::fmi3String
-            ) -> $crate::fmi3Status;
-            fmi3InstantiateModelExchange / instantiate_model_exchange: fn(
-                instanceName: $crate::fmi3String,
-                instantiationToken: $crate::fmi3String,
-                resourcePath: $crate::fmi3String,
-                visible: $crate::fmi3Boolean,
-                loggingOn: $crate::fmi3Boolean,
-                instanceEnvironment: $crate::fmi3InstanceEnvironment,
-                logMessage: Option<$crate::fmi3LogMessageCallback>
-            ) -> $crate::fmi3Instance;
-            fmi3InstantiateCoSimulation / instantiate_co_simulation: fn(
-                instanceName: $crate::fmi3String,
-                instantiationToken: $crate::fmi3String,
-                resourcePath: $crate::fmi3String,
-                visible: $crate::fmi3Boolean,
-                loggingOn: $crate::fmi3Boolean,
-                eventModeUsed: $crate::fmi3Boolean,
-                earlyReturnAllowed: $crate::fmi3Boolean,
-                requiredIntermediateVariables: *const $crate::fmi3ValueReference,
-                nRequiredIntermediateVariables: usize,
-                instanceEnvironment: $crate::fmi3InstanceEnvironment,
-                logMessage: Option<$crate::fmi3LogMessageCallback>,
-                intermediateUpdate: Option<$crate::fmi3IntermediateUpdateCallback>
-            ) -> $crate::fmi3Instance;
-            fmi3InstantiateScheduledExecution / instantiate_scheduled_execution: fn(
-                instanceName: $crate::fmi3String,
-                instantiationToken: $crate::fmi3String,
-                resourcePath: $crate::fmi3String,
-                visible: $crate::fmi3Boolean,
-                loggingOn: $crate::fmi3Boolean,
-                instanceEnvironment: $crate::fmi3InstanceEnvironment,
-                logMessage: Option<$crate::fmi3LogMessageCallback>,
-                clockUpdate: Option<$crate::fmi3ClockUpdateCallback>,
-                lockPreemption: Option<$crate::fmi3LockPreemptionCallback>,
-                unlockPreemption: Option<$crate::fmi3UnlockPreemptionCallback>
-            ) -> $crate::fmi3Instance;
-            fmi3FreeInstance / free_instance: fn(instance: $crate::fmi3Instance);
-            fmi3EnterInitializationMode / enter_initialization_mode: fn(
-                instance: $crate::fmi3Instance,
-                toleranceDefined: $crate::fmi3Boolean,
-                tolerance: $crate::fmi3Float64,
-                startTime: $crate::fmi3Float64,
-                stopTimeDefined: $crate::fmi3Boolean,
-                stopTime: $crate::fmi3Float64
-            ) -> $crate::fmi3Status;
-            fmi3ExitInitializationMode / exit_initialization_mode: fn(instance: $crate::fmi3Instance) -> $crate::fmi3Status;
-            fmi3EnterEventMode / enter_event_mode: fn(instance: $crate::fmi3Instance) -> $crate::fmi3Status;
-            fmi3Terminate / terminate: fn(instance: $crate::fmi3Instance) -> $crate::fmi3Status;
-            fmi3Reset / reset: fn(instance: $crate::fmi3Instance) -> $crate::fmi3Status;
+            {
+                fmi3GetVersion / get_version: fn() -> *const ::core::ffi::c_char;
+            }
+            instance {
+                fmi3SetDebugLogging / set_debug_logging(
+                    loggingOn: $crate::fmi3Boolean,
+                    nCategories: usize,
+                    categories: *const $crate::fmi3String,
+                );
+            }
+            instantiate {
+                fmi3InstantiateModelExchange / instantiate_model_exchange(
+                    instanceEnvironment: $crate::fmi3InstanceEnvironment,
+                    logMessage: Option<$crate::fmi3LogMessageCallback>,
+                );
+                fmi3InstantiateCoSimulation / instantiate_co_simulation(
+                    eventModeUsed: $crate::fmi3Boolean,
+                    earlyReturnAllowed: $crate::fmi3Boolean,
+                    requiredIntermediateVariables: *const $crate::fmi3ValueReference,
+                    nRequiredIntermediateVariables: usize,
+                    instanceEnvironment: $crate::fmi3InstanceEnvironment,
+                    logMessage: Option<$crate::fmi3LogMessageCallback>,
+                    intermediateUpdate: Option<$crate::fmi3IntermediateUpdateCallback>,
+                );
+                fmi3InstantiateScheduledExecution / instantiate_scheduled_execution(
+                    instanceEnvironment: $crate::fmi3InstanceEnvironment,
+                    logMessage: Option<$crate::fmi3LogMessageCallback>,
+                    clockUpdate: Option<$crate::fmi3ClockUpdateCallback>,
+                    lockPreemption: Option<$crate::fmi3LockPreemptionCallback>,
+                    unlockPreemption: Option<$crate::fmi3UnlockPreemptionCallback>,
+                );
+            }
+            {
+                fmi3FreeInstance / free_instance: fn(instance: $crate::fmi3Instance);
+            }
+            instance {
+                fmi3EnterInitializationMode / enter_initialization_mode(
+                    toleranceDefined: $crate::fmi3Boolean,
+                    tolerance: $crate::fmi3Float64,
+                    startTime: $crate::fmi3Float64,
+                    stopTimeDefined: $crate::fmi3Boolean,
+                    stopTime: $crate::fmi3Float64,
+                );
+                fmi3ExitInitializationMode / exit_initialization_mode();
+                fmi3EnterEventMode / enter_event_mode();
+                fmi3Terminate / terminate();
+                fmi3Reset / reset();
+            }
             // Getting and setting variable values
-            fmi3GetFloat32 / get_float32: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *mut f32,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetFloat64 / get_float64: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *mut f64,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetInt8 / get_int8: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *mut i8,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetUInt8 / get_uint8: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *mut u8,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetInt16 / get_int16: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *mut i16,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetUInt16 / get_uint16: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *mut u16,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetInt32 / get_int32: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *mut i32,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetUInt32 / get_uint32: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *mut u32,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetInt64 / get_int64: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *mut i64,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetUInt64 / get_uint64: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *mut u64,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetBoolean / get_boolean: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *mut $crate::fmi3Boolean,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetString / get_string: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *mut $crate::fmi3String,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetBinary / get_binary: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                valueSizes: *mut usize,
-                values: *mut $crate::fmi3Binary,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetClock / get_clock: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *mut $crate::fmi3Clock
-            ) -> $crate::fmi3Status;
-            fmi3SetFloat32 / set_float32: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *const f32,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3SetFloat64 / set_float64: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *const f64,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3SetInt8 / set_int8: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *const i8,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3SetUInt8 / set_uint8: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *const u8,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3SetInt16 / set_int16: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *const i16,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3SetUInt16 / set_uint16: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *const u16,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3SetInt32 / set_int32: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *const i32,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3SetUInt32 / set_uint32: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *const u32,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3SetInt64 / set_int64: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *const i64,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3SetUInt64 / set_uint64: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *const u64,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3SetBoolean / set_boolean: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *const $crate::fmi3Boolean,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3SetString / set_string: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *const $crate::fmi3String,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3SetBinary / set_binary: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                valueSizes: *const usize,
-                values: *const $crate::fmi3Binary,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3SetClock / set_clock: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                values: *const $crate::fmi3Clock
-            ) -> $crate::fmi3Status;
+            values {
+                fmi3GetFloat32 / get_float32, fmi3SetFloat32 / set_float32: f32;
+                fmi3GetFloat64 / get_float64, fmi3SetFloat64 / set_float64: f64;
+                fmi3GetInt8 / get_int8, fmi3SetInt8 / set_int8: i8;
+                fmi3GetUInt8 / get_uint8, fmi3SetUInt8 / set_uint8: u8;
+                fmi3GetInt16 / get_int16, fmi3SetInt16 / set_int16: i16;
+                fmi3GetUInt16 / get_uint16, fmi3SetUInt16 / set_uint16: u16;
+                fmi3GetInt32 / get_int32, fmi3SetInt32 / set_int32: i32;
+                fmi3GetUInt32 / get_uint32, fmi3SetUInt32 / set_uint32: u32;
+                fmi3GetInt64 / get_int64, fmi3SetInt64 / set_int64: i64;
+                fmi3GetUInt64 / get_uint64, fmi3SetUInt64 / set_uint64: u64;
+                fmi3GetBoolean / get_boolean, fmi3SetBoolean / set_boolean: $crate::fmi3Boolean;
+                fmi3GetString / get_string, fmi3SetString / set_string: $crate::fmi3String;
+            } then_get {
+                fmi3GetBinary / get_binary(valueSizes: *mut usize, values: *mut $crate::fmi3Binary, nValues: usize);
+                fmi3GetClock / get_clock(values: *mut $crate::fmi3Clock);
+            } then_set {
+                fmi3SetBinary / set_binary(valueSizes: *const usize, values: *const $crate::fmi3Binary, nValues: usize);
+                fmi3SetClock / set_clock(values: *const $crate::fmi3Clock);
+            }
             // Variable dependencies
-            fmi3GetNumberOfVariableDependencies / get_number_of_variable_dependencies: fn(
-                instance: $crate::fmi3Instance,
-                valueReference: $crate::fmi3ValueReference,
-                nDependencies: *mut usize
-            ) -> $crate::fmi3Status;
-            fmi3GetVariableDependencies / get_variable_dependencies: fn(
-                instance: $crate::fmi3Instance,
-                dependent: $crate::fmi3ValueReference,
-                elementIndicesOfDependent: *mut usize,
-                independents: *mut $crate::fmi3ValueReference,
-                elementIndicesOfIndependents: *mut usize,
-                dependencyKinds: *mut $crate::fmi3DependencyKind,
-                nDependencies: usize
-            ) -> $crate::fmi3Status;
+            instance {
+                fmi3GetNumberOfVariableDependencies / get_number_of_variable_dependencies(
+                    valueReference: $crate::fmi3ValueReference,
+                    nDependencies: *mut usize,
+                );
+                fmi3GetVariableDependencies / get_variable_dependencies(
+                    dependent: $crate::fmi3ValueReference,
+                    elementIndicesOfDependent: *mut usize,
+                    independents: *mut $crate::fmi3ValueReference,
+                    elementIndicesOfIndependents: *mut usize,
+                    dependencyKinds: *mut $crate::fmi3DependencyKind,
+                    nDependencies: usize,
+                );
+            }
             // FMU state
-            fmi3GetFMUState / get_fmu_state: fn(
-                instance: $crate::fmi3Instance,
-                FMUState: *mut $crate::fmi3FMUState
-            ) -> $crate::fmi3Status;
-            fmi3SetFMUState / set_fmu_state: fn(
-                instance: $crate::fmi3Instance,
-                FMUState: $crate::fmi3FMUState
-            ) -> $crate::fmi3Status;
-            fmi3FreeFMUState / free_fmu_state: fn(
-                instance: $crate::fmi3Instance,
-                FMUState: *mut $crate::fmi3FMUState
-            ) -> $crate::fmi3Status;
-            fmi3SerializedFMUStateSize / serialized_fmu_state_size: fn(
-                instance: $crate::fmi3Instance,
-                FMUState: $crate::fmi3FMUState,
-                size: *mut usize
-            ) -> $crate::fmi3Status;
-            fmi3SerializeFMUState / serialize_fmu_state: fn(
-                instance: $crate::fmi3Instance,
-                FMUState: $crate::fmi3FMUState,
-                serializedState: *mut $crate::fmi3Byte,
-                size: usize
-            ) -> $crate::fmi3Status;
-            fmi3DeserializeFMUState / deserialize_fmu_state: fn(
-                instance: $crate::fmi3Instance,
-                serializedState: *const $crate::fmi3Byte,
-                size: usize,
-                FMUState: *mut $crate::fmi3FMUState
-            ) -> $crate::fmi3Status;
+            instance {
+                fmi3GetFMUState / get_fmu_state(FMUState: *mut $crate::fmi3FMUState);
+                fmi3SetFMUState / set_fmu_state(FMUState: $crate::fmi3FMUState);
+                fmi3FreeFMUState / free_fmu_state(FMUState: *mut $crate::fmi3FMUState);
+                fmi3SerializedFMUStateSize / serialized_fmu_state_size(
+                    FMUState: $crate::fmi3FMUState,
+                    size: *mut usize,
+                );
+                fmi3SerializeFMUState / serialize_fmu_state(
+                    FMUState: $crate::fmi3FMUState,
+                    serializedState: *mut $crate::fmi3Byte,
+                    size: usize,
+                );
+                fmi3DeserializeFMUState / deserialize_fmu_state(
+                    serializedState: *const $crate::fmi3Byte,
+                    size: usize,
+                    FMUState: *mut $crate::fmi3FMUState,
+                );
+            }
             // Partial derivatives
-            fmi3GetDirectionalDerivative / get_directional_derivative: fn(
-                instance: $crate::fmi3Instance,
+            shared(
                 unknowns: *const $crate::fmi3ValueReference,
                 nUnknowns: usize,
                 knowns: *const $crate::fmi3ValueReference,
@@ -409,159 +227,163 @@ macro_rules! fmi3_functions {
                 seed: *const $crate::fmi3Float64,
                 nSeed: usize,
                 sensitivity: *mut $crate::fmi3Float64,
-                nSensitivity: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetAdjointDerivative / get_adjoint_derivative: fn(
-                instance: $crate::fmi3Instance,
-                unknowns: *const $crate::fmi3ValueReference,
-                nUnknowns: usize,
-                knowns: *const $crate::fmi3ValueReference,
-                nKnowns: usize,
-                seed: *const $crate::fmi3Float64,
-                nSeed: usize,
-                sensitivity: *mut $crate::fmi3Float64,
-                nSensitivity: usize
-            ) -> $crate::fmi3Status;
+                nSensitivity: usize,
+            ) {
+                fmi3GetDirectionalDerivative / get_directional_derivative;
+                fmi3GetAdjointDerivative / get_adjoint_derivative;
+            }
             // Configuration mode
-            fmi3EnterConfigurationMode / enter_configuration_mode: fn(instance: $crate::fmi3Instance) -> $crate::fmi3Status;
-            fmi3ExitConfigurationMode / exit_configuration_mode: fn(instance: $crate::fmi3Instance) -> $crate::fmi3Status;
+            instance {
+                fmi3EnterConfigurationMode / enter_configuration_mode();
+                fmi3ExitConfigurationMode / exit_configuration_mode();
+            }
             // Clocks
-            fmi3GetIntervalDecimal / get_interval_decimal: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                intervals: *mut $crate::fmi3Float64,
-                qualifiers: *mut $crate::fmi3IntervalQualifier
-            ) -> $crate::fmi3Status;
-            fmi3GetIntervalFraction / get_interval_fraction: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                counters: *mut u64,
-                resolutions: *mut u64,
-                qualifiers: *mut $crate::fmi3IntervalQualifier
-            ) -> $crate::fmi3Status;
-            fmi3GetShiftDecimal / get_shift_decimal: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                shifts: *mut $crate::fmi3Float64
-            ) -> $crate::fmi3Status;
-            fmi3GetShiftFraction / get_shift_fraction: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                counters: *mut u64,
-                resolutions: *mut u64
-            ) -> $crate::fmi3Status;
-            fmi3SetIntervalDecimal / set_interval_decimal: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                intervals: *const $crate::fmi3Float64
-            ) -> $crate::fmi3Status;
-            fmi3SetIntervalFraction / set_interval_fraction: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                counters: *const u64,
-                resolutions: *const u64
-            ) -> $crate::fmi3Status;
-            fmi3SetShiftDecimal / set_shift_decimal: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                shifts: *const $crate::fmi3Float64
-            ) -> $crate::fmi3Status;
-            fmi3SetShiftFraction / set_shift_fraction: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                counters: *const u64,
-                resolutions: *const u64
-            ) -> $crate::fmi3Status;
-            fmi3EvaluateDiscreteStates / evaluate_discrete_states: fn(instance: $crate::fmi3Instance) -> $crate::fmi3Status;
-            fmi3UpdateDiscreteStates / update_discrete_states: fn(
-                instance: $crate::fmi3Instance,
-                discreteStatesNeedUpdate: *mut $crate::fmi3Boolean,
-                terminateSimulation: *mut $crate::fmi3Boolean,
-                nominalsOfContinuousStatesChanged: *mut $crate::fmi3Boolean,
-                valuesOfContinuousStatesChanged: *mut $crate::fmi3Boolean,
-                nextEventTimeDefined: *mut $crate::fmi3Boolean,
-                nextEventTime: *mut $crate::fmi3Float64
-            ) -> $crate::fmi3Status;
+            references {
+                fmi3GetIntervalDecimal / get_interval_decimal(
+                    intervals: *mut $crate::fmi3Float64,
+                    qualifiers: *mut $crate::fmi3IntervalQualifier,
+                );
+                fmi3GetIntervalFraction / get_interval_fraction(
+                    counters: *mut u64,
+                    resolutions: *mut u64,
+                    qualifiers: *mut $crate::fmi3IntervalQualifier,
+                );
+                fmi3GetShiftDecimal / get_shift_decimal(shifts: *mut $crate::fmi3Float64);
+                fmi3GetShiftFraction / get_shift_fraction(
+                    counters: *mut u64,
+                    resolutions: *mut u64,
+                );
+                fmi3SetIntervalDecimal / set_interval_decimal(
+                    intervals: *const $crate::fmi3Float64,
+                );
+                fmi3SetIntervalFraction / set_interval_fraction(
+                    counters: *const u64,
+                    resolutions: *const u64,
+                );
+                fmi3SetShiftDecimal / set_shift_decimal(shifts: *const $crate::fmi3Float64);
+                fmi3SetShiftFraction / set_shift_fraction(
+                    counters: *const u64,
+                    resolutions: *const u64,
+                );
+            }
+            instance {
+                fmi3EvaluateDiscreteStates / evaluate_discrete_states();
+                fmi3UpdateDiscreteStates / update_discrete_states(
+                    discreteStatesNeedUpdate: *mut $crate::fmi3Boolean,
+                    terminateSimulation: *mut $crate::fmi3Boolean,
+                    nominalsOfContinuousStatesChanged: *mut $crate::fmi3Boolean,
+                    valuesOfContinuousStatesChanged: *mut $crate::fmi3Boolean,
+                    nextEventTimeDefined: *mut $crate::fmi3Boolean,
+                    nextEventTime: *mut $crate::fmi3Float64,
+                );
+            }
             // Model Exchange
-            fmi3EnterContinuousTimeMode / enter_continuous_time_mode: fn(instance: $crate::fmi3Instance) -> $crate::fmi3Status;
-            fmi3CompletedIntegratorStep / completed_integrator_step: fn(
-                instance: $crate::fmi3Instance,
-                noSetFMUStatePriorToCurrentPoint: $crate::fmi3Boolean,
-                enterEventMode: *mut $crate::fmi3Boolean,
-                terminateSimulation: *mut $crate::fmi3Boolean
-            ) -> $crate::fmi3Status;
-            fmi3SetTime / set_time: fn(
-                instance: $crate::fmi3Instance,
-                time: $crate::fmi3Float64
-            ) -> $crate::fmi3Status;
-            fmi3SetContinuousStates / set_continuous_states: fn(
-                instance: $crate::fmi3Instance,
-                continuousStates: *const $crate::fmi3Float64,
-                nContinuousStates: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetContinuousStateDerivatives / get_continuous_state_derivatives: fn(
-                instance: $crate::fmi3Instance,
-                derivatives: *mut $crate::fmi3Float64,
-                nContinuousStates: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetEventIndicators / get_event_indicators: fn(
-                instance: $crate::fmi3Instance,
-                eventIndicators: *mut $crate::fmi3Float64,
-                nEventIndicators: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetContinuousStates / get_continuous_states: fn(
-                instance: $crate::fmi3Instance,
-                continuousStates: *mut $crate::fmi3Float64,
-                nContinuousStates: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetNominalsOfContinuousStates / get_nominals_of_continuous_states: fn(
-                instance: $crate::fmi3Instance,
-                nominals: *mut $crate::fmi3Float64,
-                nContinuousStates: usize
-            ) -> $crate::fmi3Status;
-            fmi3GetNumberOfEventIndicators / get_number_of_event_indicators: fn(
-                instance: $crate::fmi3Instance,
-                nEventIndicators: *mut usize
-            ) -> $crate::fmi3Status;
-            fmi3GetNumberOfContinuousStates / get_number_of_continuous_states: fn(
-                instance: $crate::fmi3Instance,
-                nContinuousStates: *mut usize
-            ) -> $crate::fmi3Status;
+            instance {
+                fmi3EnterContinuousTimeMode / enter_continuous_time_mode();
+                fmi3CompletedIntegratorStep / completed_integrator_step(
+                    noSetFMUStatePriorToCurrentPoint: $crate::fmi3Boolean,
+                    enterEventMode: *mut $crate::fmi3Boolean,
+                    terminateSimulation: *mut $crate::fmi3Boolean,
+                );
+                fmi3SetTime / set_time(time: $crate::fmi3Float64);
+                fmi3SetContinuousStates / set_continuous_states(continuousStates: *const $crate::fmi3Float64, nContinuousStates: usize);
+                fmi3GetContinuousStateDerivatives / get_continuous_state_derivatives(derivatives: *mut $crate::fmi3Float64, nContinuousStates: usize);
+                fmi3GetEventIndicators / get_event_indicators(eventIndicators: *mut $crate::fmi3Float64, nEventIndicators: usize);
+                fmi3GetContinuousStates / get_continuous_states(continuousStates: *mut $crate::fmi3Float64, nContinuousStates: usize);
+                fmi3GetNominalsOfContinuousStates / get_nominals_of_continuous_states(nominals: *mut $crate::fmi3Float64, nContinuousStates: usize);
+                fmi3GetNumberOfEventIndicators / get_number_of_event_indicators(nEventIndicators: *mut usize);
+                fmi3GetNumberOfContinuousStates / get_number_of_continuous_states(nContinuousStates: *mut usize);
+            }
             // Co-Simulation
-            fmi3EnterStepMode / enter_step_mode: fn(instance: $crate::fmi3Instance) -> $crate::fmi3Status;
-            fmi3GetOutputDerivatives / get_output_derivatives: fn(
-                instance: $crate::fmi3Instance,
-                valueReferences: *const $crate::fmi3ValueReference,
-                nValueReferences: usize,
-                orders: *const i32,
-                values: *mut $crate::fmi3Float64,
-                nValues: usize
-            ) -> $crate::fmi3Status;
-            fmi3DoStep / do_step: fn(
-                instance: $crate::fmi3Instance,
-                currentCommunicationPoint: $crate::fmi3Float64,
-                communicationStepSize: $crate::fmi3Float64,
-                noSetFMUStatePriorToCurrentPoint: $crate::fmi3Boolean,
-                eventHandlingNeeded: *mut $crate::fmi3Boolean,
-                terminateSimulation: *mut $crate::fmi3Boolean,
-                earlyReturn: *mut $crate::fmi3Boolean,
-                lastSuccessfulTime: *mut $crate::fmi3Float64
-            ) -> $crate::fmi3Status;
+            instance {
+                fmi3EnterStepMode / enter_step_mode();
+            }
+            references {
+                fmi3GetOutputDerivatives / get_output_derivatives(
+                    orders: *const i32,
+                    values: *mut $crate::fmi3Float64,
+                    nValues: usize,
+                );
+            }
+            instance {
+                fmi3DoStep / do_step(
+                    currentCommunicationPoint: $crate::fmi3Float64,
+                    communicationStepSize: $crate::fmi3Float64,
+                    noSetFMUStatePriorToCurrentPoint: $crate::fmi3Boolean,
+                    eventHandlingNeeded: *mut $crate::fmi3Boolean,
+                    terminateSimulation: *mut $crate::fmi3Boolean,
+                    earlyReturn: *mut $crate::fmi3Boolean,
+                    lastSuccessfulTime: *mut $crate::fmi3Float64,
+                );
+            }
             // Scheduled Execution
-            fmi3ActivateModelPartition / activate_model_partition: fn(
-                instance: $crate::fmi3Instance,
-                clockReference: $crate::fmi3ValueReference,
-                activationTime: $crate::fmi3Float64
-            ) -> $crate::fmi3Status;
+            instance {
+                fmi3ActivateModelPartition / activate_model_partition(
+                    clockReference: $crate::fmi3ValueReference,
+                    activationTime: $crate::fmi3Float64,
+                );
+            }
         }
+    };
+}
+
+/// The expansion of [`fmi3_functions!`]: each group of rows is turned into
+/// full rows and appended, in order, to the second bracket, which goes to the
+/// callback once all groups are read.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_rows {
+    ([[$($callback:ident)::+] $extra:tt] [$($rows:tt)*]) => {
+        $($callback)::+ ! { $extra $($rows)* }
+    };
+    ($head:tt [$($rows:tt)*] { $($row:tt)* } $($groups:tt)*) => {
+        $crate::__fmi3_rows! { $head [$($rows)* $($row)*] $($groups)* }
+    };
+    ($head:tt [$($rows:tt)*] instance {
+        $($name:ident / $snake:ident($($arg:ident: $ty:ty),* $(,)?);)*
+    } $($groups:tt)*) => {
+        $crate::__fmi3_rows! { $head [$($rows)* $(
+            $name / $snake: fn(instance: $crate::fmi3Instance $(, $arg: $ty)*) -> $crate::fmi3Status;
+        )*] $($groups)* }
+    };
+    ($head:tt [$($rows:tt)*] instantiate {
+        $($name:ident / $snake:ident($($arg:ident: $ty:ty),* $(,)?);)*
+    } $($groups:tt)*) => {
+        $crate::__fmi3_rows! { $head [$($rows)* $(
+            $name / $snake: fn(
+                instanceName: $crate::fmi3String,
+                instantiationToken: $crate::fmi3String,
+                resourcePath: $crate::fmi3String,
+                visible: $crate::fmi3Boolean,
+                loggingOn: $crate::fmi3Boolean
+                $(, $arg: $ty)*
+            ) -> $crate::fmi3Instance;
+        )*] $($groups)* }
+    };
+    ($head:tt $rows:tt references {
+        $($name:ident / $snake:ident($($arg:ident: $ty:ty),* $(,)?);)*
+    } $($groups:tt)*) => {
+        $crate::__fmi3_rows! { $head $rows instance { $(
+            $name / $snake(
+                valueReferences: *const $crate::fmi3ValueReference,
+                nValueReferences: usize
+                $(, $arg: $ty)*
+            );
+        )* } $($groups)* }
+    };
+    ($head:tt $rows:tt values {
+        $($get:ident / $get_snake:ident, $set:ident / $set_snake:ident: $element:ty;)*
+    } then_get { $($get_rest:tt)* } then_set { $($set_rest:tt)* } $($groups:tt)*) => {
+        $crate::__fmi3_rows! { $head $rows references {
+            $($get / $get_snake(values: *mut $element, nValues: usize);)*
+            $($get_rest)*
+        } references {
+            $($set / $set_snake(values: *const $element, nValues: usize);)*
+            $($set_rest)*
+        } $($groups)* }
+    };
+    ($head:tt $rows:tt shared $arguments:tt { $($name:ident / $snake:ident;)* } $($groups:tt)*) => {
+        $crate::__fmi3_rows! { $head $rows instance { $($name / $snake $arguments;)* } $($groups)* }
     };
 }
 
