@@ -91,6 +91,21 @@ pub struct Core<M: Model> {
     pub env: Environment,
 }
 
+impl<M: Model> Core<M> {
+    /// A freshly instantiated FMU in `env`: the variables at their starts.
+    fn instantiated(env: Environment) -> Self {
+        Core {
+            vars: M::Vars::default(),
+            model: M::default(),
+            prepared: false,
+            time: env.start_time,
+            state: MachineState::Instantiated,
+            outputs_stale: true,
+            env,
+        }
+    }
+}
+
 /// Whether the model was prepared and started in `state` (an error state may
 /// come from either side of initialization).
 fn past_initialization(state: MachineState) -> bool {
@@ -264,15 +279,7 @@ impl<M: Model> Instance<M> {
     /// An instance driven through `api`'s functions.
     pub fn with_api(env: Environment, logger: Logger, api: Api) -> Self {
         Self {
-            core: Core {
-                vars: M::Vars::default(),
-                model: M::default(),
-                prepared: false,
-                time: env.start_time,
-                state: MachineState::Instantiated,
-                outputs_stale: true,
-                env,
-            },
+            core: Core::instantiated(env),
             api,
             independent_vr: (api == Api::Fmi3).then(independent_value_reference::<M::Vars>),
             logger,
@@ -438,15 +445,7 @@ impl<M: Model> Instance<M> {
             resource_dir: self.core.env.resource_dir.clone(),
             ..Environment::default()
         };
-        self.core = Core {
-            vars: M::Vars::default(),
-            model: M::default(),
-            prepared: false,
-            time: env.start_time,
-            state: MachineState::Instantiated,
-            outputs_stale: true,
-            env,
-        };
+        self.core = Core::instantiated(env);
         Status::Ok
     }
 
@@ -922,16 +921,8 @@ mod tests {
         unit: &'static str,
     ) -> VarInfo {
         VarInfo {
-            name,
-            vr,
-            ty: VarType::Real,
-            causality,
-            variability: Variability::Tunable,
             unit,
-            min: None,
-            max: None,
-            min_exclusive: false,
-            max_exclusive: false,
+            ..VarInfo::new(name, vr, VarType::Real, causality, Variability::Tunable)
         }
     }
 
@@ -963,17 +954,8 @@ mod tests {
     impl VarTable for Bounded {
         const MODEL_IDENTIFIER: &'static str = "Bounded";
         const GUID: &'static str = "{bounded}";
-        const LOG_CATEGORIES: &'static [&'static str] = &[
-            "logStatusError",
-            "logStatusWarning",
-            "logEvents",
-            "logCalls",
-        ];
         fn variables() -> &'static [VarInfo] {
             &VARIABLES
-        }
-        fn info(vr: u32) -> Option<&'static VarInfo> {
-            VARIABLES.get(vr as usize)
         }
         fn get_real(&self, vr: u32) -> Option<f64> {
             match vr {
@@ -1003,31 +985,13 @@ mod tests {
             }
             vr == 2
         }
-        fn get_boolean(&self, _: u32) -> Option<bool> {
-            None
-        }
-        fn set_boolean(&mut self, _: u32, _: bool) -> bool {
-            false
-        }
-        fn get_string(&self, _: u32) -> Option<&str> {
-            None
-        }
-        fn set_string(&mut self, _: u32, _: &str) -> bool {
-            false
-        }
         fn save(&self, w: &mut StateWriter) {
-            w.f64(&self.k_d);
-            w.f64(&self.fraction);
+            w.f64s(&[self.k_d, self.fraction, self.free, self.u]);
             w.i32(&self.law);
-            w.f64(&self.free);
-            w.f64(&self.u);
         }
         fn load(&mut self, r: &mut StateReader) -> Result<(), StateError> {
-            self.k_d = r.f64()?;
-            self.fraction = r.f64()?;
+            [self.k_d, self.fraction, self.free, self.u] = r.f64s()?;
             self.law = r.i32()?;
-            self.free = r.f64()?;
-            self.u = r.f64()?;
             Ok(())
         }
     }
@@ -1049,46 +1013,62 @@ mod tests {
         i.vars()
     }
 
+    /// The layer's message refusing `value` for the variable of value reference `vr`.
+    fn refusal(vr: usize, value: f64) -> String {
+        VARIABLES[vr].out_of_range(value).unwrap()
+    }
+
+    /// Setting Real `vr` to `bad` is refused with `message` and keeps the
+    /// value `kept`; the bound `edge` itself is in range.
+    fn refused_then_edge_accepted(vr: u32, bad: f64, kept: f64, message: &str, edge: f64) {
+        let mut i = instance();
+        assert_eq!(i.set_real(&[vr], &[bad]), Status::Error);
+        assert_eq!(vars(&i).get_real(vr), Some(kept));
+        assert_eq!(refusal(vr as usize, bad), message);
+        assert_eq!(i.set_real(&[vr], &[edge]), Status::Ok);
+        assert_eq!(vars(&i).get_real(vr), Some(edge));
+    }
+
     #[test]
     fn a_parameter_below_its_minimum_is_refused_and_keeps_its_value() {
-        let mut i = instance();
-        assert_eq!(i.set_real(&[0], &[-1.0]), Status::Error);
-        assert_eq!(vars(&i).k_d, 2.5e5);
-        assert_eq!(
-            VARIABLES[0].out_of_range(-1.0).unwrap(),
-            "K_D = -1 is below its minimum 0 N.m.s/rad (modelDescription)"
-        );
-        // The minimum itself is in range.
-        assert_eq!(i.set_real(&[0], &[0.0]), Status::Ok);
-        assert_eq!(vars(&i).k_d, 0.0);
+        let message = "K_D = -1 is below its minimum 0 N.m.s/rad (modelDescription)";
+        refused_then_edge_accepted(0, -1.0, 2.5e5, message, 0.0);
     }
 
     #[test]
     fn a_parameter_above_its_maximum_is_refused_and_keeps_its_value() {
+        let message = "fraction = 1.5 is above its maximum 1 (modelDescription)";
+        refused_then_edge_accepted(1, 1.5, 0.2, message, 1.0);
+    }
+
+    /// Each of `bad` set to each of `vrs` is refused and leaves every
+    /// variable at its start; `messages` are the layer's words for two of them.
+    fn refused_everywhere(
+        vrs: &[u32],
+        bad: &[f64],
+        messages: [(usize, f64, &str); 2],
+    ) -> Instance<Plain> {
         let mut i = instance();
-        assert_eq!(i.set_real(&[1], &[1.5]), Status::Error);
-        assert_eq!(vars(&i).fraction, 0.2);
-        assert_eq!(
-            VARIABLES[1].out_of_range(1.5).unwrap(),
-            "fraction = 1.5 is above its maximum 1 (modelDescription)"
-        );
-        assert_eq!(i.set_real(&[1], &[1.0]), Status::Ok);
-        assert_eq!(vars(&i).fraction, 1.0);
+        for &value in bad {
+            for &vr in vrs {
+                assert_eq!(i.set_real(&[vr], &[value]), Status::Error, "{value}");
+            }
+        }
+        assert_eq!(vars(&i), &Bounded::default());
+        for (vr, value, message) in messages {
+            assert_eq!(refusal(vr, value), message);
+        }
+        i
     }
 
     #[test]
     fn nan_is_refused_for_a_bounded_parameter() {
-        let mut i = instance();
-        assert_eq!(i.set_real(&[0], &[f64::NAN]), Status::Error);
-        assert_eq!(i.set_real(&[1], &[f64::NAN]), Status::Error);
-        assert_eq!(vars(&i), &Bounded::default());
-        assert_eq!(
-            VARIABLES[0].out_of_range(f64::NAN).unwrap(),
-            "K_D = NaN is not a number; it must be at least 0 N.m.s/rad (modelDescription)"
-        );
-        assert_eq!(
-            VARIABLES[1].out_of_range(f64::NAN).unwrap(),
-            "fraction = NaN is not a number; it must be in [0, 1] (modelDescription)"
+        let k_d = "K_D = NaN is not a number; it must be at least 0 N.m.s/rad (modelDescription)";
+        let fraction = "fraction = NaN is not a number; it must be in [0, 1] (modelDescription)";
+        refused_everywhere(
+            &[0, 1],
+            &[f64::NAN],
+            [(0, f64::NAN, k_d), (1, f64::NAN, fraction)],
         );
     }
 
@@ -1100,7 +1080,7 @@ mod tests {
             assert_eq!(vars(&i).law, 2);
         }
         assert_eq!(
-            VARIABLES[2].out_of_range(5.0).unwrap(),
+            refusal(2, 5.0),
             "law = 5 is above its maximum 4 (modelDescription)"
         );
         for good in [1, 4] {
@@ -1122,20 +1102,10 @@ mod tests {
 
     #[test]
     fn every_real_parameter_and_input_must_be_finite() {
-        let mut i = instance();
-        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-            assert_eq!(i.set_real(&[3], &[bad]), Status::Error, "{bad}");
-            assert_eq!(i.set_real(&[4], &[bad]), Status::Error, "{bad}");
-        }
-        assert_eq!(vars(&i), &Bounded::default());
-        assert_eq!(
-            VARIABLES[3].out_of_range(f64::INFINITY).unwrap(),
-            "free = inf is not a finite number (modelDescription)"
-        );
-        assert_eq!(
-            VARIABLES[4].out_of_range(f64::NAN).unwrap(),
-            "u = NaN is not a number; it must be at least 0 m/s (modelDescription)"
-        );
+        let free = "free = inf is not a finite number (modelDescription)";
+        let u = "u = NaN is not a number; it must be at least 0 m/s (modelDescription)";
+        let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+        let mut i = refused_everywhere(&[3, 4], &bad, [(3, f64::INFINITY, free), (4, f64::NAN, u)]);
         // An input outside its range is refused like a parameter.
         assert_eq!(i.set_real(&[4], &[-3.0]), Status::Error);
         assert_eq!(vars(&i).u, 7.0);

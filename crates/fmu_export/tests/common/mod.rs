@@ -27,41 +27,20 @@ pub mod vr {
     pub const LABEL: u32 = 8;
 }
 
-const fn var(
-    name: &'static str,
-    vr: u32,
-    ty: VarType,
-    causality: Causality,
-    variability: Variability,
-) -> VarInfo {
-    VarInfo {
-        name,
-        vr,
-        ty,
-        causality,
-        variability,
-        unit: "",
-        min: None,
-        max: None,
-        min_exclusive: false,
-        max_exclusive: false,
-    }
-}
-
 static VARIABLES: [VarInfo; 9] = {
     use Causality::*;
     use VarType::*;
     use Variability::*;
     [
-        var("u", vr::U, Real, Input, Continuous),
-        var("k", vr::K, Real, Parameter, Tunable),
-        var("y", vr::Y, Real, Output, Continuous),
-        var("x0", vr::X0, Real, Parameter, Fixed),
-        var("n", vr::N, Integer, Input, Discrete),
-        var("m", vr::M, Integer, Output, Discrete),
-        var("b", vr::B, Boolean, Input, Discrete),
-        var("nb", vr::NB, Boolean, Output, Discrete),
-        var("label", vr::LABEL, String, Parameter, Fixed),
+        VarInfo::new("u", vr::U, Real, Input, Continuous),
+        VarInfo::new("k", vr::K, Real, Parameter, Tunable),
+        VarInfo::new("y", vr::Y, Real, Output, Continuous),
+        VarInfo::new("x0", vr::X0, Real, Parameter, Fixed),
+        VarInfo::new("n", vr::N, Integer, Input, Discrete),
+        VarInfo::new("m", vr::M, Integer, Output, Discrete),
+        VarInfo::new("b", vr::B, Boolean, Input, Discrete),
+        VarInfo::new("nb", vr::NB, Boolean, Output, Discrete),
+        VarInfo::new("label", vr::LABEL, String, Parameter, Fixed),
     ]
 };
 
@@ -97,17 +76,8 @@ impl Default for Vars {
 impl VarTable for Vars {
     const MODEL_IDENTIFIER: &'static str = "Tiny";
     const GUID: &'static str = "{7e5a1c9e-0000-4000-8000-000000000001}";
-    const LOG_CATEGORIES: &'static [&'static str] = &[
-        "logStatusError",
-        "logStatusWarning",
-        "logEvents",
-        "logCalls",
-    ];
     fn variables() -> &'static [VarInfo] {
         &VARIABLES
-    }
-    fn info(vr: u32) -> Option<&'static VarInfo> {
-        VARIABLES.get(vr as usize)
     }
     fn get_real(&self, vr: u32) -> Option<f64> {
         match vr {
