@@ -357,29 +357,50 @@ fn run_watched(
     }
 }
 
-/// Validate, load and run, with the interpreter released (it is taken back only to check
-/// signals and call `progress`, see [`watch`]).
-fn simulate(
-    source: Source,
+/// What one run is asked: the parameter overrides, the stop time, whether Ctrl-C is
+/// watched (in the main thread only), `progress`, and where the FMUs' messages go.
+struct Request<'a> {
     parameters: Overrides,
     stop: Option<f64>,
     signals: bool,
-    progress: Option<&Py<PyAny>>,
-    messages: &mut Vec<Message>,
-) -> Result<Timed, Failure> {
+    progress: Option<&'a Py<PyAny>>,
+    messages: &'a mut Vec<Message>,
+}
+
+impl Request<'_> {
+    /// `plan` with the run's overrides and stop time, and without a CSV output (the
+    /// signals come back as arrays), and its columns' metadata.
+    fn plan(&self, plan: Plan) -> Result<(Plan, Vec<(String, String)>), Failure> {
+        let mut plan = overridden(plan, &self.parameters, self.stop).map_err(problems)?;
+        plan.experiment.output = None;
+        let meta = column_meta(&plan);
+        Ok((plan, meta))
+    }
+
+    /// Run a loaded system, watched.
+    fn run(
+        &mut self,
+        system: &mut System,
+        meta: &[(String, String)],
+    ) -> Result<(RunSummary, Table), Failure> {
+        run_watched(system, meta, self.signals, self.progress, self.messages)
+    }
+}
+
+/// A description's problems, as the failure of a run.
+fn problems(p: Vec<Problem>) -> Failure {
+    Failure::Problems(problems_message(&p))
+}
+
+/// Validate, load and run, with the interpreter released (it is taken back only to check
+/// signals and call `progress`, see [`watch`]).
+fn simulate(source: Source, mut request: Request) -> Result<Timed, Failure> {
     let started = Instant::now();
-    let problems = |p: Vec<Problem>| Failure::Problems(problems_message(&p));
-    let mut plan = source
-        .plan()
-        .and_then(|plan| overridden(plan, &parameters, stop))
-        .map_err(problems)?;
-    // The signals come back as arrays: no CSV is written.
-    plan.experiment.output = None;
-    let meta = column_meta(&plan);
+    let (plan, meta) = request.plan(source.plan().map_err(problems)?)?;
     let validate_time = started.elapsed().as_secs_f64();
     let mut system = System::from_plan(plan).map_err(problems)?;
     let load_time = started.elapsed().as_secs_f64() - validate_time;
-    let result = run_watched(&mut system, &meta, signals, progress, messages);
+    let result = request.run(&mut system, &meta);
     let freeing = Instant::now();
     drop(system);
     let free_time = freeing.elapsed().as_secs_f64();
@@ -400,17 +421,10 @@ fn simulate(
 fn simulate_again(
     base: &Plan,
     loaded: &mut Option<System>,
-    parameters: Overrides,
-    stop: Option<f64>,
-    signals: bool,
-    progress: Option<&Py<PyAny>>,
-    messages: &mut Vec<Message>,
+    mut request: Request,
 ) -> Result<Timed, Failure> {
     let started = Instant::now();
-    let problems = |p: Vec<Problem>| Failure::Problems(problems_message(&p));
-    let mut plan = overridden(base.clone(), &parameters, stop).map_err(problems)?;
-    plan.experiment.output = None;
-    let meta = column_meta(&plan);
+    let (plan, meta) = request.plan(base.clone())?;
     let validate_time = started.elapsed().as_secs_f64();
     let system = match loaded {
         Some(system) => {
@@ -420,7 +434,7 @@ fn simulate_again(
         None => loaded.insert(System::from_plan(plan).map_err(problems)?),
     };
     let load_time = started.elapsed().as_secs_f64() - validate_time;
-    match run_watched(system, &meta, signals, progress, messages) {
+    match request.run(system, &meta) {
         Ok((summary, table)) => Ok(Timed {
             summary,
             table,
@@ -477,10 +491,7 @@ impl Simulator {
         stop: Option<f64>,
         progress: Option<Py<PyAny>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let overrides = overrides(parameters)?;
-        let signals = in_main_thread(py)?;
-        let mut messages = Vec::new();
-        let timed = py.detach(|| {
+        detached_run(py, parameters, stop, progress, |request| {
             let mut loaded = match self.loaded.try_lock() {
                 Ok(guard) => guard,
                 Err(std::sync::TryLockError::Poisoned(p)) => p.into_inner(),
@@ -494,19 +505,8 @@ impl Simulator {
                 *loaded = None;
                 return Err(Failure::run(message));
             }
-            simulate_again(
-                &self.base,
-                &mut loaded,
-                overrides,
-                stop,
-                signals,
-                progress.as_ref(),
-                &mut messages,
-            )
-        });
-        // A failing logging handler must not hide the run's own result or error.
-        let _ = forward_log(py, &messages);
-        result_tuple(py, timed.map_err(|f| f.into_pyerr(py))?)
+            simulate_again(&self.base, &mut loaded, request)
+        })
     }
 }
 
@@ -562,27 +562,27 @@ fn meta_dict<'py>(
     Ok(dict)
 }
 
-/// One run of `source` (see the module `run`).
-fn run_source<'py>(
+/// One run by `simulate(request)`: the parameters read, loading and stepping detached
+/// from the interpreter (PyO3's `allow_threads`), the FMUs' messages forwarded to
+/// `logging` afterwards, and the result made `(signals, stats, meta)`.
+fn detached_run<'py>(
     py: Python<'py>,
-    source: Source,
     parameters: Option<&Bound<'py, PyDict>>,
     stop: Option<f64>,
     progress: Option<Py<PyAny>>,
+    simulate: impl FnOnce(Request) -> Result<Timed, Failure> + Send,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    let overrides = overrides(parameters)?;
+    let parameters = overrides(parameters)?;
     let signals = in_main_thread(py)?;
     let mut messages = Vec::new();
-    // Loading and stepping run detached from the interpreter (PyO3's `allow_threads`).
     let timed = py.detach(|| {
-        simulate(
-            source,
-            overrides,
+        simulate(Request {
+            parameters,
             stop,
             signals,
-            progress.as_ref(),
-            &mut messages,
-        )
+            progress: progress.as_ref(),
+            messages: &mut messages,
+        })
     });
     // A failing logging handler must not hide the run's own result or error.
     let _ = forward_log(py, &messages);
@@ -605,7 +605,10 @@ fn run<'py>(
     stop: Option<f64>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    run_source(py, Source::File(description), parameters, stop, progress)
+    let source = Source::File(description);
+    detached_run(py, parameters, stop, progress, |request| {
+        simulate(source, request)
+    })
 }
 
 /// run_text(text, base, parameters=None, stop=None, progress=None): `run` of TOML text,
@@ -621,7 +624,10 @@ fn run_text<'py>(
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyTuple>> {
     let text = text_of("the description text", text)?;
-    run_source(py, Source::Text { text, base }, parameters, stop, progress)
+    let source = Source::Text { text, base };
+    detached_run(py, parameters, stop, progress, |request| {
+        simulate(source, request)
+    })
 }
 
 /// A Python value of a description dict as TOML.
