@@ -1,6 +1,5 @@
-//! Gain: y = k u, with no state. The whole of an FMU on the shared layer:
-//! the variables come from `modelDescription/Gain.xml`, the FMI glue from
-//! `fmu_export`; this file is the physics.
+//! Gain: y = k u. The whole of an FMU: the variables come from
+//! `modelDescription/Gain.xml`, the FMI glue from `fmu_export`.
 
 #![forbid(unsafe_code)]
 
