@@ -1269,15 +1269,10 @@ impl Controller {
             ),
             AdaptationLaw::Robust => {
                 let e_dz = dead_zone(e, p.dead_zone);
-                // The damping law's error as it has always been formed,
-                // rounded through ω (it was `ω - ω_ref` with ω_ref = ω - e_dz):
-                // `e_dz` itself differs by up to an ulp of ω, which moves
-                // the results at rounding level.
-                let e_k = omega - (omega - e_dz);
                 (
                     inertia_adaptation_rate(p.gamma_1, r.domega_ref_dt, e_dz)
                         - p.sigma * (x.j_t_hat - p.J_T),
-                    damping_adaptation_rate(p.gamma_2, omega, e_k) - p.sigma * (x.k_t_hat - p.K_T),
+                    damping_adaptation_rate(p.gamma_2, omega, e_dz) - p.sigma * (x.k_t_hat - p.K_T),
                 )
             }
         };

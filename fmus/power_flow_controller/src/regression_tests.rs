@@ -3,7 +3,9 @@
 //! through `fmu_export::Instance`, with a tunable switch and an FMU-state
 //! round trip on the way. Every Real output at every communication point is
 //! hashed; the hashes were recorded before the parameter mirror went (issue
-//! #21) and must not move. `PFC_REGRESSION_DIR=<dir>` also writes the bits
+//! #21) and must not move. Two robust-law cases were recorded again when the
+//! damping law took the dead-zoned error itself instead of ω − (ω − e_dz),
+//! which differs by up to an ulp of ω (a rounding-level change). `PFC_REGRESSION_DIR=<dir>` also writes the bits
 //! of T_g, beta and omega_ref per step, one file per case.
 //!
 //! The timing (`cargo test --release -p power_flow_controller -- --ignored
@@ -275,12 +277,12 @@ fn run(case: &Case) -> (u64, String) {
 
 /// The hashes of the code before issue #21's refactor (ed780ba).
 const EXPECTED: &[(&str, u64)] = &[
-    ("law2_robust_8", 0x2f9f806547ec2ea9),
+    ("law2_robust_8", 0x13c78be35623ca84),
     ("law1_8", 0xc4a39b01387483f7),
     ("law3_9", 0x8ae989ad86a9ccb5),
     ("law4_7", 0x4e582bb4c64c32f2),
     ("law2_paper_windmodel_literal", 0x318def721b665518),
-    ("law2_support_estimator_11", 0xf05cf7291536814c),
+    ("law2_support_estimator_11", 0x862738c6aeb61bcf),
     ("law2_region3_15", 0xb0819c25d3ac7ba0),
     ("law3_support_14", 0x2f3b64e6cb3a0973),
 ];
