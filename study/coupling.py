@@ -118,12 +118,18 @@ def description_text(desc: Mapping[str, Any], written_by: str) -> str:
 def variables_of(xml: bytes) -> Dict[str, Dict[str, Optional[str]]]:
     """The variables of a modelDescription.xml text, by name: causality, type, start, min, max, unit."""
     root = ET.fromstring(xml)
+    # An Enumeration's range defaults to its type's items (FMI 2.0, 2.2.3).
+    items = {st.get("name"): [int(i.get("value")) for i in st.iter("Item")]
+             for st in root.iter("SimpleType")}
     out = {}
     for sv in root.iter("ScalarVariable"):
         typed = next(iter(sv))
+        values = items.get(typed.get("declaredType"), []) if typed.tag == "Enumeration" else []
+        lo = typed.get("min") or (str(min(values)) if values else None)
+        hi = typed.get("max") or (str(max(values)) if values else None)
         out[sv.get("name")] = {
             "causality": sv.get("causality", "local"), "type": typed.tag, "start": typed.get("start"),
-            "min": typed.get("min"), "max": typed.get("max"), "unit": typed.get("unit"),
+            "min": lo, "max": hi, "unit": typed.get("unit"),
         }
     return out
 

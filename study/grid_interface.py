@@ -114,7 +114,7 @@ class Fmu:
             v = self._var(name)
             if v.type == "Real":
                 self.fmu.setReal([v.valueReference], [float(value)])
-            elif v.type == "Integer":
+            elif v.type in ("Integer", "Enumeration"):
                 self.fmu.setInteger([v.valueReference], [int(value)])
             elif v.type == "Boolean":
                 self.fmu.setBoolean([v.valueReference], [bool(value)])
@@ -125,7 +125,7 @@ class Fmu:
         v = self._var(name)
         if v.type == "Real":
             return self.fmu.getReal([v.valueReference])[0]
-        if v.type == "Integer":
+        if v.type in ("Integer", "Enumeration"):
             return self.fmu.getInteger([v.valueReference])[0]
         if v.type == "Boolean":
             return self.fmu.getBoolean([v.valueReference])[0]

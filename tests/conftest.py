@@ -112,7 +112,7 @@ class Instance:
             vr = [self.vr[name]]
             if t == "Real":
                 self.fmu.setReal(vr, [float(value)])
-            elif t == "Integer":
+            elif t in ("Integer", "Enumeration"):
                 self.fmu.setInteger(vr, [int(value)])
             elif t == "Boolean":
                 self.fmu.setBoolean(vr, [bool(value)])

@@ -126,7 +126,7 @@ SIGNATURES = {
 }
 assert len(SIGNATURES) == 34
 
-CTYPE = {"Real": C.c_double, "Integer": C.c_int, "Boolean": C.c_int, "String": C.c_char_p}
+CTYPE = {"Real": C.c_double, "Integer": C.c_int, "Enumeration": C.c_int, "Boolean": C.c_int, "String": C.c_char_p}
 UNKNOWN_VR = 987654
 
 # One logger for the process (fmpy's proxy formats the variadic message).
@@ -180,7 +180,7 @@ class Var:
     def start_value(self):
         if self.type == "Real":
             return float(self.start) if self.start is not None else 0.0
-        if self.type == "Integer":
+        if self.type in ("Integer", "Enumeration"):
             return int(self.start) if self.start is not None else 0
         if self.type == "Boolean":
             return 1 if (self.start or "false") in ("true", "1") else 0

@@ -58,7 +58,8 @@ def test_the_checked_in_description_is_the_one_coupling_writes():
 def test_the_benchmark_runs_the_checked_in_description():
     bench = (ROOT / "crates" / "cosim" / "benches" / "fmus.rs").read_text()
     assert '"examples/wind_turbine_grid.toml"' in bench
-    assert "[[connection]]" not in bench and "from =" not in bench
+    # The coupled system is not restated there (its own small systems may be).
+    assert not any(f'from = "{a}"' in bench or f'to = "{b}"' in bench for a, b in coupling.CONNECTIONS)
     desc = tomllib.loads(coupling.REFERENCE.read_text())
     assert [(c["from"], c["to"]) for c in desc["connection"]] == list(coupling.CONNECTIONS)
     assert {f["name"]: Path(f["path"]).stem for f in desc["fmu"]} == coupling.MODELS

@@ -58,7 +58,8 @@ def test_the_fmi3_description_is_the_fmi2_one_in_fmi3_terms(model):
     assert cs3.get("canGetAndSetFMUState") == cs2.get("canGetAndSetFMUstate") == "true"
     assert cs3.get("canSerializeFMUState") == cs2.get("canSerializeFMUstate") == "true"
     assert cs3.get("hasEventMode") == "false"
-    types = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
+    types = {"Real": "Float64", "Integer": "Int32", "Enumeration": "Enumeration", "Boolean": "Boolean",
+             "String": "String"}
     v3 = {v.name: v for v in md3.modelVariables}
     for v in md2.modelVariables:
         w = v3[v.name]

@@ -109,7 +109,8 @@ def run_fmpy_like_cosim(fmu: Path, stop: float, step: float, signals):
             row = []
             for s in signals:
                 v = by_name[s]
-                get = {"Real": slave.getReal, "Integer": slave.getInteger, "Boolean": slave.getBoolean}[v.type]
+                get = {"Real": slave.getReal, "Integer": slave.getInteger, "Enumeration": slave.getInteger,
+                       "Boolean": slave.getBoolean}[v.type]
                 row.append(float(get([v.valueReference])[0]))
             return row
 

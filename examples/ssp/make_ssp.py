@@ -189,7 +189,8 @@ def consistent_input_starts(fmu_dir):
             fmu.setupExperiment(startTime=0.0)
             for k, v in params.items():
                 vr = [var[k].valueReference]
-                {"Real": fmu.setReal, "Integer": fmu.setInteger, "Boolean": fmu.setBoolean}[var[k].type](vr, [v])
+                {"Real": fmu.setReal, "Integer": fmu.setInteger, "Enumeration": fmu.setInteger,
+                 "Boolean": fmu.setBoolean}[var[k].type](vr, [v])
             fmu.enterInitializationMode()
             insts[inst] = (fmu, var)
         values = {}
@@ -280,7 +281,7 @@ def fmpy_parameter_set(ssp_path):
                     q.type = p.type
                     if p.type == "Boolean":
                         q.value = p.value.strip().lower() in ("true", "1")
-                    elif p.type == "Integer":
+                    elif p.type in ("Integer", "Enumeration"):
                         q.value = int(p.value)
                     elif p.type == "Real":
                         q.value = float(p.value)

@@ -15,6 +15,12 @@
 //! `target/fmu` from an earlier build), each FMU alone and the coupled scenario
 //! are also run from that folder, interleaved with the current ones run by run,
 //! and the bench prints the ratio current / baseline of the best times.
+//!
+//! With `REFERENCE_FEEDTHROUGH=<Feedthrough.fmu>` (the Modelica Reference FMU,
+//! built as FMI 2.0 from its source), the bench compares the export layer with
+//! it: two Gains chained (y -> u) against two Feedthroughs chained
+//! (Float64_continuous_output -> Float64_continuous_input), each step a get,
+//! a set and two doSteps in this master, interleaved run by run.
 
 use cosim::{Plan, Problem, System, Value};
 use std::path::{Path, PathBuf};
@@ -189,8 +195,44 @@ fn coupled_from(step: f64, fmus: Option<&Path>) -> System {
     or_exit(System::from_plan(plan))
 }
 
+/// Two instances of one FMU, the first's `out` into the second's `inp`.
+fn chain(path: &str, out: &str, inp: &str) -> String {
+    format!(
+        "[experiment]\nstop = {STOP:?}\nstep = {STEP:?}\n\
+         [[fmu]]\nname = \"a\"\npath = {path:?}\n\
+         [[fmu]]\nname = \"b\"\npath = {path:?}\n\
+         [[connection]]\nfrom = \"a.{out}\"\nto = \"b.{inp}\"\n"
+    )
+}
+
+/// The ratio of the export layer's Gain to the C Reference FMU Feedthrough.
+fn compare_with_feedthrough(feedthrough: &Path, reps: usize) {
+    let mut gain = system(&chain(&fmu("Gain"), "y", "u"));
+    let ft = feedthrough.display().to_string();
+    let mut reference = system(&chain(
+        &ft,
+        "Float64_continuous_output",
+        "Float64_continuous_input",
+    ));
+    let (a, b) = interleaved(&mut gain, &mut reference, reps);
+    let steps = 2.0 * STOP / STEP;
+    println!(
+        "Gain / Reference FMU Feedthrough (two chained, get + set + 2 doSteps per step, best of {reps} interleaved): \
+         {:.3}   ({:.0} ns vs {:.0} ns per doStep)",
+        a.as_secs_f64() / b.as_secs_f64(),
+        a.as_secs_f64() * 1e9 / steps,
+        b.as_secs_f64() * 1e9 / steps
+    );
+}
+
 fn main() {
     let reps = 5;
+    if let Some(ft) = std::env::var_os("REFERENCE_FEEDTHROUGH") {
+        compare_with_feedthrough(Path::new(&ft), 4 * reps);
+        if std::env::var_os("BENCH_BASELINE").is_none() {
+            return;
+        }
+    }
     if let Some(dir) = std::env::var_os("BENCH_BASELINE") {
         compare_with(Path::new(&dir), 2 * reps);
         return;

@@ -513,12 +513,20 @@ impl Plan {
                 _ => None,
             };
             let Some(converted) = converted else {
+                let what = match var.var_type {
+                    VarType::Enumeration => format!(
+                        "an Enumeration, set as the Integer of an item ({})",
+                        var.items
+                            .iter()
+                            .map(|i| format!("{} = {}", i.value, i.name))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                    t => t.to_string(),
+                };
                 report(
                     entry,
-                    format!(
-                        "the parameter is {} but the value given is {value:?}",
-                        var.var_type
-                    ),
+                    format!("the parameter is {what} but the value given is {value:?}"),
                 );
                 continue;
             };

@@ -578,10 +578,20 @@ impl Checker<'_> {
             } else {
                 "discrete"
             });
+        // An Enumeration's range defaults to its items' (FMI 3.0, 2.4.7.4).
         let bound = |k: &str| {
             el.get(k)
                 .and_then(parse_double)
                 .or_else(|| declared.and_then(|d| if k == "min" { d.min } else { d.max }))
+                .or_else(|| {
+                    let values = declared?.items.iter().map(|i| i.value);
+                    if k == "min" {
+                        values.min()
+                    } else {
+                        values.max()
+                    }
+                    .map(|v| v as f64)
+                })
         };
         Ok(Ok(Variable {
             name,

@@ -1070,14 +1070,28 @@ impl Checker<'_> {
                 .or_else(|| declared.and_then(|t| t.unit.clone())),
             display_unit: type_el.get("displayUnit").map(str::to_owned),
             start: type_el.get("start").map(str::to_owned),
-            min: bound(type_el, "min").or_else(|| declared.and_then(|t| t.min)),
-            max: bound(type_el, "max").or_else(|| declared.and_then(|t| t.max)),
+            // An Enumeration's range defaults to its items' (FMI 2.0, 2.2.3).
+            min: bound(type_el, "min")
+                .or_else(|| declared.and_then(|t| t.min))
+                .or_else(|| items_bound(declared, Iterator::min)),
+            max: bound(type_el, "max")
+                .or_else(|| declared.and_then(|t| t.max))
+                .or_else(|| items_bound(declared, Iterator::max)),
             description: sv.get("description").map(str::to_owned),
             annotations: tool_annotations,
             declared_type: type_el.get("declaredType").map(str::to_owned),
             items: declared.map(|t| t.items.clone()).unwrap_or_default(),
         })
     }
+}
+
+/// The smallest or largest item value of an Enumeration type, as the exact f64.
+fn items_bound(
+    declared: Option<&SimpleType>,
+    pick: fn(std::vec::IntoIter<i64>) -> Option<i64>,
+) -> Option<f64> {
+    let values: Vec<i64> = declared?.items.iter().map(|i| i.value).collect();
+    pick(values.into_iter()).map(|v| v as f64)
 }
 
 /// A `min` or `max` attribute as a number (its type was checked with the element's).
