@@ -11,7 +11,8 @@ Scenarios (``Scenario.plant``):
 - "machine": the case as it is, the synchronous machine kept;
 - "constant": the machine replaced by a constant injection of the plant's initial power;
 - "wind": the machine replaced by the wind plant (with ``support`` its frequency
-  support on, when the build has it; with ``storage`` a storage at the wind bus).
+  support on, when the build has it; with ``storage`` the Storage FMU at the wind bus,
+  in the plant's description, dispatching P_mref - P_wind at the plant's step).
 """
 
 from __future__ import annotations
@@ -25,9 +26,11 @@ import numpy as np
 
 from .andes_grid import S_BASE, Grid, GridError, case as get_case, droop_deviation
 from .plant import WindPlant, turbines_for
-from .storage import Storage
 
 PLANTS = ("machine", "constant", "wind")
+#: The storage's E_max [J] and P_max [W] where a scenario leaves them out: limits no run reaches
+#: (1e16 J is 2.8 TWh, 1e13 W 10 TW), so that it dispatches whatever the feedforward asks.
+UNLIMITED = {"E_max": 1e16, "P_max": 1e13}
 
 
 @dataclass(frozen=True)
@@ -44,7 +47,10 @@ class Scenario:
     t_event: float = 1.0
     replace: Optional[tuple] = None   # buses; None: the case's default
     n_turbines: Optional[int] = None  # None: as many as give the replaced machine's power
-    storage: Optional[Dict] = None    # Storage keyword arguments (p_mref defaults to P(0))
+    # The Storage FMU's parameters (E_max, P_max, soc_start, soc_min, soc_max, eta) and its
+    # set point P_mref [W] (default: the plant's power at t = 0); E_max or P_max left out:
+    # as good as unlimited (UNLIMITED), for the runs that size what the feedforward asks for.
+    storage: Optional[Dict] = None
     reserve: float = 0.0       # the plant curtailed to (1 - reserve) of its available power (P_ref)
     # m: > 0 averages the turbulence over a disk of this diameter (TurbulentWind's
     # rotor-effective wind, IEC 61400-1 Annex B coherence), standing in for the spatial
@@ -106,8 +112,9 @@ def make_plant(s: Scenario, fmu_dir: Path) -> WindPlant:
     else:
         n = s.n_turbines or turbines_for(fmu_dir, p_machine * S_BASE, s.v_hub, s.law)
     extra = {"wind.rotor_diameter": float(s.wind_diameter)} if s.wind_diameter else None
+    storage = None if s.storage is None else {**UNLIMITED, **s.storage}
     plant = WindPlant(fmu_dir, n, v_hub=s.v_hub, i_ref=s.i_ref, seed=s.seed, stop=s.stop,
-                      law=s.law, f_n=c.f_n, support=s.support, extra=extra)
+                      law=s.law, f_n=c.f_n, support=s.support, extra=extra, storage=storage)
     if p_ref is not None:
         if not plant.has_frequency_input:
             raise GridError("a reserve needs the controller's P_ref input (the grid-interface FMUs)")
@@ -130,21 +137,13 @@ def run(s: Scenario, fmu_dir: Path, progress=None, delayed: bool = False) -> Out
     if not (H > 0 and abs(n_steps * H - s.stop) < 1e-9 * s.stop):
         raise GridError(f"stop = {s.stop} s is not a whole number of communication steps of {H} s")
     plant = None
-    storage = None
     if s.plant == "machine":
         grid = Grid(c, replace=(), event=s.event, t_event=s.t_event, comm_step=H)
         grid.build([])
     else:
         plant = make_plant(s, fmu_dir)
+        # The power flow starts from what plant and storage inject together at t = 0.
         p0 = plant.p_pu()
-        first_dispatch = None
-        if s.storage is not None:
-            kw = dict(s.storage)
-            kw.setdefault("p_mref", plant.p_plant())
-            storage = Storage(**kw)
-            # The power flow starts from what plant and storage inject together at t = 0.
-            first_dispatch = storage.dispatch(plant.p_plant(), H)
-            p0 = (plant.p_plant() + first_dispatch) / S_BASE
         grid = Grid(c, replace=buses, event=s.event, t_event=s.t_event, comm_step=H)
         grid.build([p0])
     bus = grid.watch[0]
@@ -168,13 +167,8 @@ def run(s: Scenario, fmu_dir: Path, progress=None, delayed: bool = False) -> Out
             p_send, q, ps, es = math.nan, math.nan, 0.0, math.nan
         else:
             p_wind = plant.p_plant()
-            if storage is None:
-                ps = 0.0
-            elif k == 0:
-                ps = first_dispatch
-            else:
-                ps = storage.dispatch(p_wind, H)
-            es = storage.energy if storage else math.nan
+            ps = plant.p_storage()
+            es = float(plant.sim.get("storage.E_stored")) if s.storage is not None else math.nan
             p_send = p_const if s.plant == "constant" else (p_wind + ps) / S_BASE
             q = m.get(f"q_plant{bus}", math.nan)
         record(t, m, p_send, q, ps, es)
@@ -239,7 +233,17 @@ def metrics(o: Outcome, grid: Grid, sent: List[float], H: float) -> Dict[str, fl
             m["energy_grid_j"] = float(np.sum(sent) * H * S_BASE)
             m["energy_mismatch"] = m["energy_grid_j"] / m["energy_plant_j"] - 1.0
         if s.storage:
-            ps, es = r["p_storage"], r["e_storage"]
+            # From the Storage FMU's own record at the plant's step.
+            ps, es, soc = p["storage.P_storage"], p["storage.E_stored"], p["storage.SoC"]
             m["storage_p_max_mw"] = float(np.max(np.abs(ps)) / 1e6)
-            m["storage_e_range_mwh"] = float((np.nanmax(es) - np.nanmin(es)) / 3.6e9)
+            m["storage_p_discharge_max_mw"] = float(max(0.0, np.max(ps)) / 1e6)
+            m["storage_p_charge_max_mw"] = float(max(0.0, -np.min(ps)) / 1e6)
+            m["storage_e_range_mwh"] = float((np.max(es) - np.min(es)) / 3.6e9)
+            m["storage_soc_min"] = float(np.min(soc))
+            m["storage_soc_max"] = float(np.max(soc))
+            m["storage_e_unserved_mwh"] = float(p["storage.E_unserved"][-1] / 3.6e9)
+            m["storage_e_loss_mwh"] = float(p["storage.E_loss"][-1] / 3.6e9)
+            # The storage's own balance: what left the store is what it delivered plus its losses.
+            m["storage_balance_j"] = float((es[0] - es[-1]) - (p["storage.E_delivered"][-1]
+                                                               + p["storage.E_loss"][-1]))
     return m

@@ -6,6 +6,11 @@ turbine does not see the grid). When the build has the grid interface (a
 PowerFlowController with the input f_grid, a GridConverter FMU), it is wired in: the
 grid's frequency at the plant's bus reaches the controller (frequency support), the
 converter takes the terminal voltage and frequency and gives P_inj on the system base.
+
+With ``storage`` the Storage FMU joins the plant's description at the wind bus: it reads
+the plant's power (GridConverter.P_plant, or N * WindTurbine.P_e) at the plant's step and
+dispatches the paper's feedforward P_mref - P_wind (Eq. (16)) within its power, energy and
+SoC limits; the grid then gets the plant's and the storage's power together.
 """
 
 from __future__ import annotations
@@ -35,12 +40,17 @@ class WindPlant:
     support: frequency support on (needs a PowerFlowController with f_grid). stop: the
     run's length [s]; step: the plant's communication step [s]. The plant runs `warmup`
     seconds before the coupled run's t = 0 (its own clock is t + warmup).
+
+    storage: the Storage FMU's parameters (E_max, P_max, soc_start, soc_min, soc_max, eta)
+    and ``P_mref`` [W], the feedforward's set point (default: the plant's power after the
+    warm-up). The storage starts with the coupled run (at the end of the warm-up).
     """
 
     def __init__(self, fmu_dir: Path, n_turbines: int, v_hub: float = 10.0, i_ref: float = 0.0,
                  seed: int = 1, stop: float = 60.0, step: float = 0.01, law: int = 2,
                  f_n: float = 60.0, support: bool = False, s_base: float = S_BASE,
-                 extra: Optional[Mapping[str, Any]] = None, warmup: float = WARMUP):
+                 extra: Optional[Mapping[str, Any]] = None, warmup: float = WARMUP,
+                 storage: Optional[Mapping[str, Any]] = None):
         import hsspfc_cosim
 
         if n_turbines < 1:
@@ -82,6 +92,23 @@ class WindPlant:
             signals += ["conv.P_inj", "conv.Q_inj", "conv.P_plant", "conv.I_q", "conv.P_chopper"]
         if self.has_frequency_input:
             signals += ["pfc.P_support"] if "P_support" in pfc_vars else []
+        self.storage = None
+        if storage is not None:
+            storage_path = self.fmu_dir / "Storage.fmu"
+            if not storage_path.exists():
+                raise PlantError(f"{storage_path} is missing: run cargo xtask bundle")
+            st = dict(storage)
+            self.storage = {"P_mref": st.pop("P_mref", None)}
+            known = coupling.fmu_variables(storage_path)
+            for k in st:
+                if k not in known or known[k].get("causality") != "parameter":
+                    raise PlantError(f"storage parameter {k!r}: the Storage FMU has no such parameter "
+                                     f"(its parameters: {', '.join(n for n, v in known.items() if v.get('causality') == 'parameter')})")
+            # Off (enabled = false) during the warm-up: the storage starts with the coupled run.
+            fmus.append(("storage", str(storage_path), {k: float(v) for k, v in st.items()}))
+            conns.append(("conv.P_plant" if self.has_converter else "wt.P_e", "storage.P_wind"))
+            signals += ["storage.P_storage", "storage.P_demand", "storage.SoC", "storage.E_stored",
+                        "storage.P_unserved", "storage.E_delivered", "storage.E_loss", "storage.E_unserved"]
         for k, v in (extra or {}).items():
             inst, var = k.split(".", 1)
             for name, _, p in fmus:
@@ -89,6 +116,10 @@ class WindPlant:
                     p[var] = v
         self.warmup = float(warmup)
         desc = coupling.description(fmus, conns, signals, stop=float(stop) + self.warmup, step=float(step))
+        if self.storage is not None and not self.has_converter:
+            for c in desc["connection"]:
+                if c["to"] == "storage.P_wind":
+                    c["gain"] = float(self.n)   # one turbine's power scaled to the plant
         self._dir = tempfile.TemporaryDirectory(prefix="plant_")
         path = Path(self._dir.name) / "plant.toml"
         path.write_text(coupling.description_text(desc, "study.grid.plant"))
@@ -100,7 +131,14 @@ class WindPlant:
         """Initialize and run the warm-up at the nominal frequency and 1 pu voltage."""
         self.sim.initialize()
         self.exchange(self.f_n, 1.0)
+        if self.storage is not None:
+            self.sim.set("storage.enabled", False)
         self.sim.step_until(self.warmup)
+        if self.storage is not None:
+            p_mref = self.storage["P_mref"]
+            self.storage["P_mref"] = float(self.p_plant() if p_mref is None else p_mref)
+            self.sim.set("storage.P_mref", self.storage["P_mref"])
+            self.sim.set("storage.enabled", True)
 
     @property
     def time(self) -> float:
@@ -113,11 +151,18 @@ class WindPlant:
             return float(self.sim.get("conv.P_plant"))
         return self.n * float(self.sim.get("wt.P_e"))
 
+    def p_storage(self) -> float:
+        """The storage's power into the grid now [W] (0 without storage)."""
+        return float(self.sim.get("storage.P_storage")) if self.storage is not None else 0.0
+
     def p_pu(self) -> float:
-        """The plant's active power injected [pu on s_base, generator sign]."""
+        """The plant's active power injected [pu on s_base, generator sign], with the
+        storage's."""
         if self.has_converter:
-            return float(self.sim.get("conv.P_inj"))
-        return self.p_plant() / self.s_base
+            p = float(self.sim.get("conv.P_inj"))
+        else:
+            p = self.p_plant() / self.s_base
+        return p + self.p_storage() / self.s_base
 
     def exchange(self, f_hz: float, v_pu: float) -> None:
         """The grid's frequency [Hz] and voltage [pu] at the plant's bus, held until the next
@@ -139,6 +184,8 @@ class WindPlant:
         s = {k: np.ascontiguousarray(v[keep]) for k, v in s.items()}
         s["time"] = s["time"] - self.warmup
         s["P_plant"] = (s["conv.P_plant"] if self.has_converter else self.n * s["wt.P_e"])
+        if self.storage is not None:
+            s["P_bus"] = s["P_plant"] + s["storage.P_storage"]
         return s
 
     def close(self) -> Dict[str, np.ndarray]:

@@ -29,9 +29,13 @@ fn params(v: &Vars) -> Params {
     }
 }
 
-/// The power asked of the storage from the inputs [W].
+/// The power asked of the storage from the inputs [W]; none while it is off.
 fn demand(v: &Vars) -> f64 {
-    storage::request(v.mode, v.P_wind, v.P_mref, v.P_request)
+    if v.enabled {
+        storage::request(v.mode, v.P_wind, v.P_mref, v.P_request)
+    } else {
+        0.0
+    }
 }
 
 fn check_inputs(v: &Vars) -> Result<(), String> {
@@ -248,6 +252,12 @@ mod tests {
         assert_eq!(i.do_step(0.0, 100.0), Status::Ok);
         let e = get(&mut i, vr::E_stored);
         assert!((e - (0.5 * 3.6e9 + 0.95 * 1e6 * 100.0)).abs() < 1e-3);
+        // Switched off: nothing flows and nothing is counted.
+        assert_eq!(i.set_boolean(&[vr::enabled], &[false]), Status::Ok);
+        assert_eq!(get(&mut i, vr::P_storage), 0.0);
+        assert_eq!(i.do_step(100.0, 100.0), Status::Ok);
+        assert_eq!(get(&mut i, vr::E_stored), e);
+        assert_eq!(get(&mut i, vr::E_unserved), 1e6 * 100.0);
     }
 
     #[test]
