@@ -12,9 +12,9 @@ from conftest import FMU_DIR
 pytest.importorskip("andes")
 pytest.importorskip("hsspfc_cosim", reason="cargo xtask test installs crates/cosim_py")
 
-from study.grid.andes_grid import Grid, GridError, case  # noqa: E402
+from study.grid.andes_grid import S_BASE, Grid, GridError, case  # noqa: E402
 from study.grid.coupled import Scenario, run  # noqa: E402
-from study.grid.storage import Storage, StorageError  # noqa: E402
+from study.grid.plant import PlantError  # noqa: E402
 
 pytestmark = pytest.mark.skipif(not (FMU_DIR / "WindTurbine.fmu").exists(),
                                 reason="the FMUs are not built (cargo xtask bundle)")
@@ -88,21 +88,59 @@ def test_unknown_case_event_and_buses_are_refused():
         run(Scenario(plant="nuclear"), FMU_DIR)
 
 
-def test_storage_follows_the_feedforward_within_its_limits():
-    s = Storage(p_mref=10.0, e_max=100.0, p_max=4.0, soc0=0.5, soc_min=0.1, soc_max=0.9, eta=0.9)
-    assert s.dispatch(7.0, 1.0) == 3.0                  # P_mref - P_wind
-    assert s.energy == pytest.approx(50.0 - 3.0 / 0.9)
-    assert s.dispatch(0.0, 1.0) == 4.0                  # the power limit
-    assert s.dispatch(20.0, 1.0) == -4.0
-    assert s.energy == pytest.approx(50.0 - 3.0 / 0.9 - 4.0 / 0.9 + 4.0 * 0.9)
-    # Discharging to soc_min and no further.
-    for _ in range(100):
-        s.dispatch(6.0, 1.0)
-    assert s.soc == pytest.approx(0.1)
-    assert s.dispatch(6.0, 1.0) == 0.0
-    unlimited = Storage(p_mref=1.0)
-    assert unlimited.dispatch(-1e9, 1.0) == 1e9 + 1.0 and math.isnan(unlimited.soc)
-    with pytest.raises(StorageError, match="e_max"):
-        Storage(p_mref=1.0, e_max=-1.0)
-    with pytest.raises(StorageError, match="SoC limits"):
-        Storage(p_mref=1.0, soc0=0.95)
+@pytest.fixture(scope="module")
+def kundur_storage():
+    """Kundur under 12 s of turbulent wind (the study's smoothed class A wind, shortened) with
+    the Storage FMU at the wind bus: as good as unlimited, and a small one (2 MW, 0.5 MWh used
+    between SoC 0.1 and 0.9 from 0.1004, so that it empties within the run)."""
+    turb = dict(case="kundur", event="turbulence", plant="wind", stop=12.0, i_ref=0.16, v_hub=10.0,
+                comm_step=0.2, wind_diameter=2000.0)
+    free = run(Scenario(**turb), FMU_DIR)
+    p_mref = float(np.mean(free.plant["P_plant"]))
+    out = {"free": free, "p_mref": p_mref}
+    out["unlimited"] = run(Scenario(**turb, storage={"P_mref": p_mref}), FMU_DIR)
+    out["small"] = run(Scenario(**turb, storage={"P_mref": p_mref, "P_max": 2e6, "E_max": 0.625 * 3.6e9,
+                                                 "soc_start": 0.1004, "eta": 0.9}), FMU_DIR)
+    return out
+
+
+def test_unlimited_storage_gives_the_grid_p_mref_and_holds_the_frequency(kundur_storage):
+    free, unl, p_mref = kundur_storage["free"], kundur_storage["unlimited"], kundur_storage["p_mref"]
+    # Without storage the turbulence moves the plant's power by megawatts, and the frequency.
+    assert np.ptp(free.rows["p_plant"]) * 100.0 > 1.0
+    assert np.ptp(free.rows["f_coi"]) > 2e-3
+    # With it, every communication point sends P_mref (from t = 0: the power flow starts from it).
+    assert np.allclose(unl.rows["p_plant"] * S_BASE, p_mref, rtol=0, atol=1e-3)
+    assert np.max(np.abs(unl.rows["f_coi"] - 60.0)) < 1e-5
+    # The storage's power is the wind's shortfall at every plant step, and what it delivered is
+    # the sum of those held over the plant's steps of 0.01 s (each step takes the plant's power
+    # at its end, the Gauss-Seidel order of the description).
+    p = unl.plant
+    assert np.allclose(p["storage.P_storage"], p_mref - p["P_plant"], rtol=0, atol=1e-3)
+    delivered = p["storage.E_delivered"][-1] - p["storage.E_delivered"][0]
+    assert delivered == pytest.approx(0.01 * np.sum(p_mref - p["P_plant"][1:]), rel=1e-9, abs=1.0)
+    assert abs(unl.metrics["storage_balance_j"]) < 1e-6 * 3.6e9
+    assert unl.metrics["storage_p_max_mw"] > 1.0
+    # Both sides of the interface count the same energy.
+    assert abs(unl.metrics["energy_mismatch"]) < 0.005
+
+
+def test_a_small_storage_hits_its_limits_and_leaves_the_rest_to_the_grid(kundur_storage):
+    small, unl = kundur_storage["small"], kundur_storage["unlimited"]
+    p = small.plant
+    ps = p["storage.P_storage"]
+    assert np.max(np.abs(ps)) == pytest.approx(2e6, rel=1e-12)     # the power limit binds
+    # It empties: 0.0004 of 0.625 MWh above soc_min is 0.9 MJ, 0.4 s at 2 MW through eta = 0.9.
+    assert small.metrics["storage_soc_min"] == pytest.approx(0.1, abs=1e-12)
+    assert small.metrics["storage_e_unserved_mwh"] > 0.0
+    assert abs(small.metrics["storage_balance_j"]) < 1e-3
+    # The grid no longer gets P_mref throughout, and its frequency moves.
+    assert np.ptp(small.rows["p_plant"]) * 100.0 > 0.5
+    assert np.max(np.abs(small.rows["f_coi"] - 60.0)) > 100 * max(1e-7, np.max(np.abs(unl.rows["f_coi"] - 60.0)))
+
+
+def test_an_unknown_storage_parameter_is_refused_with_the_fmus_parameters():
+    from study.grid.plant import WindPlant
+
+    with pytest.raises(PlantError, match=r"storage parameter 'capacity'.*E_max"):
+        WindPlant(FMU_DIR, 1, stop=1.0, storage={"capacity": 1.0})

@@ -228,8 +228,9 @@ def metrics(o: Outcome, grid: Grid, sent: List[float], H: float) -> Dict[str, fl
         m["beta_max_deg"] = float(np.degrees(p["pfc.beta"].max()))
         # The energy across the interface [J]: the plant's own record, integrated over its
         # fine steps (trapezoid), and what the grid received (the held value each step).
-        if s.plant == "wind" and not s.storage and s.event != "fault":
-            m["energy_plant_j"] = float(np.trapezoid(p["P_plant"], p["time"]))
+        # With storage, what plant and storage give together at the bus.
+        if s.plant == "wind" and s.event != "fault":
+            m["energy_plant_j"] = float(np.trapezoid(p["P_bus" if s.storage else "P_plant"], p["time"]))
             m["energy_grid_j"] = float(np.sum(sent) * H * S_BASE)
             m["energy_mismatch"] = m["energy_grid_j"] / m["energy_plant_j"] - 1.0
         if s.storage:
@@ -241,9 +242,10 @@ def metrics(o: Outcome, grid: Grid, sent: List[float], H: float) -> Dict[str, fl
             m["storage_e_range_mwh"] = float((np.max(es) - np.min(es)) / 3.6e9)
             m["storage_soc_min"] = float(np.min(soc))
             m["storage_soc_max"] = float(np.max(soc))
-            m["storage_e_unserved_mwh"] = float(p["storage.E_unserved"][-1] / 3.6e9)
-            m["storage_e_loss_mwh"] = float(p["storage.E_loss"][-1] / 3.6e9)
             # The storage's own balance: what left the store is what it delivered plus its losses.
-            m["storage_balance_j"] = float((es[0] - es[-1]) - (p["storage.E_delivered"][-1]
-                                                               + p["storage.E_loss"][-1]))
+            d = {k: float(p[f"storage.{k}"][-1] - p[f"storage.{k}"][0]) for k in ("E_delivered", "E_loss", "E_unserved")}
+            m["storage_balance_j"] = float(es[0] - es[-1]) - d["E_delivered"] - d["E_loss"]
+            m["storage_e_delivered_mwh"] = d["E_delivered"] / 3.6e9
+            m["storage_e_loss_mwh"] = d["E_loss"] / 3.6e9
+            m["storage_e_unserved_mwh"] = d["E_unserved"] / 3.6e9
     return m

@@ -115,6 +115,7 @@ class WindPlant:
                 if name == inst:
                     p[var] = v
         self.warmup = float(warmup)
+        self.step = float(step)
         desc = coupling.description(fmus, conns, signals, stop=float(stop) + self.warmup, step=float(step))
         if self.storage is not None and not self.has_converter:
             for c in desc["connection"]:
@@ -131,14 +132,19 @@ class WindPlant:
         """Initialize and run the warm-up at the nominal frequency and 1 pu voltage."""
         self.sim.initialize()
         self.exchange(self.f_n, 1.0)
-        if self.storage is not None:
-            self.sim.set("storage.enabled", False)
+        if self.storage is None:
+            self.sim.step_until(self.warmup)
+            return
+        # The storage is off through the warm-up but its last plant step: a value set reaches
+        # the FMU before its next step, so that at t = 0 its output is already the dispatch
+        # P_mref - P_wind(0) the grid's power flow starts from.
+        self.sim.set("storage.enabled", False)
+        self.sim.step_until(self.warmup - self.step)
+        p_mref = self.storage["P_mref"]
+        self.storage["P_mref"] = float(self.p_plant() if p_mref is None else p_mref)
+        self.sim.set("storage.P_mref", self.storage["P_mref"])
+        self.sim.set("storage.enabled", True)
         self.sim.step_until(self.warmup)
-        if self.storage is not None:
-            p_mref = self.storage["P_mref"]
-            self.storage["P_mref"] = float(self.p_plant() if p_mref is None else p_mref)
-            self.sim.set("storage.P_mref", self.storage["P_mref"])
-            self.sim.set("storage.enabled", True)
 
     @property
     def time(self) -> float:

@@ -35,7 +35,14 @@ RUNS = [
     ("kundur", "load_step", 60.0), ("kundur", "gen_trip", 30.0), ("kundur", "fault", 20.0),
     ("ieee39", "load_step", 30.0), ("ieee39", "fault", 10.0),
 ]
-TURBULENCE = ("kundur", 600.0)
+#: (case, stop [s]) of the storage sizing under turbulent wind.
+TURBULENCE = [("kundur", 600.0), ("ieee39", 600.0)]
+#: The frequency band the storage is sized for: max |f_COI - f_n| within it over the run.
+BAND_HZ = 0.050
+#: The limited storages tried: these fractions of the power the feedforward asked for.
+POWER_FRACTIONS = (0.25, 0.5)
+SOC_MIN, SOC_MAX, SOC_START, ETA = 0.1, 0.9, 0.5, 0.95
+STORAGE_HEAD = "## Storage at the wind bus"
 
 
 def write_csv(path: Path, columns: Dict[str, np.ndarray]) -> None:
@@ -82,6 +89,10 @@ def main(argv=None) -> int:
     ap.add_argument("out", type=Path, nargs="?", default=ROOT / "results" / "grid")
     ap.add_argument("--quick", action="store_true", help="short runs (a minute), for a check of the pipeline")
     ap.add_argument("--fmu-dir", type=Path, default=FMU_DIR)
+    ap.add_argument("--part", choices=("all", "storage"), default="all",
+                    help="storage: only the storage sizing, its section of an existing summary.md replaced")
+    ap.add_argument("--storage-cases", default=",".join(c for c, _ in TURBULENCE),
+                    help="the cases of the storage sizing (comma-separated)")
     args = ap.parse_args(argv)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
@@ -116,6 +127,26 @@ def main(argv=None) -> int:
         results.setdefault(f"{s.case}/{s.event}", []).append(o)
         return o
 
+    storage_cases = [c for c in args.storage_cases.split(",") if c]
+    for c in storage_cases:
+        if c not in CASES:
+            ap.error(f"--storage-cases: unknown case {c!r} (the cases: {', '.join(CASES)})")
+    if args.part == "storage":
+        summary = out / "summary.md"
+        if not summary.exists():
+            ap.error(f"--part storage replaces the storage section of {summary}, which does not exist")
+        text = summary.read_text()
+        if STORAGE_HEAD not in text:
+            ap.error(f"{summary} has no section {STORAGE_HEAD!r} to replace")
+        section = storage_section(storage_runs(storage_cases, go, args.quick), out, args.quick)
+        before, rest = text.split(STORAGE_HEAD, 1)
+        after = rest[rest.index("\n## ", 0) + 1:] if "\n## " in rest else ""
+        section += [f"Section written by `python -m study.grid.report --part storage` "
+                    f"({time.time() - started:.0f} s); the rest of this file by the run it names.", ""]
+        summary.write_text(before + "\n".join(section) + "\n" + after)
+        print(f"wrote the storage section of {summary}")
+        return 0
+
     for case_name, event, stop in RUNS:
         stop = max(5.0, round(stop * scale))
         base = Scenario(case=case_name, event=event, stop=stop)
@@ -128,18 +159,7 @@ def main(argv=None) -> int:
             go(replace(base, plant="wind", support=True, reserve=0.1))
             if event == "load_step":
                 go(replace(base, plant="wind", support=True, reserve=0.1, comm_step=0.05))
-    case_name, stop = TURBULENCE
-    stop = round(stop * (0.1 if args.quick else 1.0))
-    turb = Scenario(case=case_name, event="turbulence", plant="wind", stop=stop, i_ref=0.16, v_hub=10.0,
-                    comm_step=0.2, wind_diameter=2000.0)
-    print(f"{case_name} turbulence ({stop:g} s)", flush=True)
-    free = go(turb)
-    p_mref = free.metrics["p_plant_mean_mw"] * 1e6
-    sized = go(replace(turb, storage={"p_mref": p_mref}))   # unlimited: what the feedforward asks for
-    p_need = sized.metrics["storage_p_max_mw"] * 1e6
-    e_need = sized.metrics["storage_e_range_mwh"] * 3.6e9
-    half = go(replace(turb, storage={"p_mref": p_mref, "p_max": 0.5 * p_need, "e_max": max(e_need, 1.0) / 0.8 * 1.0,
-                                     "soc_min": 0.1, "soc_max": 0.9}))
+    sized = storage_runs(storage_cases, go, args.quick)
 
     # --- the tables --------------------------------------------------------------------
     head = ("| plant | nadir [Hz] | RoCoF [Hz/s] | settled [Hz] | Δf settled [mHz] | droop formula [mHz] "
@@ -206,32 +226,7 @@ def main(argv=None) -> int:
             lines.append(f"Figures: `{slug}_frequency.png`, `{slug}_plant.png` (CSV beside each).")
         lines.append("")
 
-    # Storage
-    st = [free, sized, half]
-    lines += ["## Storage at the wind bus (the feedforward of Eq. (16), P_storage = P_mref − P_wind)", "",
-              "P_mref = the mean wind power of the run without storage; efficiency 0.95 "
-              "each way. The unlimited storage shows what the law asks for; the limited one has half that "
-              "power and the energy range of the unlimited one within SoC 0.1–0.9.", "",
-              "| storage | P max [MW] | energy range [MWh] | COI f std [mHz] | max abs(f − 60) [mHz] | SoC range |",
-              "|---|---|---|---|---|---|"]
-    for o, label in zip(st, ("none", "unlimited", "limited: half the power")):
-        m = o.metrics
-        dev = np.max(np.abs(o.rows["f_coi"] - 60.0)) * 1e3
-        e = o.rows["e_storage"]
-        soc = "–"
-        if o.scenario.storage:
-            emax = o.scenario.storage.get("e_max")
-            if emax:
-                soc = f"{np.nanmin(e) / emax:.2f}–{np.nanmax(e) / emax:.2f}"
-        lines.append(f"| {label} | {fmt(m.get('storage_p_max_mw'), '.1f')} | {fmt(m.get('storage_e_range_mwh'), '.3f')} "
-                     f"| {m['f_std_hz'] * 1e3:.2f} | {dev:.1f} | {soc} |")
-    lines.append("")
-    figure(out / "storage.png", "Storage at the wind bus under turbulent wind", [
-        ("f_COI [Hz]", [(l, o.rows["time"], o.rows["f_coi"]) for o, l in zip(st, ("none", "unlimited", "limited"))]),
-        ("P storage [MW]", [(l, o.rows["time"], o.rows["p_storage"] / 1e6) for o, l in zip(st[1:], ("unlimited", "limited"))]),
-        ("E storage [MWh]", [(l, o.rows["time"], o.rows["e_storage"] / 3.6e9) for o, l in zip(st[1:], ("unlimited", "limited"))]),
-    ])
-    lines += ["Figure: `storage.png` (CSV beside it).", ""]
+    lines += storage_section(sized, out, args.quick)
 
     # Checks of the issue
     ls = {o.scenario.plant + ("+s" if o.scenario.support else "") + ("r" if o.scenario.reserve else "")
@@ -270,6 +265,95 @@ def main(argv=None) -> int:
     (out / "summary.md").write_text("\n".join(lines) + "\n")
     print(f"wrote {out / 'summary.md'}")
     return 0 if all(ok is not False for _, ok, _ in checks) else 1
+
+
+def _turbulence(case_name: str, stop: float) -> Scenario:
+    return Scenario(case=case_name, event="turbulence", plant="wind", stop=stop, i_ref=0.16, v_hub=10.0,
+                    comm_step=0.2, wind_diameter=2000.0)
+
+
+def storage_runs(cases: List[str], go, quick: bool) -> Dict[str, List[tuple]]:
+    """For each case under turbulent wind: (label, outcome, the storage's E_max or None) of the
+    plant without storage, with a storage as good as unlimited (what the feedforward asks
+    for), with POWER_FRACTIONS of that power and the energy it used, and with the full power
+    and half that energy."""
+    runs: Dict[str, List[tuple]] = {}
+    for case_name in cases:
+        stop = dict(TURBULENCE).get(case_name, 600.0)
+        stop = round(stop * (0.1 if quick else 1.0))
+        print(f"{case_name} turbulence and storage ({stop:g} s)", flush=True)
+        turb = _turbulence(case_name, stop)
+        free = go(turb)
+        p_mref = free.metrics["p_plant_mean_mw"] * 1e6
+        unl = go(replace(turb, storage={"P_mref": p_mref, "eta": ETA}))
+        p_need = unl.metrics["storage_p_max_mw"] * 1e6
+        # The energy that holds the unlimited run's excursions below and above the start
+        # within the SoC band.
+        es = unl.plant["storage.E_stored"]
+        e_need = max((es[0] - es.min()) / (SOC_START - SOC_MIN), (es.max() - es[0]) / (SOC_MAX - SOC_START), 1e3)
+        rs = [("none", free, None), ("unlimited", unl, None)]
+        band = {"soc_min": SOC_MIN, "soc_max": SOC_MAX, "soc_start": SOC_START, "eta": ETA, "P_mref": p_mref}
+        for f in POWER_FRACTIONS:
+            rs.append((f"{f:.0%} of the power", go(replace(turb, storage={**band, "P_max": f * p_need,
+                                                                         "E_max": e_need})), e_need))
+        rs.append(("full power, half the energy", go(replace(turb, storage={**band, "P_max": p_need,
+                                                                            "E_max": 0.5 * e_need})), 0.5 * e_need))
+        runs[case_name] = rs
+    return runs
+
+
+def storage_section(runs: Dict[str, List[tuple]], out: Path, quick: bool) -> List[str]:
+    lines = [STORAGE_HEAD + " (the feedforward of Eq. (16), P_storage = P_mref − P_wind)", "",
+             "The Storage FMU (`modelDescription/Storage.xml`) in the wind plant's description on the "
+             "stepping API, fed with GridConverter.P_plant at the plant's step of 0.01 s; ANDES gets plant and "
+             "storage together at the bus. Turbulent wind as in the turbulence rows (IEC class A, 10 m/s, "
+             f"seed 1, 2 km disk){' (shortened: --quick)' if quick else ''}; P_mref = the mean power of the "
+             f"run without storage; efficiency {ETA} each way. The unlimited storage (E_max 10¹⁶ J, P_max "
+             "10¹³ W) shows what the law asks for: its peak power and the energy that holds its excursions "
+             f"from SoC {SOC_START} within {SOC_MIN}–{SOC_MAX} size the limited ones. The band: max |f_COI − f_n| "
+             f"≤ {BAND_HZ * 1e3:.0f} mHz over the run.", ""]
+    for case_name, rs in runs.items():
+        f_n = CASES[case_name].f_n
+        lines += [f"### {case_name}", "",
+                  "| storage | P_max [MW] | E_max [MWh] | P used max [MW] | energy range [MWh] | SoC range "
+                  "| unserved [MWh] | losses [MWh] | COI f std [mHz] | max abs(f − f_n) [mHz] | within band |",
+                  "|" + "---|" * 11]
+        smallest = None
+        for label, o, e_max in rs:
+            m = o.metrics
+            dev = float(np.max(np.abs(o.rows["f_coi"] - f_n)))
+            st = o.scenario.storage
+            p_max = st.get("P_max") if st else None
+            soc = (f"{m['storage_soc_min']:.3f}–{m['storage_soc_max']:.3f}" if e_max else "–")
+            ok = dev <= BAND_HZ
+            if ok and st and p_max is not None and smallest is None:
+                smallest = (label, p_max, e_max)
+            lines.append(
+                f"| {label} | {fmt(p_max / 1e6 if p_max else None, '.1f')} | {fmt(e_max / 3.6e9 if e_max else None, '.3f')} "
+                f"| {fmt(m.get('storage_p_max_mw'), '.1f')} | {fmt(m.get('storage_e_range_mwh'), '.3f')} | {soc} "
+                f"| {fmt(m.get('storage_e_unserved_mwh'), '.3f')} | {fmt(m.get('storage_e_loss_mwh'), '.3f')} "
+                f"| {m['f_std_hz'] * 1e3:.2f} | {dev * 1e3:.1f} | {'yes' if ok else 'no'} |")
+        lines.append("")
+        m0 = rs[0][1].metrics
+        lines.append(f"Wind plant: {m0['n_turbines']} turbines, {m0['p_plant_mean_mw']:.0f} MW mean, "
+                     f"{m0['wind_share'] * 100:.1f} % of the load.")
+        if smallest:
+            lines.append(f"The smallest limited storage tried within ±{BAND_HZ * 1e3:.0f} mHz: {smallest[0]}, "
+                         f"{smallest[1] / 1e6:.1f} MW and {smallest[2] / 3.6e9:.3f} MWh.")
+        else:
+            lines.append(f"No limited storage tried keeps the frequency within ±{BAND_HZ * 1e3:.0f} mHz.")
+        bal = max(abs(o.metrics.get("storage_balance_j", 0.0)) for _, o, _ in rs)
+        lines.append(f"The storage's energy balance (E_stored(0) − E_stored(end) − E_delivered − E_loss) "
+                     f"closes to {bal:.2g} J in every run.")
+        with_st = [(l, o) for l, o, _ in rs if o.scenario.storage]
+        figure(out / f"storage_{case_name}.png", f"{case_name}: storage at the wind bus under turbulent wind", [
+            ("f_COI [Hz]", [(l, o.rows["time"], o.rows["f_coi"]) for l, o, _ in rs]),
+            ("P storage [MW]", [(l, o.plant["time"], o.plant["storage.P_storage"] / 1e6) for l, o in with_st]),
+            ("SoC", [(l, o.plant["time"], o.plant["storage.SoC"]) for l, o, e in
+                     [(l, o, e) for l, o, e in rs if e]]),
+        ])
+        lines += [f"Figure: `storage_{case_name}.png` (CSV beside it).", ""]
+    return lines
 
 
 def _lab(o: Outcome) -> str:

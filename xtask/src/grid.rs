@@ -9,17 +9,28 @@ use crate::sweep::install_cosim_py;
 use crate::{root, Result};
 use std::process::Command;
 
-/// The FMUs the wind plant needs; GridConverter joins them when the build has it.
-const PLANT_FMUS: [&str; 3] = ["TurbulentWind", "PowerFlowController", "WindTurbine"];
+/// The FMUs the wind plant and its storage need; GridConverter joins them when the build has it.
+const PLANT_FMUS: [&str; 4] = ["TurbulentWind", "PowerFlowController", "WindTurbine", "Storage"];
 
 pub fn grid(args: &[String]) -> Result<()> {
     for a in args {
-        if a != "--quick" {
+        if a != "--quick" && a != "--storage-only" {
             return Err(format!(
-                "grid: unknown option {a:?} (usage: cargo xtask grid [--quick])"
+                "grid: unknown option {a:?} (usage: cargo xtask grid [--quick] [--storage-only])"
             ));
         }
     }
+    // --storage-only: the storage sizing alone, its section of results/grid/summary.md replaced.
+    let args: Vec<String> = args
+        .iter()
+        .map(|a| {
+            if a == "--storage-only" {
+                "--part=storage".to_string()
+            } else {
+                a.clone()
+            }
+        })
+        .collect();
     let started = std::time::Instant::now();
     let py = env::ensure_venv()?;
     let dir = root().join("target/fmu");
@@ -36,7 +47,7 @@ pub fn grid(args: &[String]) -> Result<()> {
     run(Command::new(&py)
         .args(["-m", "study.grid.report"])
         .arg(&out)
-        .args(args)
+        .args(&args)
         .current_dir(root()))?;
     println!(
         "\nxtask: grid studies in {} ({:.0} s)",
