@@ -19,7 +19,7 @@ import sys
 import time
 from dataclasses import replace
 from pathlib import Path
-from typing import Dict, List
+from typing import Dict, List, Optional
 
 import numpy as np
 
@@ -93,6 +93,8 @@ def main(argv=None) -> int:
                     help="storage: only the storage sizing, its section of an existing summary.md replaced")
     ap.add_argument("--storage-cases", default=",".join(c for c, _ in TURBULENCE),
                     help="the cases of the storage sizing (comma-separated)")
+    ap.add_argument("--storage-stop", type=float, default=None,
+                    help="the length [s] of the storage sizing's turbulent-wind runs (default: TURBULENCE's)")
     args = ap.parse_args(argv)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
@@ -138,7 +140,7 @@ def main(argv=None) -> int:
         text = summary.read_text()
         if STORAGE_HEAD not in text:
             ap.error(f"{summary} has no section {STORAGE_HEAD!r} to replace")
-        section = storage_section(storage_runs(storage_cases, go, args.quick), out, args.quick)
+        section = storage_section(storage_runs(storage_cases, go, args.quick, args.storage_stop), out, args.quick)
         before, rest = text.split(STORAGE_HEAD, 1)
         after = rest[rest.index("\n## ", 0) + 1:] if "\n## " in rest else ""
         section += [f"Section written by `python -m study.grid.report --part storage` "
@@ -159,7 +161,7 @@ def main(argv=None) -> int:
             go(replace(base, plant="wind", support=True, reserve=0.1))
             if event == "load_step":
                 go(replace(base, plant="wind", support=True, reserve=0.1, comm_step=0.05))
-    sized = storage_runs(storage_cases, go, args.quick)
+    sized = storage_runs(storage_cases, go, args.quick, args.storage_stop)
 
     # --- the tables --------------------------------------------------------------------
     head = ("| plant | nadir [Hz] | RoCoF [Hz/s] | settled [Hz] | Δf settled [mHz] | droop formula [mHz] "
@@ -272,14 +274,15 @@ def _turbulence(case_name: str, stop: float) -> Scenario:
                     comm_step=0.2, wind_diameter=2000.0)
 
 
-def storage_runs(cases: List[str], go, quick: bool) -> Dict[str, List[tuple]]:
+def storage_runs(cases: List[str], go, quick: bool, stop: Optional[float] = None) -> Dict[str, List[tuple]]:
     """For each case under turbulent wind: (label, outcome, the storage's E_max or None) of the
     plant without storage, with a storage as good as unlimited (what the feedforward asks
     for), with POWER_FRACTIONS of that power and the energy it used, and with the full power
     and half that energy."""
     runs: Dict[str, List[tuple]] = {}
+    length = stop
     for case_name in cases:
-        stop = dict(TURBULENCE).get(case_name, 600.0)
+        stop = length or dict(TURBULENCE).get(case_name, 600.0)
         stop = round(stop * (0.1 if quick else 1.0))
         print(f"{case_name} turbulence and storage ({stop:g} s)", flush=True)
         turb = _turbulence(case_name, stop)
@@ -302,12 +305,16 @@ def storage_runs(cases: List[str], go, quick: bool) -> Dict[str, List[tuple]]:
     return runs
 
 
+def runs_stop(runs: Dict[str, List[tuple]]) -> float:
+    return max(o.scenario.stop for rs in runs.values() for _, o, _ in rs)
+
+
 def storage_section(runs: Dict[str, List[tuple]], out: Path, quick: bool) -> List[str]:
     lines = [STORAGE_HEAD + " (the feedforward of Eq. (16), P_storage = P_mref − P_wind)", "",
              "The Storage FMU (`modelDescription/Storage.xml`) in the wind plant's description on the "
              "stepping API, fed with GridConverter.P_plant at the plant's step of 0.01 s; ANDES gets plant and "
              "storage together at the bus. Turbulent wind as in the turbulence rows (IEC class A, 10 m/s, "
-             f"seed 1, 2 km disk){' (shortened: --quick)' if quick else ''}; P_mref = the mean power of the "
+             f"seed 1, 2 km disk), {runs_stop(runs):g} s{' (shortened: --quick)' if quick else ''}; P_mref = the mean power of the "
              f"run without storage; efficiency {ETA} each way. The unlimited storage (E_max 10¹⁶ J, P_max "
              "10¹³ W) shows what the law asks for: its peak power and the energy that holds its excursions "
              f"from SoC {SOC_START} within {SOC_MIN}–{SOC_MAX} size the limited ones. The band: max |f_COI − f_n| "
