@@ -345,13 +345,15 @@ def storage_section(runs: Dict[str, List[tuple]], out: Path, quick: bool) -> Lis
         lines.append(f"Wind plant: {m0['n_turbines']} turbines, {m0['p_plant_mean_mw']:.0f} MW mean, "
                      f"{m0['wind_share'] * 100:.1f} % of the load.")
         if smallest:
-            lines.append(f"The smallest limited storage tried within ±{BAND_HZ * 1e3:.0f} mHz: {smallest[0]}, "
+            lines.append(f"The least power of the limited storages tried that keeps ±{BAND_HZ * 1e3:.0f} mHz: {smallest[0]}, "
                          f"{smallest[1] / 1e6:.1f} MW and {smallest[2] / 3.6e9:.3f} MWh.")
         else:
             lines.append(f"No limited storage tried keeps the frequency within ±{BAND_HZ * 1e3:.0f} mHz.")
-        bal = max(abs(o.metrics.get("storage_balance_j", 0.0)) for _, o, _ in rs)
-        lines.append(f"The storage's energy balance (E_stored(0) − E_stored(end) − E_delivered − E_loss) "
-                     f"closes to {bal:.2g} J in every run.")
+        bal = max(abs(o.metrics.get("storage_balance_j", 0.0)) for _, o, e in rs if e)
+        bal_unl = abs(rs[1][1].metrics["storage_balance_j"])
+        lines.append(f"The storage's energy balance, E_stored(0) − E_stored(end) − E_delivered − E_loss, closes "
+                     f"to {bal:.2g} J in the limited runs ({bal_unl:.2g} J in the unlimited one, whose "
+                     "10¹⁶ J store rounds to about 1 J).")
         with_st = [(l, o) for l, o, _ in rs if o.scenario.storage]
         figure(out / f"storage_{case_name}.png", f"{case_name}: storage at the wind bus under turbulent wind", [
             ("f_COI [Hz]", [(l, o.rows["time"], o.rows["f_coi"]) for l, o, _ in rs]),
