@@ -230,10 +230,10 @@ def metrics(o: Outcome, grid: Grid, sent: List[float], H: float) -> Dict[str, fl
         # fine steps (trapezoid), and what the grid received (the held value each step).
         # With storage, what plant and storage give together at the bus.
         if s.plant == "wind" and s.event != "fault":
-            m["energy_plant_j"] = float(np.trapezoid(p["P_bus" if s.storage else "P_plant"], p["time"]))
+            m["energy_plant_j"] = float(np.trapezoid(p["P_bus" if s.storage is not None else "P_plant"], p["time"]))
             m["energy_grid_j"] = float(np.sum(sent) * H * S_BASE)
             m["energy_mismatch"] = m["energy_grid_j"] / m["energy_plant_j"] - 1.0
-        if s.storage:
+        if s.storage is not None:
             # From the Storage FMU's own record at the plant's step.
             ps, es, soc = p["storage.P_storage"], p["storage.E_stored"], p["storage.SoC"]
             m["storage_p_max_mw"] = float(np.max(np.abs(ps)) / 1e6)

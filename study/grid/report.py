@@ -198,7 +198,7 @@ def main(argv=None) -> int:
             label = (s.plant + (" + support" if s.support else "") + (f", {s.reserve:.0%} reserve" if s.reserve else "")
                      + (f" (H = {s.comm_step} s)" if s.comm_step != 0.1 else ""))
             if s.storage is not None:
-                label += " + storage" + (" (limited)" if "p_max" in s.storage else " (unlimited)")
+                label += " + storage" + (" (limited)" if "P_max" in s.storage else " (unlimited)")
             pr = (f"{fmt(m.get('p_plant_mean_mw'), '.1f')} ({fmt(m.get('p_plant_min_mw'), '.1f')}–"
                   f"{fmt(m.get('p_plant_max_mw'), '.1f')})" if "p_plant_mean_mw" in m else "–")
             lines.append(
@@ -371,7 +371,7 @@ def _lab(o: Outcome) -> str:
     if s.comm_step != 0.1:
         lab += f" H={s.comm_step}"
     if s.storage is not None:
-        lab += " + storage" + (" (limited)" if "p_max" in s.storage else " (unlimited)")
+        lab += " + storage" + (" (limited)" if "P_max" in s.storage else " (unlimited)")
     return lab
 
 
