@@ -10,7 +10,12 @@ use crate::{root, Result};
 use std::process::Command;
 
 /// The FMUs the wind plant and its storage need; GridConverter joins them when the build has it.
-const PLANT_FMUS: [&str; 4] = ["TurbulentWind", "PowerFlowController", "WindTurbine", "Storage"];
+const PLANT_FMUS: [&str; 4] = [
+    "TurbulentWind",
+    "PowerFlowController",
+    "WindTurbine",
+    "Storage",
+];
 
 pub fn grid(args: &[String]) -> Result<()> {
     for a in args {
