@@ -44,7 +44,7 @@ fn usage() -> &'static str {
      \n           --all-platforms: bundle linux64, win64 and darwin64 first, as bundle does\
      \n  dist     bundle, then dist/: the FMUs, the SSP, the wheels (master, hsspfc-fmus),\
      \n           SHA256SUMS, licenses, README; --host-only as for bundle\
-     \n  grid     the grid studies (ANDES, storage) into results/grid/ (--quick: short runs)\
+     \n  grid     the grid studies (ANDES, storage) into results/grid/ (--quick: short runs; --storage-only: the storage sizing alone)\
      \n  bench    bundle, then the Rust master's benchmark and the SciPy run side by side\
      \n  fuzz     run each fuzz target of fuzz/ for [seconds] (default 20); fails on a crash"
 }
