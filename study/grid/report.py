@@ -305,23 +305,19 @@ def storage_runs(cases: List[str], go, quick: bool, stop: Optional[float] = None
     return runs
 
 
-def runs_stop(runs: Dict[str, List[tuple]]) -> float:
-    return max(o.scenario.stop for rs in runs.values() for _, o, _ in rs)
-
-
 def storage_section(runs: Dict[str, List[tuple]], out: Path, quick: bool) -> List[str]:
     lines = [STORAGE_HEAD + " (the feedforward of Eq. (16), P_storage = P_mref − P_wind)", "",
              "The Storage FMU (`modelDescription/Storage.xml`) in the wind plant's description on the "
              "stepping API, fed with GridConverter.P_plant at the plant's step of 0.01 s; ANDES gets plant and "
              "storage together at the bus. Turbulent wind as in the turbulence rows (IEC class A, 10 m/s, "
-             f"seed 1, 2 km disk), {runs_stop(runs):g} s{' (shortened: --quick)' if quick else ''}; P_mref = the mean power of the "
+             f"seed 1, 2 km disk){' (shortened: --quick)' if quick else ''}; P_mref = the mean power of the "
              f"run without storage; efficiency {ETA} each way. The unlimited storage (E_max 10¹⁶ J, P_max "
              "10¹³ W) shows what the law asks for: its peak power and the energy that holds its excursions "
              f"from SoC {SOC_START} within {SOC_MIN}–{SOC_MAX} size the limited ones. The band: max |f_COI − f_n| "
              f"≤ {BAND_HZ * 1e3:.0f} mHz over the run.", ""]
     for case_name, rs in runs.items():
         f_n = CASES[case_name].f_n
-        lines += [f"### {case_name}", "",
+        lines += [f"### {case_name} ({rs[0][1].scenario.stop:g} s of turbulent wind)", "",
                   "| storage | P_max [MW] | E_max [MWh] | P used max [MW] | energy range [MWh] | SoC range "
                   "| unserved [MWh] | losses [MWh] | COI f std [mHz] | max abs(f − f_n) [mHz] | within band |",
                   "|" + "---|" * 11]
