@@ -349,7 +349,7 @@ def storage_section(runs: Dict[str, List[tuple]], out: Path, quick: bool) -> Lis
         bal_unl = abs(rs[1][1].metrics["storage_balance_j"])
         lines.append(f"The storage's energy balance, E_stored(0) − E_stored(end) − E_delivered − E_loss, closes "
                      f"to {bal:.2g} J in the limited runs ({bal_unl:.2g} J in the unlimited one, whose "
-                     "10¹⁶ J store rounds to about 1 J).")
+                     "10¹⁶ J store rounds each step's energy to about 2 J).")
         with_st = [(l, o) for l, o, _ in rs if o.scenario.storage]
         figure(out / f"storage_{case_name}.png", f"{case_name}: storage at the wind bus under turbulent wind", [
             ("f_COI [Hz]", [(l, o.rows["time"], o.rows["f_coi"]) for l, o, _ in rs]),
