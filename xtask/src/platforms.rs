@@ -163,7 +163,7 @@ impl Platform {
 
 /// PATH with the venv's `bin` first: `cargo zigbuild` finds `cargo-zigbuild` there, and
 /// cargo-zigbuild finds zig through the venv's `python3 -m ziglang`.
-fn venv_path() -> String {
+pub fn venv_path() -> String {
     let bin = root().join(".venv/bin");
     match std::env::var("PATH") {
         Ok(p) => format!("{}:{p}", bin.display()),
@@ -181,7 +181,7 @@ pub fn ensure_cross_tools() -> Result<()> {
 
 /// Paths of the build machine (the checkout, cargo's registry, the toolchain) replaced in
 /// the binaries' panic locations and debug info, so that no shipped file names them.
-fn remap_path_flags() -> String {
+pub fn remap_path_flags() -> String {
     let cargo_home = std::env::var("CARGO_HOME")
         .map(PathBuf::from)
         .unwrap_or_else(|_| {

@@ -161,8 +161,8 @@
 //! FMU log messages arrive through the importer's logger callback ([`import::logger`]) and
 //! are forwarded to the [`log`] crate, with the instance name as target (fmi2OK and
 //! fmi2Pending → info, fmi2Warning, fmi2Discard and unknown values → warn,
-//! fmi2Error/fmi2Fatal → error); messages are cut at 4 KiB and control characters escaped. The `cosim` binary prints them on stderr (`COSIM_LOG`
-//! sets the level, default `info`).
+//! fmi2Error/fmi2Fatal → error); messages are cut at 4 KiB and control characters escaped. The `cosim` binary prints them on stderr through
+//! env_logger (`COSIM_LOG` or `RUST_LOG` filters them, per target too; default `info`).
 
 pub mod crash;
 pub mod description;

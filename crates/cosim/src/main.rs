@@ -31,7 +31,11 @@ const FORMAT: &str = include_str!("../doc/description.md");
         cosim run results/coupled.ssp --set pfc.law=1 --interval 10 --output isc.csv\n  \
         cosim run target/fmu/Gain.fmu --stop 1\n  \
         cosim info target/fmu/WindTurbine.fmu\n\
-        Log level: COSIM_LOG=error|warn|info|debug|trace (default info)."
+        Log: the master's and the FMUs' messages go to stderr as `[LEVEL target] message`, \
+        the target being the FMU's instance name (or `cosim`). COSIM_LOG, or RUST_LOG without \
+        it, filters them in env_logger's syntax: a level (error, warn, info, debug, trace, \
+        off) or a default and levels per target, e.g. COSIM_LOG=warn or \
+        COSIM_LOG=warn,wt=debug (default: info)."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -118,32 +122,23 @@ enum Command {
     Format,
 }
 
-struct StderrLogger {
-    level: log::LevelFilter,
-}
-
-impl log::Log for StderrLogger {
-    fn enabled(&self, m: &log::Metadata) -> bool {
-        m.level() <= self.level
-    }
-    fn log(&self, r: &log::Record) {
-        if self.enabled(r.metadata()) {
-            let mut e = std::io::stderr().lock();
-            let _ = writeln!(e, "[{} {}] {}", r.level(), r.target(), r.args());
-        }
-    }
-    fn flush(&self) {}
-}
-
+/// The log of the master and of the FMUs (each FMU's messages under its instance name as
+/// target) on stderr, one line each, `[LEVEL target] message`, without colour or time stamp.
+/// `COSIM_LOG` (or, without it, `RUST_LOG`) filters in env_logger's syntax: a level
+/// (`warn`), or a default and per-target levels (`warn,wt=debug`); without either, `info`.
 fn init_logger() {
-    let level = std::env::var("COSIM_LOG")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(log::LevelFilter::Info);
-    let logger = Box::leak(Box::new(StderrLogger { level }));
-    if log::set_logger(logger).is_ok() {
-        log::set_max_level(level);
-    }
+    let spec = std::env::var("COSIM_LOG")
+        .or_else(|_| std::env::var("RUST_LOG"))
+        .unwrap_or_default();
+    let mut builder = env_logger::Builder::new();
+    builder
+        .filter_level(log::LevelFilter::Info)
+        .parse_filters(&spec)
+        .target(env_logger::Target::Stderr)
+        .write_style(env_logger::WriteStyle::Never)
+        .format(|out, r| writeln!(out, "[{} {}] {}", r.level(), r.target(), r.args()));
+    // Fails only if a logger is already set, which nothing in this binary does first.
+    let _ = builder.try_init();
 }
 
 /// Exit once every FMU has been freed and every output flushed, without running the exit-time
