@@ -123,8 +123,10 @@ carry binaries for {platforms}.
 ## Run the coupled system
 
 `coupled.ssp` is TurbulentWind -> PowerFlowController <-> WindTurbine -> OmibUpfc as an
-SSP 1.0 archive (fmpy.ssp, libcosim). With the master's wheel installed
-(`pip install hsspfc_cosim-*.whl`), `hsspfc_cosim` runs descriptions in-process.
+SSP 1.0 archive (fmpy.ssp, libcosim). With the master's wheel of your platform installed
+(`pip install hsspfc_cosim-{ver}-cp39-abi3-<platform>.whl`: one wheel for every CPython >= 3.9),
+`hsspfc_cosim` runs descriptions in-process. Elsewhere, build it from the sources with a
+Rust toolchain: `pip install maturin && maturin build --release -m crates/cosim_py/Cargo.toml`.
 """
 
 WHAT = {
@@ -133,13 +135,24 @@ WHAT = {
 }
 
 
+# The master's wheels by their platform tag (cargo xtask dist builds them).
+WHEEL_PLATFORMS = [
+    ("win_amd64", "Windows x86_64"),
+    ("universal2", "macOS x86_64 and arm64"),
+    ("macosx", "macOS"),
+    ("linux", "Linux x86_64"),
+]
+
+
 def describe(name):
     if name.startswith("hsspfc_fmus-"):
         return "the FMUs as a Python package: `hsspfc_fmus.path(\"WindTurbine\")`"
     if name.endswith("-fmi3.fmu"):
         return "the same FMU as FMI 3.0 Co-Simulation (binaries under the FMI 3.0 platform tuples)"
     if name.startswith("hsspfc_cosim-"):
-        return "the Rust co-simulation master as a Python package (`hsspfc_cosim`)"
+        platform = next((label for tag, label in WHEEL_PLATFORMS if tag in name), "")
+        return "the Rust co-simulation master as a Python package (`hsspfc_cosim`)" + (
+            f", for {platform}" if platform else "")
     return WHAT.get(Path(name).suffix, "")
 
 

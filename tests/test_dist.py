@@ -118,11 +118,17 @@ def test_dist_is_assembled_whole_with_checksums(tmp_path):
 
 
 def test_dist_wheels_install_together_and_run_without_rust(tmp_path):
-    """`pip install dist/*.whl` (after `cargo xtask dist`): fmpy simulates WindTurbine from the
-    FMU wheel and the master's wheel imports, with no Rust toolchain on PATH."""
-    wheels = sorted((ROOT / "dist").glob("*.whl"))
+    """`pip install` of dist/'s wheels for this platform (after `cargo xtask dist`): fmpy
+    simulates WindTurbine from the FMU wheel and the master's wheel imports, with no Rust
+    toolchain on PATH."""
+    from packaging.tags import sys_tags
+    from packaging.utils import parse_wheel_filename
+    # dist/ also holds the master's Windows and macOS wheels: install those of this platform.
+    here = set(sys_tags())
+    wheels = [w for w in sorted((ROOT / "dist").glob("*.whl")) if parse_wheel_filename(w.name)[3] & here]
     if not wheels:
-        pytest.skip("no dist/*.whl: run `cargo xtask dist` first")
+        pytest.skip("no dist/*.whl for this platform: run `cargo xtask dist` first")
+    assert {parse_wheel_filename(w.name)[0] for w in wheels} == {"hsspfc-fmus", "hsspfc-cosim"}, wheels
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     py, env = venv / "bin" / "python", _clean_env(venv)
