@@ -22,7 +22,8 @@ pub fn paper(args: &[String]) -> Result<()> {
     };
     step("system packages and the Python environment (.venv)");
     env::ensure_system_packages()?;
-    let py = env::ensure_venv()?;
+    // The study's packages only (a subset of tests/requirements.txt, with the same pins).
+    let py = env::ensure_venv_requirements(&root().join("study/requirements-paper.txt"))?;
     bundle::bundle_all(platforms)?;
     let build_done = started.elapsed();
     let results = root().join("results");

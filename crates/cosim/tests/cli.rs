@@ -350,3 +350,38 @@ fn info_prints_clean_values_and_format_is_reachable_from_help() {
         assert!(format.contains(needle), "{needle}");
     }
 }
+
+#[test]
+fn cosim_log_and_rust_log_filter_the_fmus_messages_by_level_and_instance() {
+    let dir = tempfile::tempdir().unwrap();
+    let desc = write_description(
+        dir.path(),
+        "logging.toml",
+        &format!(
+            "[experiment]\nstop = 0.02\nstep = 0.01\n\n[[fmu]]\nname = \"grid\"\npath = {}\nlogging = true\n",
+            lit(&common::omib_fmu())
+        ),
+    );
+    // The lines of instance `grid` at info level on stderr, with these variables set.
+    let grid_lines = |vars: &[(&str, &str)]| {
+        let mut cmd = cosim();
+        cmd.args(["run", "--quiet"])
+            .arg(&desc)
+            .env_remove("COSIM_LOG")
+            .env_remove("RUST_LOG");
+        for (k, v) in vars {
+            cmd.env(k, v);
+        }
+        let (ok, _, err) = output(&mut cmd);
+        assert!(ok, "{vars:?}: {err}");
+        err.lines().filter(|l| l.starts_with("[INFO grid] ")).count()
+    };
+    let all = grid_lines(&[]);
+    assert!(all > 0, "loggingOn = true logged nothing at the default level");
+    assert_eq!(grid_lines(&[("COSIM_LOG", "warn")]), 0);
+    assert_eq!(grid_lines(&[("COSIM_LOG", "warn,grid=info")]), all);
+    assert_eq!(grid_lines(&[("COSIM_LOG", "info,grid=off")]), 0);
+    assert_eq!(grid_lines(&[("RUST_LOG", "error")]), 0);
+    // COSIM_LOG wins over RUST_LOG.
+    assert_eq!(grid_lines(&[("COSIM_LOG", "info"), ("RUST_LOG", "off")]), all);
+}
