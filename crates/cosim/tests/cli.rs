@@ -374,14 +374,22 @@ fn cosim_log_and_rust_log_filter_the_fmus_messages_by_level_and_instance() {
         }
         let (ok, _, err) = output(&mut cmd);
         assert!(ok, "{vars:?}: {err}");
-        err.lines().filter(|l| l.starts_with("[INFO grid] ")).count()
+        err.lines()
+            .filter(|l| l.starts_with("[INFO grid] "))
+            .count()
     };
     let all = grid_lines(&[]);
-    assert!(all > 0, "loggingOn = true logged nothing at the default level");
+    assert!(
+        all > 0,
+        "loggingOn = true logged nothing at the default level"
+    );
     assert_eq!(grid_lines(&[("COSIM_LOG", "warn")]), 0);
     assert_eq!(grid_lines(&[("COSIM_LOG", "warn,grid=info")]), all);
     assert_eq!(grid_lines(&[("COSIM_LOG", "info,grid=off")]), 0);
     assert_eq!(grid_lines(&[("RUST_LOG", "error")]), 0);
     // COSIM_LOG wins over RUST_LOG.
-    assert_eq!(grid_lines(&[("COSIM_LOG", "info"), ("RUST_LOG", "off")]), all);
+    assert_eq!(
+        grid_lines(&[("COSIM_LOG", "info"), ("RUST_LOG", "off")]),
+        all
+    );
 }
