@@ -34,8 +34,8 @@ pub use fmi3_abi;
 pub use instance::{Api, Instance, MachineState};
 pub use logger::Logger;
 pub use model::{
-    resolve_resource_file, Causality, Environment, Model, ModelState, Report, Standalone, VarInfo,
-    VarTable, VarType, Variability,
+    resolve_resource_file, Causality, Environment, Model, ModelState, Outcome, Report, Standalone,
+    VarInfo, VarTable, VarType, Variability,
 };
 pub use state::{fnv1a, Fnv1a, StateError, StateReader, StateWriter};
 

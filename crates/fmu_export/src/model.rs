@@ -219,6 +219,10 @@ pub trait Report {
     fn events_enabled(&self) -> bool;
 }
 
+/// What a model's hook returns: done, or the reason it refused (the call then
+/// returns fmi2Error / fmi3Error with it).
+pub type Outcome = Result<(), String>;
+
 /// An FMU's physics over the variables the export layer owns.
 ///
 /// The layer keeps the variables (`Vars`, generated from the XML), the state
@@ -253,7 +257,7 @@ pub trait Model: Clone + Default + Send + 'static {
     /// relations. Called at every initialization (possibly several times in
     /// initialization mode: a model may keep what it derived from unchanged
     /// parameters) and when a saved FMU state is restored.
-    fn prepare(&mut self, _vars: &Self::Vars, _env: &Environment) -> Result<(), String> {
+    fn prepare(&mut self, _vars: &Self::Vars, _env: &Environment) -> Outcome {
         Ok(())
     }
 
@@ -264,7 +268,7 @@ pub trait Model: Clone + Default + Send + 'static {
         vars: &mut Self::Vars,
         _env: &Environment,
         report: &mut dyn Report,
-    ) -> Result<(), String> {
+    ) -> Outcome {
         self.update_outputs(vars, report);
         Ok(())
     }
@@ -280,7 +284,7 @@ pub trait Model: Clone + Default + Send + 'static {
         _t: f64,
         _h: f64,
         report: &mut dyn Report,
-    ) -> Result<(), String> {
+    ) -> Outcome {
         self.update_outputs(vars, report);
         Ok(())
     }
@@ -292,7 +296,7 @@ pub trait Model: Clone + Default + Send + 'static {
 
     /// Takes a saved dynamic state back, after [`Model::prepare`] from the
     /// saved variables. A state from a forged buffer is refused with the reason.
-    fn set_state(&mut self, _vars: &Self::Vars, _state: Self::State) -> Result<(), String> {
+    fn set_state(&mut self, _vars: &Self::Vars, _state: Self::State) -> Outcome {
         Ok(())
     }
 }
@@ -466,7 +470,7 @@ impl<M: Model> Standalone<M> {
     pub fn update_outputs(&mut self, report: &mut dyn Report) {
         self.model.update_outputs(&mut self.vars, report)
     }
-    pub fn do_step(&mut self, t: f64, h: f64, report: &mut dyn Report) -> Result<(), String> {
+    pub fn do_step(&mut self, t: f64, h: f64, report: &mut dyn Report) -> Outcome {
         if let Some(why) = parameter_out_of_range(&self.vars) {
             return Err(why);
         }

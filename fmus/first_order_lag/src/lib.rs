@@ -2,7 +2,7 @@
 
 #![forbid(unsafe_code)]
 
-use fmu_export::{Environment, Model, Report};
+use fmu_export::{Environment, Model, Outcome, Report};
 
 fmu_export::variables!();
 
@@ -20,13 +20,13 @@ impl Model for FirstOrderLag {
     /// The output y is the state, and the variables are saved by the export layer.
     type State = ();
 
-    fn start(&mut self, v: &mut Vars, _: &Environment, _: &mut dyn Report) -> Result<(), String> {
+    fn start(&mut self, v: &mut Vars, _: &Environment, _: &mut dyn Report) -> Outcome {
         v.y = v.y_start;
         Ok(())
     }
     /// The output has no direct feedthrough: a new input acts over the next step.
     fn update_outputs(&mut self, _: &mut Vars, _: &mut dyn Report) {}
-    fn do_step(&mut self, v: &mut Vars, _t: f64, h: f64, _: &mut dyn Report) -> Result<(), String> {
+    fn do_step(&mut self, v: &mut Vars, _t: f64, h: f64, _: &mut dyn Report) -> Outcome {
         v.y = lag_step(v.y, v.u, v.T, h);
         Ok(())
     }

@@ -21,7 +21,7 @@
 
 #![forbid(unsafe_code)]
 
-use fmu_export::{Environment, Model, Report};
+use fmu_export::{Environment, Model, Outcome, Report};
 
 fmu_export::variables!();
 
@@ -127,7 +127,7 @@ impl Model for GridConverter {
     type Vars = Vars;
     type State = State;
 
-    fn prepare(&mut self, v: &Vars, _env: &Environment) -> Result<(), String> {
+    fn prepare(&mut self, v: &Vars, _env: &Environment) -> Outcome {
         if v.q_mode == 1 && v.power_factor.abs() < 0.1 {
             return Err(format!(
                 "parameter power_factor = {} is too small for q_mode 1: |power_factor| must be at least 0.1",
@@ -137,7 +137,7 @@ impl Model for GridConverter {
         Ok(())
     }
 
-    fn start(&mut self, v: &mut Vars, _: &Environment, _: &mut dyn Report) -> Result<(), String> {
+    fn start(&mut self, v: &mut Vars, _: &Environment, _: &mut dyn Report) -> Outcome {
         self.s = State {
             v_pre: v.V_t.max(v.V_frt),
             ..State::default()
@@ -153,13 +153,7 @@ impl Model for GridConverter {
         compute(v, &self.s);
     }
 
-    fn do_step(
-        &mut self,
-        v: &mut Vars,
-        t: f64,
-        h: f64,
-        report: &mut dyn Report,
-    ) -> Result<(), String> {
+    fn do_step(&mut self, v: &mut Vars, t: f64, h: f64, report: &mut dyn Report) -> Outcome {
         compute(v, &self.s);
         v.E_chopper += v.P_chopper * h;
         v.f_meas = v.f_grid + (v.f_meas - v.f_grid) * (-h / v.T_pll).exp();
@@ -196,7 +190,7 @@ impl Model for GridConverter {
     fn state(&self) -> State {
         self.s
     }
-    fn set_state(&mut self, _: &Vars, s: State) -> Result<(), String> {
+    fn set_state(&mut self, _: &Vars, s: State) -> Outcome {
         if s.p_limit.is_nan() || !s.v_pre.is_finite() || !s.i_q_pre.is_finite() {
             return Err(format!("saved converter state is not finite: {s:?}"));
         }

@@ -8,7 +8,7 @@
 
 pub mod swing;
 
-use fmu_export::{Environment, Model, Report};
+use fmu_export::{Environment, Model, Outcome, Report};
 use numerics::{integrate, Tolerances};
 use swing::{OmibParams, SwingSystem, N_STATES};
 
@@ -81,19 +81,14 @@ impl Model for OmibUpfc {
     type Vars = Vars;
     type State = State;
 
-    fn prepare(&mut self, v: &Vars, env: &Environment) -> Result<(), String> {
+    fn prepare(&mut self, v: &Vars, env: &Environment) -> Outcome {
         let rtol = env.relative_tolerance(v.tolerance)?;
         self.params = Some(params_from_vars(v)?);
         self.rtol = rtol;
         Ok(())
     }
 
-    fn start(
-        &mut self,
-        v: &mut Vars,
-        _: &Environment,
-        report: &mut dyn Report,
-    ) -> Result<(), String> {
+    fn start(&mut self, v: &mut Vars, _: &Environment, report: &mut dyn Report) -> Outcome {
         let p = self.params(v)?;
         self.s = State {
             y: [v.delta_start, v.ddelta_start, 0.0, 0.0, 0.0, 0.0],
@@ -117,13 +112,7 @@ impl Model for OmibUpfc {
         }
     }
 
-    fn do_step(
-        &mut self,
-        v: &mut Vars,
-        t: f64,
-        h: f64,
-        report: &mut dyn Report,
-    ) -> Result<(), String> {
+    fn do_step(&mut self, v: &mut Vars, t: f64, h: f64, report: &mut dyn Report) -> Outcome {
         let p = self.params(v)?;
         let sys = SwingSystem::new(p, v.P_m, self.s.y[0]);
         let tol = Tolerances::new(self.rtol, sys.p.state_scales().map(|s| s * self.rtol));
@@ -147,7 +136,7 @@ impl Model for OmibUpfc {
     fn state(&self) -> State {
         self.s
     }
-    fn set_state(&mut self, _: &Vars, s: State) -> Result<(), String> {
+    fn set_state(&mut self, _: &Vars, s: State) -> Outcome {
         if !(s.y.iter().all(|x| x.is_finite()) && s.h_internal.is_finite() && s.h_internal >= 0.0) {
             return Err(format!("the saved swing state is not finite: {s:?}"));
         }

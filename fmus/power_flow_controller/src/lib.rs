@@ -25,7 +25,7 @@ pub mod pitch_schedule;
 pub mod wind_estimator;
 
 use controller::{default_power_coefficient, ControlLaw, Controller, Setup};
-use fmu_export::{Environment, Model, Report};
+use fmu_export::{Environment, Model, Outcome, Report};
 use frequency_support::SupportState;
 
 fmu_export::variables!();
@@ -128,7 +128,7 @@ impl Model for PowerFlowController {
     /// The controller of the parameters (a tolerance from
     /// fmi2SetupExperiment overrides `tolerance`), their relations checked,
     /// for the current inputs.
-    fn prepare(&mut self, v: &Vars, env: &Environment) -> Result<(), String> {
+    fn prepare(&mut self, v: &Vars, env: &Environment) -> Outcome {
         let setup = Setup {
             rtol: env.relative_tolerance(v.tolerance)?,
             power_coefficient: default_power_coefficient,
@@ -142,12 +142,7 @@ impl Model for PowerFlowController {
     /// Starts the controller in equilibrium with the current inputs: v_hat =
     /// v_meas, zero reference derivative, estimates at their start values,
     /// T_g at the law's saturated command.
-    fn start(
-        &mut self,
-        v: &mut Vars,
-        env: &Environment,
-        report: &mut dyn Report,
-    ) -> Result<(), String> {
+    fn start(&mut self, v: &mut Vars, env: &Environment, report: &mut dyn Report) -> Outcome {
         let c = self
             .controller
             .as_mut()
@@ -188,13 +183,7 @@ impl Model for PowerFlowController {
     /// an error (a refused tunable, an integration failure) the controller's
     /// states are left as they were; the tunables and inputs taken are the
     /// variables', which the next step takes again.
-    fn do_step(
-        &mut self,
-        v: &mut Vars,
-        t: f64,
-        h: f64,
-        report: &mut dyn Report,
-    ) -> Result<(), String> {
+    fn do_step(&mut self, v: &mut Vars, t: f64, h: f64, report: &mut dyn Report) -> Outcome {
         let c = self
             .controller
             .as_mut()
@@ -238,7 +227,7 @@ impl Model for PowerFlowController {
 
     /// The saved state on the controller prepared from the saved variables
     /// (whose tunables the next step applies, as it would have).
-    fn set_state(&mut self, _v: &Vars, s: State) -> Result<(), String> {
+    fn set_state(&mut self, _v: &Vars, s: State) -> Outcome {
         let c = self
             .controller
             .as_ref()

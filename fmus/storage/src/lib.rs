@@ -9,7 +9,7 @@
 
 pub mod storage;
 
-use fmu_export::{Environment, Model, Report};
+use fmu_export::{Environment, Model, Outcome, Report};
 use storage::Limits;
 
 fmu_export::variables!();
@@ -65,11 +65,11 @@ impl Model for Storage {
     type Vars = Vars;
     type State = storage::Storage;
 
-    fn prepare(&mut self, v: &Vars, _env: &Environment) -> Result<(), String> {
+    fn prepare(&mut self, v: &Vars, _env: &Environment) -> Outcome {
         Params::of(v).check()
     }
 
-    fn start(&mut self, v: &mut Vars, _: &Environment, _: &mut dyn Report) -> Result<(), String> {
+    fn start(&mut self, v: &mut Vars, _: &Environment, _: &mut dyn Report) -> Outcome {
         let p = Params::of(v);
         self.s = storage::Storage::new(&p);
         let (power, _) = self.s.power(&p, demand(v));
@@ -82,13 +82,7 @@ impl Model for Storage {
         write_outputs(v, &self.s, p_mean);
     }
 
-    fn do_step(
-        &mut self,
-        v: &mut Vars,
-        t: f64,
-        h: f64,
-        report: &mut dyn Report,
-    ) -> Result<(), String> {
+    fn do_step(&mut self, v: &mut Vars, t: f64, h: f64, report: &mut dyn Report) -> Outcome {
         let p = Params::of(v);
         let was_limited = v.power_limited;
         let out = self.s.step(&p, demand(v), h);
@@ -118,7 +112,7 @@ impl Model for Storage {
         self.s
     }
 
-    fn set_state(&mut self, v: &Vars, s: storage::Storage) -> Result<(), String> {
+    fn set_state(&mut self, v: &Vars, s: storage::Storage) -> Outcome {
         s.check(&Params::of(v))?;
         self.s = s;
         Ok(())

@@ -17,7 +17,7 @@ pub mod kaimal;
 pub mod record;
 pub mod wind_file;
 
-use fmu_export::{Environment, FileBacked, FileStamp, Model, Report};
+use fmu_export::{Environment, FileBacked, FileStamp, Model, Outcome, Report};
 use kaimal::NtmParams;
 use record::{Continuation, WindRecord};
 use std::path::{Path, PathBuf};
@@ -162,7 +162,7 @@ impl Model for TurbulentWind {
     /// Builds the record: synthesised again only when the NTM parameters
     /// changed, a wind file read again only when `wind_file` (or what it
     /// resolves to) changed.
-    fn prepare(&mut self, v: &Vars, env: &Environment) -> Result<(), String> {
+    fn prepare(&mut self, v: &Vars, env: &Environment) -> Outcome {
         let file = v.wind_file.trim();
         self.fresh = false;
         if file.is_empty() {
@@ -190,12 +190,7 @@ impl Model for TurbulentWind {
         Ok(())
     }
 
-    fn start(
-        &mut self,
-        v: &mut Vars,
-        env: &Environment,
-        report: &mut dyn Report,
-    ) -> Result<(), String> {
+    fn start(&mut self, v: &mut Vars, env: &Environment, report: &mut dyn Report) -> Outcome {
         let r = self.record().ok_or("the model is not initialized")?;
         if self.fresh && report.events_enabled() {
             let (mean, std) = r.mean_and_std();
@@ -230,7 +225,7 @@ impl Model for TurbulentWind {
     /// The outputs depend on the time only: they are up to date after every step.
     fn update_outputs(&mut self, _: &mut Vars, _: &mut dyn Report) {}
 
-    fn do_step(&mut self, v: &mut Vars, t: f64, h: f64, _: &mut dyn Report) -> Result<(), String> {
+    fn do_step(&mut self, v: &mut Vars, t: f64, h: f64, _: &mut dyn Report) -> Outcome {
         let r = self.record().ok_or("the model is not initialized")?;
         write_outputs(v, r, t + h);
         Ok(())
@@ -246,7 +241,7 @@ impl Model for TurbulentWind {
     /// After `prepare` from the restored variables (which synthesised the
     /// record again, or read the wind file again as at initialization): the
     /// wind file must be the one the state was saved with.
-    fn set_state(&mut self, _: &Vars, s: State) -> Result<(), String> {
+    fn set_state(&mut self, _: &Vars, s: State) -> Outcome {
         self.file.check("wind_file", s.wind_file)?;
         self.warned_coverage = s.warned_coverage;
         Ok(())

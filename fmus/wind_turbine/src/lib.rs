@@ -19,7 +19,7 @@ pub mod rotor;
 
 use cp_table::CpTable;
 use drivetrain::{Inputs, OneMass, OneMassParams, TwoMass, TwoMassParams, STANDSTILL_SPEED};
-use fmu_export::{Environment, FileBacked, FileStamp, Model, Report};
+use fmu_export::{Environment, FileBacked, FileStamp, Model, Outcome, Report};
 use numerics::Tolerances;
 use rotor::{CpSource, Rotor, V_MIN};
 use std::path::{Path, PathBuf};
@@ -264,7 +264,7 @@ impl Model for WindTurbine {
     /// The drive train, the integrator's tolerance and the rotor with its C_P
     /// surface; a `cp_table` file is read again only when the parameter (or
     /// what it resolves to) changed.
-    fn prepare(&mut self, v: &Vars, env: &Environment) -> Result<(), String> {
+    fn prepare(&mut self, v: &Vars, env: &Environment) -> Outcome {
         let train = train(v)?;
         let rtol = env.relative_tolerance(v.tolerance)?;
         let file = v.cp_table.trim();
@@ -302,12 +302,7 @@ impl Model for WindTurbine {
         Ok(())
     }
 
-    fn start(
-        &mut self,
-        v: &mut Vars,
-        _: &Environment,
-        report: &mut dyn Report,
-    ) -> Result<(), String> {
+    fn start(&mut self, v: &mut Vars, _: &Environment, report: &mut dyn Report) -> Outcome {
         let train = self.train.ok_or("the model is not initialized")?;
         self.s = State {
             y: initial_state(v, &self.rotor, train),
@@ -337,13 +332,7 @@ impl Model for WindTurbine {
         self.write_outputs(v);
     }
 
-    fn do_step(
-        &mut self,
-        v: &mut Vars,
-        t: f64,
-        h: f64,
-        report: &mut dyn Report,
-    ) -> Result<(), String> {
+    fn do_step(&mut self, v: &mut Vars, t: f64, h: f64, report: &mut dyn Report) -> Outcome {
         let train = self.train.ok_or("the model is not initialized")?;
         let rotor = &self.rotor;
         let inputs = inputs(v);
@@ -387,7 +376,7 @@ impl Model for WindTurbine {
     /// file again as at initialization): the table must be the one the state
     /// was saved with, and the integrator's values as a run leaves them (the
     /// state and step finite, the rotor speed not negative).
-    fn set_state(&mut self, _: &Vars, s: State) -> Result<(), String> {
+    fn set_state(&mut self, _: &Vars, s: State) -> Outcome {
         self.table.check("cp_table", s.cp_table)?;
         if let Some(x) = s.y.iter().find(|x| !x.is_finite()) {
             return Err(format!(
