@@ -598,82 +598,58 @@ pub fn render(md: &ModelDescription) -> Result<String, String> {
         .unwrap();
     }
     writeln!(w, "            _ => None,\n        }}\n    }}").unwrap();
-    for (ty, getter, setter, rt, arg) in [
-        (Ty::Real, "get_real", "set_real", "f64", "f64"),
-        (Ty::Integer, "get_integer", "set_integer", "i32", "i32"),
-        (Ty::Boolean, "get_boolean", "set_boolean", "bool", "bool"),
+    // Per type: the getter and setter names, the value type, how a field is read
+    // (a String by reference) and how a value is stored (a String copied).
+    for (ty, getter, setter, value_type, by_ref, store) in [
+        (Ty::Real, "get_real", "set_real", "f64", "", ""),
+        (Ty::Integer, "get_integer", "set_integer", "i32", "", ""),
+        (Ty::Boolean, "get_boolean", "set_boolean", "bool", "", ""),
+        (
+            Ty::String,
+            "get_string",
+            "set_string",
+            "&str",
+            "&",
+            ".to_owned()",
+        ),
     ] {
         let vs: Vec<_> = md.variables.iter().filter(|v| v.ty == ty).collect();
         writeln!(
             w,
-            "    fn {getter}(&self, vr: u32) -> Option<{rt}> {{\n        match vr {{"
+            "    fn {getter}(&self, vr: u32) -> Option<{value_type}> {{\n        match vr {{"
         )
         .unwrap();
         for v in &vs {
-            writeln!(
-                w,
-                "            {} => Some(self.{}),",
-                v.value_reference, v.name
-            )
-            .unwrap();
+            let (vr, name) = (v.value_reference, &v.name);
+            writeln!(w, "            {vr} => Some({by_ref}self.{name}),").unwrap();
         }
         writeln!(w, "            _ => None,\n        }}\n    }}").unwrap();
-        writeln!(w, "    #[allow(unused_variables)]\n    fn {setter}(&mut self, vr: u32, value: {arg}) -> bool {{\n        match vr {{").unwrap();
+        writeln!(w, "    #[allow(unused_variables)]\n    fn {setter}(&mut self, vr: u32, value: {value_type}) -> bool {{\n        match vr {{").unwrap();
         for v in &vs {
+            let (vr, name) = (v.value_reference, &v.name);
             writeln!(
                 w,
-                "            {} => {{ self.{} = value; true }}",
-                v.value_reference, v.name
+                "            {vr} => {{ self.{name} = value{store}; true }}"
             )
             .unwrap();
         }
         writeln!(w, "            _ => false,\n        }}\n    }}").unwrap();
     }
-    let vs: Vec<_> = md.variables.iter().filter(|v| v.ty == Ty::String).collect();
-    writeln!(
-        w,
-        "    fn get_string(&self, vr: u32) -> Option<&str> {{\n        match vr {{"
-    )
-    .unwrap();
-    for v in &vs {
-        writeln!(
-            w,
-            "            {} => Some(&self.{}),",
-            v.value_reference, v.name
-        )
-        .unwrap();
-    }
-    writeln!(w, "            _ => None,\n        }}\n    }}").unwrap();
-    writeln!(w, "    #[allow(unused_variables)]\n    fn set_string(&mut self, vr: u32, value: &str) -> bool {{\n        match vr {{").unwrap();
-    for v in &vs {
-        writeln!(
-            w,
-            "            {} => {{ self.{} = value.to_owned(); true }}",
-            v.value_reference, v.name
-        )
-        .unwrap();
-    }
-    writeln!(w, "            _ => false,\n        }}\n    }}").unwrap();
+    // The StateWriter and StateReader method of each type.
+    let method = |ty: Ty| match ty {
+        Ty::Real => ("f64", "f64"),
+        Ty::Integer => ("i32", "i32"),
+        Ty::Boolean => ("bool", "bool"),
+        Ty::String => ("str", "string"),
+    };
     writeln!(w, "    fn save(&self, w: &mut fmu_export::StateWriter) {{").unwrap();
     for v in &md.variables {
-        let m = match v.ty {
-            Ty::Real => "f64",
-            Ty::Integer => "i32",
-            Ty::Boolean => "bool",
-            Ty::String => "str",
-        };
-        writeln!(w, "        w.{m}(&self.{});", v.name).unwrap();
+        writeln!(w, "        w.{}(&self.{});", method(v.ty).0, v.name).unwrap();
     }
     writeln!(w, "    }}").unwrap();
     writeln!(w, "    fn load(&mut self, r: &mut fmu_export::StateReader) -> Result<(), fmu_export::StateError> {{").unwrap();
     for v in &md.variables {
-        let m = match v.ty {
-            Ty::Real => "f64",
-            Ty::Integer => "i32",
-            Ty::Boolean => "bool",
-            Ty::String => "string",
-        };
-        writeln!(w, "        self.{} = r.{m}()?;", v.name).unwrap();
+        writeln!(w, "        self.{} = r.{}()?;", v.name, method(v.ty).1).unwrap();
     }
     writeln!(w, "        Ok(())\n    }}").unwrap();
     writeln!(w, "}}").unwrap();
