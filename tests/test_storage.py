@@ -111,12 +111,10 @@ def test_the_power_limit_binds_both_ways_and_the_rest_is_unserved(unzipped):
 
 
 @pytest.mark.parametrize("params, name", [
-    ({"E_max": 0.0}, "E_max"),
     ({"soc_min": 0.6, "soc_start": 0.7, "soc_max": 0.5}, "soc_min"),
     ({"soc_start": 0.95}, "soc_start"),
-    ({"eta": 0.0}, "eta"),
 ])
-def test_bad_parameters_are_refused_with_their_name(unzipped, params, name):
+def test_parameters_out_of_relation_are_refused_with_their_name(unzipped, params, name):
     i = Instance("Storage", unzipped("Storage"), name="storage", logging_on=True)
     i.fmu.setupExperiment(startTime=0.0)
     i.set(**params)
@@ -129,8 +127,10 @@ def test_bad_parameters_are_refused_with_their_name(unzipped, params, name):
 
 def test_values_outside_the_xml_range_are_refused_when_set(unzipped):
     i = Instance("Storage", unzipped("Storage"), name="storage", logging_on=True)
-    with pytest.raises(FMICallException):
-        i.set(eta=1.2)
-    with pytest.raises(FMICallException):
-        i.set(mode=2)
+    # E_max, P_max and eta are strictly positive (the Bounds annotation), eta at most 1.
+    for bad in ({"eta": 1.2}, {"eta": 0.0}, {"E_max": 0.0}, {"P_max": -1.0}, {"mode": 2}):
+        with pytest.raises(FMICallException):
+            i.set(**bad)
+        (name,) = bad
+        assert any(name in m and "modelDescription" in m for m in i.errors()), i.messages
     i.free()
