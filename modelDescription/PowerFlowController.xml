@@ -87,8 +87,8 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="60" stepSize="0.01"/>
   <ModelVariables>
-    <!-- 1 --><ScalarVariable name="omega_r" valueReference="0" causality="input" variability="continuous" description="Measured rotor speed (rotor, low-speed shaft); connect WindTurbine.omega_r"><Real unit="rad/s" start="2.489607390300231" min="0" displayUnit="rpm"/></ScalarVariable>
-    <!-- 2 --><ScalarVariable name="v_meas" valueReference="1" causality="input" variability="continuous" description="Measured (rotor-effective) wind speed fed to the first-order estimator"><Real unit="m/s" start="7" min="0"/></ScalarVariable>
+    <!-- 1 --><ScalarVariable name="omega_r" valueReference="0" causality="input" variability="continuous" description="Measured rotor speed (rotor, low-speed shaft); connect WindTurbine.omega_r"><Real unit="rad/s" start="2.489607390300231" displayUnit="rpm"/></ScalarVariable>
+    <!-- 2 --><ScalarVariable name="v_meas" valueReference="1" causality="input" variability="continuous" description="Measured (rotor-effective) wind speed fed to the first-order estimator"><Real unit="m/s" start="7"/></ScalarVariable>
     <!-- 3 --><ScalarVariable name="law" valueReference="2" causality="parameter" variability="tunable" description="Generator-torque law: 1 = ISC, 2 = adaptive HSSPFC (the paper), 3 = TSR-tracking PI, 4 = reduced-gain ISC"><Enumeration declaredType="ControlLaw" start="2"/></ScalarVariable>
     <!-- 4 --><ScalarVariable name="aero_torque_model" valueReference="3" causality="parameter" variability="fixed" description="Aerodynamic torque M w^2 that law 2 assumes: 1 = K_opt w^2 (optimal curve); 2 = from the wind estimate"><Enumeration declaredType="AeroTorqueModel" start="1"/></ScalarVariable>
     <!-- 5 --><ScalarVariable name="consistent_reference" valueReference="4" causality="parameter" variability="fixed" description="true: omega_ref from the derivative filter's low-pass state of v_hat; false: the literal v_ref = v_hat"><Boolean start="true"/></ScalarVariable>
