@@ -862,13 +862,13 @@ impl Instance {
                 &mut last
             )
         )?;
-        let name = escape_control(&self.environment.instance_name).into_owned();
+        let name = || escape_control(&self.environment.instance_name).into_owned();
         if terminate != 0 {
-            log::info!(target: &name, "fmi3DoStep from t = {t}: the FMU asks to terminate the simulation (at t = {last})");
+            log::info!(target: &name(), "fmi3DoStep from t = {t}: the FMU asks to terminate the simulation (at t = {last})");
             self.terminate_requested = true;
         }
         if early != 0 {
-            log::error!(target: &name, "fmi3DoStep from t = {t}: the FMU returned early at t = {last} though earlyReturnAllowed is false");
+            log::error!(target: &name(), "fmi3DoStep from t = {t}: the FMU returned early at t = {last} though earlyReturnAllowed is false");
             return Err(Status::Error);
         }
         Ok(())

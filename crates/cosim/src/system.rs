@@ -532,12 +532,12 @@ pub struct System {
 
 /// The error of `fmu`'s `call` (named as FMI 2.0 does; an FMI 3.0 FMU's error names the
 /// FMI 3.0 function).
-fn fmi_err(fmu: &Fmu, call: &'static str, time: f64) -> impl Fn(Status) -> Error {
-    let name = fmu.name.clone();
-    let call = fmu.instance.call_name(call);
+/// The error of a failed call, for `map_err`: nothing is allocated unless the
+/// call failed (the step loop builds one for every call).
+fn fmi_err<'a>(fmu: &'a Fmu, call: &'static str, time: f64) -> impl Fn(Status) -> Error + 'a {
     move |status| Error::Fmi {
-        fmu: name.clone(),
-        call,
+        fmu: fmu.name.clone(),
+        call: fmu.instance.call_name(call),
         time,
         status,
     }
