@@ -200,12 +200,12 @@ fn an_fmi3_fmus_failure_names_the_fmi3_call_and_status() {
         ),
     )
     .unwrap();
-    // T = 0 is within the XML's range (min 0, so the description passes), but the
-    // model refuses it when initialization ends.
+    // T = 0 is within the XML's min 0, so the description passes, but the bound is
+    // strict (the fmu_export Bounds annotation): the FMU refuses it when it is set.
     let mut system = System::from_file(&desc).unwrap();
     let e = system.run(&mut |_| {}).unwrap_err().to_string();
     assert_eq!(
         e,
-        "FMU \"g\": fmi3ExitInitializationMode at t = 0 returned fmi3Error"
+        "FMU \"g\": fmi3Set* (parameter) at t = 0 returned fmi3Error"
     );
 }
