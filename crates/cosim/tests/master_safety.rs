@@ -133,9 +133,10 @@ fn failure_part_way_keeps_the_rows_and_terminates_the_other_fmus() {
     let mut system = System::from_file(&path).unwrap();
     let err = system.run(&mut |_| {}).unwrap_err();
     let message = err.to_string();
+    // The loop's value overflows to infinity, which the FMU refuses when it is set.
     assert!(
         message.contains("\"a\"")
-            && message.contains("fmi2DoStep")
+            && message.contains("fmi2SetReal")
             && message.contains("fmi2Error"),
         "{message}"
     );

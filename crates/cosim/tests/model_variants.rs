@@ -181,16 +181,25 @@ const ADDITIONS: &[Addition] = &[
         name: "TypeDefinitions, declaredType, Enumeration items and new variables",
         apply: |xml| {
             let n = n_variables(xml);
-            let xml = insert_after(
-                xml,
-                "</UnitDefinitions>",
-                "<TypeDefinitions>\
+            // Into the FMU's own <TypeDefinitions> (its Enumerations) when it has them.
+            let xml = if xml.contains("<TypeDefinitions>") {
+                xml.replacen("<TypeDefinitions>", "<TypeDefinitions>\u{0}", 1)
+            } else {
+                insert_after(
+                    xml,
+                    "</UnitDefinitions>",
+                    "<TypeDefinitions>\u{0}</TypeDefinitions>",
+                )
+            };
+            let xml = xml.replacen(
+                "\u{0}",
+                "\
                  <SimpleType name=\"cosim_test.Speed\" description=\"a speed\"><Real quantity=\"Velocity\" unit=\"cosim_test_speed\" displayUnit=\"km/h\" relativeQuantity=\"false\" min=\"-1e3\" max=\"1E3\" nominal=\"10\" unbounded=\"false\"/></SimpleType>\
                  <SimpleType name=\"cosim_test.Count\"><Integer quantity=\"Count\" min=\"0\" max=\"100\"/></SimpleType>\
                  <SimpleType name=\"cosim_test.Flag\"><Boolean/></SimpleType>\
                  <SimpleType name=\"cosim_test.Text\"><String/></SimpleType>\
-                 <SimpleType name=\"cosim_test.Mode\"><Enumeration quantity=\"Mode\"><Item name=\"off\" value=\"0\" description=\"off\"/><Item name=\"on\" value=\"1\"/></Enumeration></SimpleType>\
-                 </TypeDefinitions>",
+                 <SimpleType name=\"cosim_test.Mode\"><Enumeration quantity=\"Mode\"><Item name=\"off\" value=\"0\" description=\"off\"/><Item name=\"on\" value=\"1\"/></Enumeration></SimpleType>",
+                1,
             );
             // New variables at the end, so the indices in <ModelStructure> keep their meaning;
             // value references far from the FMU's own (the master never touches them).
@@ -222,11 +231,17 @@ const ADDITIONS: &[Addition] = &[
     Addition {
         name: "Annotations inside every ScalarVariable, canHandleMultipleSetPerTimeInstant",
         apply: |xml| {
-            let xml = xml.replace(
-                "</ScalarVariable>",
-                "<Annotations><Tool name=\"org.example.tool\"><anything a=\"1\"><nested>text &amp; more</nested><x:y xmlns:x=\"urn:x\"/></anything></Tool>\
-                 <Tool name=\"second\"/></Annotations></ScalarVariable>",
-            );
+            // A variable with its own annotations (the project's strict bounds) gets
+            // the tools added to them: a ScalarVariable holds one <Annotations>.
+            const TOOLS: &str = "<Tool name=\"org.example.tool\"><anything a=\"1\"><nested>text &amp; more</nested><x:y xmlns:x=\"urn:x\"/></anything></Tool>\
+                 <Tool name=\"second\"/>";
+            let xml = xml
+                .replace("</Annotations></ScalarVariable>", "\u{0}")
+                .replace(
+                    "</ScalarVariable>",
+                    &format!("<Annotations>{TOOLS}</Annotations></ScalarVariable>"),
+                )
+                .replace('\u{0}', &format!("{TOOLS}</Annotations></ScalarVariable>"));
             add_attributes(
                 &xml,
                 "ScalarVariable",
