@@ -422,19 +422,7 @@ impl Checker<'_> {
             } else {
                 self.ordered(t, &["Annotations"])?;
             }
-            let items = t
-                .children
-                .iter()
-                .filter(|c| c.name == "Item")
-                .map(|item| crate::EnumItem {
-                    name: item.get("name").unwrap_or_default().to_owned(),
-                    value: item
-                        .get("value")
-                        .and_then(|v| v.trim().parse().ok())
-                        .unwrap_or_default(),
-                    description: item.get("description").map(str::to_owned),
-                })
-                .collect();
+            let items = crate::enum_items(t);
             let def = TypeDef {
                 ty,
                 tag: t.name.clone(),

@@ -881,19 +881,7 @@ impl Checker<'_> {
             let name = st.get("name").unwrap_or_default().to_owned();
             let unit = type_el.get("unit").map(str::to_owned);
             let (min, max) = (bound(type_el, "min"), bound(type_el, "max"));
-            let items = type_el
-                .children
-                .iter()
-                .filter(|c| c.name == "Item")
-                .map(|item| EnumItem {
-                    name: item.get("name").unwrap_or_default().to_owned(),
-                    value: item
-                        .get("value")
-                        .and_then(|v| v.trim().parse().ok())
-                        .unwrap_or_default(),
-                    description: item.get("description").map(str::to_owned),
-                })
-                .collect();
+            let items = enum_items(type_el);
             let simple = SimpleType {
                 var_type,
                 unit,
@@ -1083,6 +1071,23 @@ impl Checker<'_> {
             items: declared.map(|t| t.items.clone()).unwrap_or_default(),
         })
     }
+}
+
+/// The `<Item>`s of an Enumeration type element (FMI 2.0's `<Enumeration>`, FMI
+/// 3.0's `<EnumerationType>`), their attributes already checked.
+fn enum_items(el: &Element) -> Vec<EnumItem> {
+    el.children
+        .iter()
+        .filter(|c| c.name == "Item")
+        .map(|item| EnumItem {
+            name: item.get("name").unwrap_or_default().to_owned(),
+            value: item
+                .get("value")
+                .and_then(|v| v.trim().parse().ok())
+                .unwrap_or_default(),
+            description: item.get("description").map(str::to_owned),
+        })
+        .collect()
 }
 
 /// The smallest or largest item value of an Enumeration type, as the exact f64.

@@ -368,6 +368,18 @@ fn default_expr(v: &ScalarVariable) -> Result<String, String> {
     })
 }
 
+/// One struct field of the generated code: `pub <name>: <type>,` with the
+/// description, the unit and `kind` as its doc.
+fn field(w: &mut String, v: &ScalarVariable, kind: &str) {
+    let doc = format!(
+        "{} [{}] ({kind})",
+        v.description.as_deref().unwrap_or(""),
+        v.unit.as_deref().unwrap_or("-"),
+    );
+    let (name, ty) = (&v.name, rust_type(v.ty));
+    writeln!(w, "    #[doc = {doc:?}]\n    pub {name}: {ty},").unwrap();
+}
+
 /// The typed view of the parameters: `Params`, every variable of causality
 /// `parameter` under its XML name, read from `Vars` by `Params::of` (what a
 /// model's derived data keeps instead of a hand-written mirror). `Copy` when
@@ -389,19 +401,7 @@ fn render_params(w: &mut String, md: &ModelDescription) {
     )
     .unwrap();
     for v in &params {
-        let doc = format!(
-            "{} [{}] ({})",
-            v.description.as_deref().unwrap_or(""),
-            v.unit.as_deref().unwrap_or("-"),
-            v.variability
-        );
-        writeln!(
-            w,
-            "    #[doc = {doc:?}]\n    pub {}: {},",
-            v.name,
-            rust_type(v.ty)
-        )
-        .unwrap();
+        field(w, v, &v.variability.to_string());
     }
     writeln!(w, "}}").unwrap();
     writeln!(
@@ -519,20 +519,7 @@ pub fn render(md: &ModelDescription) -> Result<String, String> {
     )
     .unwrap();
     for v in &md.variables {
-        let doc = format!(
-            "{} [{}] ({}, {})",
-            v.description.as_deref().unwrap_or(""),
-            v.unit.as_deref().unwrap_or("-"),
-            v.causality,
-            v.variability
-        );
-        writeln!(
-            w,
-            "    #[doc = {doc:?}]\n    pub {}: {},",
-            v.name,
-            rust_type(v.ty)
-        )
-        .unwrap();
+        field(w, v, &format!("{}, {}", v.causality, v.variability));
     }
     writeln!(w, "}}").unwrap();
     writeln!(
