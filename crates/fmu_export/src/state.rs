@@ -14,7 +14,7 @@
 //!
 //! The checksum catches corruption, not forgery: it has no key. Whatever a
 //! buffer holds is therefore checked as at initialization when it is restored
-//! (`Instance::deserialize` and the models' `load_state`).
+//! (`Instance::deserialize`, which re-prepares the model from the saved variables and hands it the saved state through `Model::set_state`).
 
 const MAGIC: &[u8; 8] = b"FMU2STAT";
 /// The format written and read: 2, with the layout hash (a version 1 buffer,
