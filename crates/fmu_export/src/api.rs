@@ -23,7 +23,7 @@ const MAX_ARRAY: usize = 1 << 24;
 
 /// What the body of an entry point returns: `Err` for a refused call, so
 /// that each check is one `?`.
-pub(crate) type Outcome = Result<Status, Status>;
+pub(crate) type CallResult = Result<Status, Status>;
 
 fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
     p.downcast_ref::<&str>()
@@ -36,7 +36,7 @@ fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
 pub(crate) unsafe fn call<M: Model>(
     c: fmi2Component,
     func: &str,
-    f: impl FnOnce(&mut Instance<M>) -> Outcome,
+    f: impl FnOnce(&mut Instance<M>) -> CallResult,
 ) -> fmi2Status {
     if c.is_null() {
         return fmi2Error;
@@ -530,7 +530,7 @@ pub(crate) fn unsupported<M: Model>(
     func: &str,
     allowed: u8,
     why: &str,
-) -> Outcome {
+) -> CallResult {
     inst.check(func, allowed)?;
     Err(inst.error(func, why))
 }

@@ -12,7 +12,7 @@
 //! call runs under `catch_unwind`: no panic crosses the C boundary.
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
-use crate::api::{self, non_null, slice, slice_mut, str_arg, unsupported, Outcome};
+use crate::api::{self, non_null, slice, slice_mut, str_arg, unsupported, CallResult};
 use crate::instance::{allowed, Api, Instance};
 use crate::logger::Logger;
 use crate::model::{Environment, Model, VarTable};
@@ -26,7 +26,7 @@ use std::path::PathBuf;
 unsafe fn call<M: Model>(
     c: fmi3Instance,
     func: &str,
-    f: impl FnOnce(&mut Instance<M>) -> Outcome,
+    f: impl FnOnce(&mut Instance<M>) -> CallResult,
 ) -> fmi3Status {
     (unsafe { api::call::<M>(c, func, f) }) as fmi3Status
 }
