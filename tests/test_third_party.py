@@ -229,10 +229,12 @@ def _add_comments_and_bom(xml):
 
 
 def _add_annotations(xml):
-    xml = xml.replace(
-        "</ScalarVariable>",
-        '<Annotations><Tool name="org.example"><anything a="1"><b/></anything></Tool></Annotations></ScalarVariable>',
-    )
+    # A variable with its own annotations (the project's strict bounds) gets the tool
+    # added to them: a ScalarVariable holds one <Annotations>.
+    tool = '<Tool name="org.example"><anything a="1"><b/></anything></Tool>'
+    xml = xml.replace("</Annotations></ScalarVariable>", "\0")
+    xml = xml.replace("</ScalarVariable>", f"<Annotations>{tool}</Annotations></ScalarVariable>")
+    xml = xml.replace("\0", f"{tool}</Annotations></ScalarVariable>")
     return xml.replace("<ScalarVariable ", '<ScalarVariable canHandleMultipleSetPerTimeInstant="true" ')
 
 
@@ -251,14 +253,14 @@ def _add_units_and_types(xml):
         '<DisplayUnit name="km/h" factor="3.6"/></Unit>',
         1,
     )
-    return xml.replace(
-        "</UnitDefinitions>",
-        '</UnitDefinitions>\n  <TypeDefinitions><SimpleType name="variant.Speed">'
-        '<Real quantity="Velocity" unit="variant_speed" relativeQuantity="false" nominal="1" unbounded="false"/>'
-        '</SimpleType><SimpleType name="variant.Mode"><Enumeration><Item name="a" value="1"/></Enumeration>'
-        "</SimpleType></TypeDefinitions>",
-        1,
-    )
+    types = ('<SimpleType name="variant.Speed">'
+             '<Real quantity="Velocity" unit="variant_speed" relativeQuantity="false" nominal="1" unbounded="false"/>'
+             '</SimpleType><SimpleType name="variant.Mode"><Enumeration><Item name="a" value="1"/></Enumeration>'
+             "</SimpleType>")
+    # Into the FMU's own <TypeDefinitions> (its Enumerations) when it has them.
+    if "<TypeDefinitions>" in xml:
+        return xml.replace("<TypeDefinitions>", "<TypeDefinitions>" + types, 1)
+    return xml.replace("</UnitDefinitions>", f"</UnitDefinitions>\n  <TypeDefinitions>{types}</TypeDefinitions>", 1)
 
 
 VARIANTS = [_add_namespaces, _add_comments_and_bom, _add_annotations, _add_vendor_annotations, _add_units_and_types]
