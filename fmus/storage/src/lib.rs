@@ -24,16 +24,15 @@ fn demand(v: &Vars) -> f64 {
 }
 
 /// The outputs of the state `s` for the held inputs; `p_mean` the last step's mean power.
-fn write_outputs(v: &mut Vars, s: &storage::Storage, p_mean: f64) -> Limits {
-    let p = Params::of(v);
+fn write_outputs(v: &mut Vars, p: &Params, s: &storage::Storage, p_mean: f64) -> Limits {
     let demand = demand(v);
-    let (power, limits) = s.power(&p, demand);
+    let (power, limits) = s.power(p, demand);
     v.P_demand = demand;
     v.P_storage = power;
     v.P_bus = v.P_wind + power;
     v.P_unserved = demand - power;
     v.P_mean = p_mean;
-    v.SoC = s.soc(&p);
+    v.SoC = s.soc(p);
     v.E_stored = s.energy;
     v.E_delivered = s.delivered;
     v.E_discharged = s.discharged;
@@ -73,20 +72,20 @@ impl Model for Storage {
         let p = Params::of(v);
         self.s = storage::Storage::new(&p);
         let (power, _) = self.s.power(&p, demand(v));
-        write_outputs(v, &self.s, power);
+        write_outputs(v, &p, &self.s, power);
         Ok(())
     }
 
     fn update_outputs(&mut self, v: &mut Vars, _: &mut dyn Report) {
         let p_mean = v.P_mean;
-        write_outputs(v, &self.s, p_mean);
+        write_outputs(v, &Params::of(v), &self.s, p_mean);
     }
 
     fn do_step(&mut self, v: &mut Vars, t: f64, h: f64, report: &mut dyn Report) -> Outcome {
         let p = Params::of(v);
         let was_limited = v.power_limited;
         let out = self.s.step(&p, demand(v), h);
-        let limits = write_outputs(v, &self.s, out.mean_power);
+        let limits = write_outputs(v, &p, &self.s, out.mean_power);
         if report.events_enabled() {
             if let Some(dt) = out.limit_reached_after {
                 let what = if out.power > 0.0 {
